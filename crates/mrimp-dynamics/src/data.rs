@@ -1,0 +1,94 @@
+//! Preallocated workspace for the algorithms; one per model, reused across calls.
+//!
+//! Every algorithm writes its result into a documented field here and allocates nothing.
+
+use nalgebra::{DMatrix, DVector, Matrix6xX, SMatrix};
+
+use crate::model::Model;
+use crate::regressor::VoltageLayout;
+use crate::spatial::{Force, Inertia, Motion, Transform, PARAMS_PER_BODY};
+
+/// Workspace of one [`Model`]. Create with [`Data::new`]; sizes never change afterwards.
+#[derive(Clone, Debug)]
+pub struct Data {
+    /// `parent_X_i` at the last configuration (per body).
+    pub parent_x_body: Vec<Transform>,
+    /// `world_X_i` at the last configuration (per body), written by forward kinematics.
+    pub world_x_body: Vec<Transform>,
+    /// Body spatial velocities in body coordinates.
+    pub v: Vec<Motion>,
+    /// Body spatial accelerations (or reference accelerations) in body coordinates.
+    pub a: Vec<Motion>,
+    /// Reference velocities v_r in body coordinates (Slotine-Li passes).
+    pub v_r: Vec<Motion>,
+    /// Body forces in body coordinates.
+    pub f: Vec<Force>,
+    /// Joint torques τ from [`crate::rnea::rnea`] (n).
+    pub tau: DVector<f64>,
+    /// Slotine-Li torques τ_SL from [`crate::rnea::slotine_li`] (n).
+    pub tau_sl: DVector<f64>,
+    /// Generalised gravity G(q) from [`crate::rnea::gravity`] (n).
+    pub gravity: DVector<f64>,
+    /// Joint accelerations q̈ from [`crate::aba::forward_dynamics`] (n).
+    pub qdd: DVector<f64>,
+    /// Mass matrix D(q) (n×n, full and symmetric) from [`crate::crba::mass_matrix`].
+    pub mass_matrix: DMatrix<f64>,
+    /// Coriolis matrix C(q, q̇) (n×n) from [`crate::coriolis::coriolis_matrix`].
+    pub coriolis: DMatrix<f64>,
+    /// Composite inertias (CRBA) in body coordinates.
+    pub(crate) composite: Vec<Inertia>,
+    /// Articulated-body inertias (ABA) as 6×6 matrices, body coordinates.
+    pub(crate) ab_inertia: Vec<SMatrix<f64, 6, 6>>,
+    /// ABA bias forces, body coordinates.
+    pub(crate) ab_bias: Vec<nalgebra::Vector6<f64>>,
+    pub(crate) ab_u: Vec<nalgebra::Vector6<f64>>,
+    pub(crate) ab_d: Vec<f64>,
+    pub(crate) ab_uu: Vec<f64>,
+    /// Frame Jacobian (6×n, rows: angular then linear, world-aligned) from
+    /// [`crate::jacobian::frame_jacobian`].
+    pub jacobian: Matrix6xX<f64>,
+    /// Per-body regressor blocks (6×10), body coordinates.
+    pub(crate) body_regressor: Vec<SMatrix<f64, 6, PARAMS_PER_BODY>>,
+    /// Inertial regressor Y (n × 10n) from [`crate::regressor`]; rows = joints.
+    pub regressor: DMatrix<f64>,
+    /// Voltage-level regressor Y_v (n × layout.num_parameters()) from
+    /// [`crate::regressor::voltage_regressor`]; empty for a model without drives.
+    pub voltage_regressor: DMatrix<f64>,
+    /// Parameter layout of [`Data::voltage_regressor`].
+    pub voltage_layout: VoltageLayout,
+    /// Scratch vector of length n.
+    pub(crate) scratch: DVector<f64>,
+}
+
+impl Data {
+    pub fn new(model: &Model) -> Self {
+        let n = model.nv();
+        let layout = VoltageLayout::new(model);
+        Self {
+            parent_x_body: vec![Transform::IDENTITY; n],
+            world_x_body: vec![Transform::IDENTITY; n],
+            v: vec![Motion::ZERO; n],
+            a: vec![Motion::ZERO; n],
+            v_r: vec![Motion::ZERO; n],
+            f: vec![Force::ZERO; n],
+            tau: DVector::zeros(n),
+            tau_sl: DVector::zeros(n),
+            gravity: DVector::zeros(n),
+            qdd: DVector::zeros(n),
+            mass_matrix: DMatrix::zeros(n, n),
+            coriolis: DMatrix::zeros(n, n),
+            composite: vec![Inertia::ZERO; n],
+            ab_inertia: vec![SMatrix::zeros(); n],
+            ab_bias: vec![nalgebra::Vector6::zeros(); n],
+            ab_u: vec![nalgebra::Vector6::zeros(); n],
+            ab_d: vec![0.0; n],
+            ab_uu: vec![0.0; n],
+            jacobian: Matrix6xX::zeros(n),
+            body_regressor: vec![SMatrix::zeros(); n],
+            regressor: DMatrix::zeros(n, PARAMS_PER_BODY * n),
+            voltage_regressor: DMatrix::zeros(n, layout.num_parameters()),
+            voltage_layout: layout,
+            scratch: DVector::zeros(n),
+        }
+    }
+}

@@ -1,0 +1,307 @@
+//! Regressors linear in the inertial and drive parameters.
+//!
+//! * classical `Y(q, q̇, q̈)·π = τ` ([`regressor`]);
+//! * Slotine-Li `Y(q, q̇, q̇_r, q̈_r)·π = τ_SL` ([`slotine_li_regressor`]);
+//! * voltage level `Y_v(q, q̇, q̇_r, q̈_r)·P`, the left side of the control law (53)
+//!   ([`voltage_regressor`]), derived for n joints in `docs/regressor.md`.
+//!
+//! π stacks 10 parameters per body in the order of [`crate::spatial::Inertia`]:
+//! `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`, inertia about the body frame origin.
+
+use nalgebra::{DVector, SMatrix};
+
+use crate::data::Data;
+use crate::model::Model;
+use crate::rnea::{base_acceleration, body_velocities};
+use crate::spatial::{cross_force_block, inertia_regressor, Inertia, Motion, PARAMS_PER_BODY};
+
+type Block = SMatrix<f64, 6, PARAMS_PER_BODY>;
+
+/// Classical regressor into `data.regressor` (n × 10n): `Y·π = τ` of [`crate::rnea::rnea`].
+pub fn regressor<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> &'d nalgebra::DMatrix<f64> {
+    assert_eq!(qdd.len(), model.nv(), "qdd has the wrong length");
+    body_velocities(model, data, q, qd);
+    body_blocks(model, data, |i| qd[i], |i| qdd[i], true);
+    assemble(model, data);
+    &data.regressor
+}
+
+/// Slotine-Li regressor into `data.regressor` (n × 10n): `Y·π = τ_SL` of
+/// [`crate::rnea::slotine_li`], with the skew-symmetric factorisation of C.
+pub fn slotine_li_regressor<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qd_r: &[f64],
+    qdd_r: &[f64],
+) -> &'d nalgebra::DMatrix<f64> {
+    assert_eq!(qd_r.len(), model.nv(), "qd_r has the wrong length");
+    assert_eq!(qdd_r.len(), model.nv(), "qdd_r has the wrong length");
+    body_velocities(model, data, q, qd);
+    body_blocks(model, data, |i| qd_r[i], |i| qdd_r[i], false);
+    assemble(model, data);
+    &data.regressor
+}
+
+/// Per-body 6×10 blocks `Y_i` with `Y_i·π_i = I_i a_r + B(I_i, v) v_r` (body coordinates).
+fn body_blocks(
+    model: &Model,
+    data: &mut Data,
+    qd_r: impl Fn(usize) -> f64,
+    qdd_r: impl Fn(usize) -> f64,
+    classical: bool,
+) {
+    let a0 = base_acceleration(model, true);
+    for (i, joint) in model.joints().iter().enumerate() {
+        let s = joint.motion_subspace();
+        let (vr_parent, ar_parent) = match joint.parent {
+            Some(p) => (data.v_r[p], data.a[p]),
+            None => (Motion::ZERO, a0),
+        };
+        let x = &data.parent_x_body[i];
+        let v = data.v[i];
+        let vrj = s.scale(qd_r(i));
+        let v_r = x.inv_act_motion(&vr_parent) + vrj;
+        let a_r = x.inv_act_motion(&ar_parent) + s.scale(qdd_r(i)) + v.cross_motion(&vrj);
+        data.body_regressor[i] = if classical {
+            inertia_regressor(&a_r) + cross_force_block(&v, &inertia_regressor(&v))
+        } else {
+            let sym = cross_force_block(&v, &inertia_regressor(&v_r))
+                + cross_force_block(&v_r, &inertia_regressor(&v))
+                - inertia_regressor(&v.cross_motion(&v_r));
+            inertia_regressor(&a_r) + sym * 0.5
+        };
+        data.v_r[i] = v_r;
+        data.a[i] = a_r;
+    }
+}
+
+/// Applies `a_X_b*` to every column of a 6×10 block of force vectors.
+#[inline]
+fn act_force_block(x: &crate::spatial::Transform, block: &Block) -> Block {
+    let mut out = Block::zeros();
+    for c in 0..PARAMS_PER_BODY {
+        let f = crate::spatial::Force {
+            ang: block.fixed_view::<3, 1>(0, c).into_owned(),
+            lin: block.fixed_view::<3, 1>(3, c).into_owned(),
+        };
+        let g = x.act_force(&f);
+        out.fixed_view_mut::<3, 1>(0, c).copy_from(&g.ang);
+        out.fixed_view_mut::<3, 1>(3, c).copy_from(&g.lin);
+    }
+    out
+}
+
+/// Row j, block i of Y = S_jᵀ (jX_i* Y_i) for every ancestor j of i; zero elsewhere.
+fn assemble(model: &Model, data: &mut Data) {
+    data.regressor.fill(0.0);
+    for i in 0..model.nv() {
+        let mut block = data.body_regressor[i];
+        let mut j = i;
+        loop {
+            let s = model.joint(j).motion_subspace();
+            for c in 0..PARAMS_PER_BODY {
+                let col = block.column(c);
+                data.regressor[(j, PARAMS_PER_BODY * i + c)] = s.ang.x * col[0]
+                    + s.ang.y * col[1]
+                    + s.ang.z * col[2]
+                    + s.lin.x * col[3]
+                    + s.lin.y * col[4]
+                    + s.lin.z * col[5];
+            }
+            match model.joint(j).parent {
+                Some(p) => {
+                    block = act_force_block(&data.parent_x_body[j], &block);
+                    j = p;
+                }
+                None => break,
+            }
+        }
+    }
+}
+
+/// π: the model's inertial parameters, 10 per body, matching [`regressor`]'s columns.
+pub fn inertial_parameters(model: &Model) -> DVector<f64> {
+    let mut pi = DVector::zeros(model.num_inertial_parameters());
+    for (i, inertia) in model.inertias().iter().enumerate() {
+        let p = inertia.to_parameters();
+        pi.rows_mut(PARAMS_PER_BODY * i, PARAMS_PER_BODY)
+            .copy_from_slice(&p);
+    }
+    pi
+}
+
+/// Names of π's entries, `"<body>.<param>"`, e.g. `"link2.Izz"`.
+pub fn inertial_parameter_names(model: &Model) -> Vec<String> {
+    model
+        .joints()
+        .iter()
+        .flat_map(|j| {
+            Inertia::PARAMETER_NAMES
+                .iter()
+                .map(move |p| format!("{}.{}", j.body_name, p))
+        })
+        .collect()
+}
+
+/// Column layout of the voltage-level regressor.
+///
+/// Row i of eq. (53)'s model term, for joint i with drive (R, L, K_b, K_m, J_m, B_m, r):
+/// `c_i τ_SL,i + (R J_m / (K_m r))_i q̈_r,i + (R B_m / (K_m r) + K_b / r)_i q̇_r,i`
+/// with `c_i = R_i r_i / K_m,i`. All constants sit in P, as in Appendix A: the body block of P
+/// is `κ π` with `κ = c` of the first joint, and row i of the body block of Y_v is scaled by the
+/// known ratio `c_i / κ` (exactly 1 when every motor is the same, as in the paper). Joints whose
+/// drives are identical share the two drive parameters (one "drive group"), which is how the
+/// paper's Y₁₁/Y₂₁ and Y₁₆/Y₂₆ columns arise.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct VoltageLayout {
+    /// κ (V/(N·m)).
+    pub kappa: f64,
+    /// `c_i / κ` per joint.
+    pub row_scale: Vec<f64>,
+    /// Drive group of each joint.
+    pub group_of_joint: Vec<usize>,
+    /// Number of drive groups.
+    pub num_groups: usize,
+    num_bodies: usize,
+}
+
+impl VoltageLayout {
+    /// Layout for `model`'s drives; empty (zero parameters) for a model without drives.
+    pub fn new(model: &Model) -> Self {
+        let drives = model.drives();
+        if drives.is_empty() {
+            return Self::default();
+        }
+        let kappa = drives[0].volts_per_link_torque();
+        let row_scale = drives
+            .iter()
+            .map(|d| d.volts_per_link_torque() / kappa)
+            .collect();
+        let mut representatives: Vec<usize> = Vec::new();
+        let mut group_of_joint = Vec::with_capacity(drives.len());
+        for (i, d) in drives.iter().enumerate() {
+            match representatives.iter().position(|&r| drives[r].same_as(d)) {
+                Some(g) => group_of_joint.push(g),
+                None => {
+                    representatives.push(i);
+                    group_of_joint.push(representatives.len() - 1);
+                }
+            }
+        }
+        Self {
+            kappa,
+            row_scale,
+            group_of_joint,
+            num_groups: representatives.len(),
+            num_bodies: model.nv(),
+        }
+    }
+
+    /// Total number of columns: 10 per body plus 2 per drive group (0 without drives).
+    pub fn num_parameters(&self) -> usize {
+        if self.row_scale.is_empty() {
+            0
+        } else {
+            PARAMS_PER_BODY * self.num_bodies + 2 * self.num_groups
+        }
+    }
+
+    /// Column of group g's rotor-inertia parameter `R J_m / (K_m r)`.
+    pub fn inertia_column(&self, group: usize) -> usize {
+        PARAMS_PER_BODY * self.num_bodies + group
+    }
+
+    /// Column of group g's damping/back-EMF parameter `R B_m / (K_m r) + K_b / r`.
+    pub fn damping_column(&self, group: usize) -> usize {
+        PARAMS_PER_BODY * self.num_bodies + self.num_groups + group
+    }
+}
+
+/// Voltage-level regressor into `data.voltage_regressor` (n × P): for the parameters of
+/// [`voltage_parameters`],
+/// `Y_v·P = R K_m⁻¹ [ r (D q̈_r + C q̇_r + G) + J_m r⁻¹ q̈_r + B_m r⁻¹ q̇_r ] + K_b r⁻¹ q̇_r`,
+/// the model part of eq. (53) obtained from eqs. (27)–(30), (47) and (51).
+///
+/// Panics if the model has no drives. Overwrites `data.regressor` too.
+pub fn voltage_regressor<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qd_r: &[f64],
+    qdd_r: &[f64],
+) -> &'d nalgebra::DMatrix<f64> {
+    assert!(model.has_drives(), "the voltage regressor needs drive data");
+    slotine_li_regressor(model, data, q, qd, qd_r, qdd_r);
+    let layout = &data.voltage_layout;
+    let n = model.nv();
+    let body_cols = PARAMS_PER_BODY * n;
+    data.voltage_regressor.fill(0.0);
+    for i in 0..n {
+        let scale = layout.row_scale[i];
+        for c in 0..body_cols {
+            data.voltage_regressor[(i, c)] = scale * data.regressor[(i, c)];
+        }
+        let g = layout.group_of_joint[i];
+        data.voltage_regressor[(i, layout.inertia_column(g))] = qdd_r[i];
+        data.voltage_regressor[(i, layout.damping_column(g))] = qd_r[i];
+    }
+    &data.voltage_regressor
+}
+
+/// P of [`voltage_regressor`]: `[κ π; R J_m/(K_m r) per group; R B_m/(K_m r) + K_b/r per group]`.
+pub fn voltage_parameters(model: &Model) -> DVector<f64> {
+    let layout = VoltageLayout::new(model);
+    let mut p = DVector::zeros(layout.num_parameters());
+    if layout.num_parameters() == 0 {
+        return p;
+    }
+    let body_cols = model.num_inertial_parameters();
+    p.rows_mut(0, body_cols)
+        .copy_from(&(inertial_parameters(model) * layout.kappa));
+    for (i, d) in model.drives().iter().enumerate() {
+        let g = layout.group_of_joint[i];
+        let c = d.resistance / (d.torque_constant * d.gear_ratio);
+        p[layout.inertia_column(g)] = c * d.rotor_inertia;
+        p[layout.damping_column(g)] = c * d.rotor_damping + d.back_emf_constant / d.gear_ratio;
+    }
+    p
+}
+
+/// Names of P's entries: body parameters prefixed `κ·`, then `drive<g>.Jm` and `drive<g>.Bm_Kb`
+/// with the joints of each group.
+pub fn voltage_parameter_names(model: &Model) -> Vec<String> {
+    let layout = VoltageLayout::new(model);
+    if layout.num_parameters() == 0 {
+        return Vec::new();
+    }
+    let mut names: Vec<String> = inertial_parameter_names(model)
+        .into_iter()
+        .map(|s| format!("kappa*{s}"))
+        .collect();
+    let members = |g: usize| -> String {
+        model
+            .joints()
+            .iter()
+            .zip(&layout.group_of_joint)
+            .filter(|(_, &gj)| gj == g)
+            .map(|(j, _)| j.name.as_str())
+            .collect::<Vec<_>>()
+            .join("+")
+    };
+    for g in 0..layout.num_groups {
+        names.push(format!("drive[{}].RJm/(Km r)", members(g)));
+    }
+    for g in 0..layout.num_groups {
+        names.push(format!("drive[{}].RBm/(Km r)+Kb/r", members(g)));
+    }
+    names
+}
