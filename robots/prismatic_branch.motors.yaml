@@ -14,7 +14,7 @@ defaults:
   voltage_limit: 12.0       # V
 joints:
   # lead-screw axis: stall force 0.08*24/1.0/0.005 = 384 N; no-load 1.5 m/s.
-  # Worst-case gravity: 0.00 N
+  # Worst-case gravity (g along -z): 0.00 N (horizontal axis)
   slide:
     resistance: 1.0
     back_emf_constant: 0.08
@@ -24,7 +24,7 @@ joints:
     gear_ratio: 0.005       # m/rad
     voltage_limit: 24.0
   # stall 0.03*24/2.0/0.01 = 36 N·m; no-load 8 rad/s.
-  # Worst-case gravity: 0.00 N·m
+  # Worst-case gravity: 0.00 N·m (vertical axis)
   spin:
     back_emf_constant: 0.03
     torque_constant: 0.03
@@ -32,7 +32,7 @@ joints:
     rotor_damping: 1.0e-4
     voltage_limit: 24.0
   # defaults: stall 0.02*12/2.0/0.01 = 12 N·m; no-load 6 rad/s.
-  # Worst-case gravity: 0.03 N·m
+  # Worst-case gravity: 0.03 N·m (0.1 kg at 0.03 m)
   finger_left_joint: {}
-  # Worst-case gravity: 0.03 N·m
+  # defaults. Worst-case gravity: 0.03 N·m
   finger_right_joint: {}

@@ -7,14 +7,15 @@
 
   Tree (moving joints marked *):
 
-    base ──*slide (prismatic, x)──> carriage
-      carriage ──counterweight_mount (fixed)──> counterweight   [MASSIVE: merge into carriage]
-      carriage ──*spin (continuous, z)──> palm
-        palm ──camera_mount (fixed)──> camera_frame             [massless frame]
-        palm ──*finger_left_joint (revolute, x)──> finger_left
-          finger_left ──finger_left_tip_joint (fixed)──> finger_left_tip    [massless tool frame]
-        palm ──*finger_right_joint (revolute, x)──> finger_right
-          finger_right ──finger_right_tip_joint (fixed)──> finger_right_tip [massless tool frame]
+    base
+     `- slide* (prismatic, x) -> carriage
+          |- counterweight_mount (fixed) -> counterweight   [massive: merge into carriage]
+          `- spin* (continuous, z) -> palm
+               |- camera_mount (fixed) -> camera_frame       [massless frame]
+               |- finger_left_joint* (revolute, +x) -> finger_left
+               |    `- finger_left_tip_joint (fixed) -> finger_left_tip    [massless tool frame]
+               `- finger_right_joint* (revolute, -x) -> finger_right
+                    `- finger_right_tip_joint (fixed) -> finger_right_tip  [massless tool frame]
 
   What it exercises: a prismatic joint; a continuous joint (no position
   limits); a fixed joint with a massive child (counterweight, with an

@@ -18,10 +18,10 @@ joints:
   # Worst-case gravity (g = 9.81 along -z): 0.00 N·m (vertical axis)
   base_yaw: {}
   # stall 192 N·m.
-  # Worst-case gravity: 15.16 N·m
+  # Worst-case gravity: 15.16 N·m (arm stretched horizontally)
   shoulder_pitch: {}
   # small motor: stall 0.05*24/2.0/0.01 = 60 N·m; no-load 4.8 rad/s.
-  # Worst-case gravity: 2.65 N·m
+  # Worst-case gravity: 2.65 N·m (forearm horizontal)
   elbow_pitch:
     resistance: 2.0
     back_emf_constant: 0.05

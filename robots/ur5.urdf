@@ -12,7 +12,8 @@
      Frames follow ur_description (ROS 2 Universal_Robots_ROS2_Description
      and ROS 1 ros-industrial/universal_robot melodic ur_macro.xacro): every
      joint turns about its frame's z axis, link frames are the DH frames.
-     The calibration residues of about 1e-11 m in that yaml are dropped.
+     The calibration residues of about 1e-11 m in that yaml are dropped and
+     pi/2 is written to full double precision (the yaml has 1.570796327).
    - Masses: 3.7, 8.393, 2.275, 1.219, 1.219, 0.1879 kg (ur_description
      ur5.urdf.xacro and config/ur5/physical_parameters.yaml; base 4.0 kg,
      marked there "might be incorrect"; it is on the fixed base and never

@@ -166,7 +166,11 @@ mod tests {
     fn paper_spring_one_millimetre_is_one_hundred_newton() {
         let law = ContactLaw::spring(1.0e5).expect("valid");
         let f = law.force(&wall_contact(1.0e-3, 0.0));
-        assert_relative_eq!(f.force, Vector3::new(-100.0, 0.0, 0.0), max_relative = 1e-12);
+        assert_relative_eq!(
+            f.force,
+            Vector3::new(-100.0, 0.0, 0.0),
+            max_relative = 1e-12
+        );
         assert_eq!(f.point, Point3::new(1.291, 0.2, 0.0));
     }
 
@@ -207,7 +211,10 @@ mod tests {
         ));
         assert!(matches!(
             ContactLaw::new(1.0, -1.0),
-            Err(ContactError::NegativeGain { what: "damping", .. })
+            Err(ContactError::NegativeGain {
+                what: "damping",
+                ..
+            })
         ));
         assert!(matches!(
             ContactLaw::new(f64::NAN, 0.0),

@@ -315,8 +315,14 @@ mod tests {
             Point3::origin(),
             Vector3::zeros()
         )));
-        assert!(degenerate(EnvShape::cuboid(Vector3::new(1.0, 0.0, 1.0), id)));
-        assert!(degenerate(EnvShape::cuboid(Vector3::new(1.0, -1.0, 1.0), id)));
+        assert!(degenerate(EnvShape::cuboid(
+            Vector3::new(1.0, 0.0, 1.0),
+            id
+        )));
+        assert!(degenerate(EnvShape::cuboid(
+            Vector3::new(1.0, -1.0, 1.0),
+            id
+        )));
         assert!(degenerate(EnvShape::ball(0.0, Point3::origin())));
         assert!(degenerate(EnvShape::capsule(-0.1, 0.1, id)));
         assert!(degenerate(EnvShape::capsule(0.1, 0.0, id)));

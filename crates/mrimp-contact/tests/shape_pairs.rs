@@ -3,8 +3,11 @@
 //! Tolerances (absolute, SI): `EXACT` = 1e-15 m for results that are one or
 //! two roundings of coordinates of size ~1 (ulp(1) ≈ 2.2e-16); `ROTATED` =
 //! 1e-14 m where a quaternion rotation is involved (≈ 20 roundings). Normals
-//! are compared component-wise with the same tolerances; forces relatively
-//! at 1e-12.
+//! are compared component-wise with the same tolerances, except where a
+//! normal is the direction of a ~1 cm offset between coordinates of ~1 m:
+//! the inputs themselves carry ulp(1) ≈ 2.2e-16 m of rounding, so the
+//! direction is only defined to ≈ 2.2e-16/0.01 ≈ 2e-14 and `OFFSET_NORMAL`
+//! = 1e-13 is used. Forces are compared relatively at 1e-12.
 
 use approx::assert_relative_eq;
 use mrimp_contact::{contact, paper, Contact, ContactError, ContactLaw, EnvShape, ToolShape};
@@ -13,6 +16,7 @@ use std::f64::consts::FRAC_PI_2;
 
 const EXACT: f64 = 1e-15;
 const ROTATED: f64 = 1e-14;
+const OFFSET_NORMAL: f64 = 1e-13;
 
 fn at(x: f64, y: f64, z: f64) -> Isometry3<f64> {
     Isometry3::translation(x, y, z)
@@ -65,7 +69,11 @@ fn point_in_paper_wall() {
     assert_eq!(c.normal_velocity, -0.02);
     assert_eq!(c.penetration_rate(), 0.02);
     let f = paper::law().force(&c);
-    assert_relative_eq!(f.force, Vector3::new(-100.0, 0.0, 0.0), max_relative = 1e-12);
+    assert_relative_eq!(
+        f.force,
+        Vector3::new(-100.0, 0.0, 0.0),
+        max_relative = 1e-12
+    );
 }
 
 /// Just outside the wall (1 nm short), and exactly on it (touching), there
@@ -119,7 +127,12 @@ fn small_ball_in_paper_wall() {
     // The ball's near side 0.1 mm short of the wall: no contact.
     miss(&wall, &ball_tool(0.01), &at(1.2799, 1.0, 0.2));
     // Ball at 1.28 + 1e-12: penetration 1e-12 ± 1e-15 m.
-    let c = hit(&wall, &ball_tool(0.01), &at(1.28 + 1e-12, 0.0, 0.0), &still());
+    let c = hit(
+        &wall,
+        &ball_tool(0.01),
+        &at(1.28 + 1e-12, 0.0, 0.0),
+        &still(),
+    );
     assert!((c.depth - 1e-12).abs() <= EXACT, "depth {:e}", c.depth);
 }
 
@@ -161,11 +174,21 @@ fn never_pulls_when_separating_fast() {
     let law = ContactLaw::new(1.0e5, 500.0).expect("valid");
     // depth 1 mm, leaving at 1 m/s: 100 N − 500 N < 0 → 0.
     let v = Vector3::new(-1.0, 0.0, 0.0);
-    let c = hit(&paper::wall(), &ToolShape::point(), &at(1.291, 0.0, 0.0), &v);
+    let c = hit(
+        &paper::wall(),
+        &ToolShape::point(),
+        &at(1.291, 0.0, 0.0),
+        &v,
+    );
     assert_eq!(c.normal_velocity, 1.0);
     assert_eq!(law.force(&c).force, Vector3::zeros());
     // Entering at 1 m/s: 100 N + 500 N = 600 N along −x.
-    let c = hit(&paper::wall(), &ToolShape::point(), &at(1.291, 0.0, 0.0), &-v);
+    let c = hit(
+        &paper::wall(),
+        &ToolShape::point(),
+        &at(1.291, 0.0, 0.0),
+        &-v,
+    );
     assert_relative_eq!(law.force(&c).force.x, -600.0, max_relative = 1e-12);
 }
 
@@ -195,36 +218,67 @@ fn ball_on_box_face() {
 /// from the edge: distance 15 mm, depth 5 mm, normal (0.6, 0.8, 0).
 #[test]
 fn ball_on_box_edge() {
-    let c = hit(&test_box(), &ball_tool(0.02), &at(1.209, 0.612, 0.31), &still());
+    let c = hit(
+        &test_box(),
+        &ball_tool(0.02),
+        &at(1.209, 0.612, 0.31),
+        &still(),
+    );
     assert!((c.depth - 0.005).abs() <= EXACT, "depth {}", c.depth);
-    assert_vec(&c.normal, &Vector3::new(0.6, 0.8, 0.0), EXACT);
+    assert_vec(&c.normal, &Vector3::new(0.6, 0.8, 0.0), OFFSET_NORMAL);
     assert_point(&c.surface_point(), &Point3::new(1.2, 0.6, 0.31), EXACT);
     // 20.1 mm from the edge: no contact.
-    miss(&test_box(), &ball_tool(0.02), &at(1.2 + 0.01206, 0.6 + 0.01608, 0.31));
+    miss(
+        &test_box(),
+        &ball_tool(0.02),
+        &at(1.2 + 0.01206, 0.6 + 0.01608, 0.31),
+    );
 }
 
 /// Corner region (+x, +y, +z corner (1.2, 0.6, 0.35)): centre offset
 /// (4, 12, 3) mm, distance 13 mm, depth 7 mm, normal (4, 12, 3)/13.
 #[test]
 fn ball_on_box_corner() {
-    let c = hit(&test_box(), &ball_tool(0.02), &at(1.204, 0.612, 0.353), &still());
+    let c = hit(
+        &test_box(),
+        &ball_tool(0.02),
+        &at(1.204, 0.612, 0.353),
+        &still(),
+    );
     assert!((c.depth - 0.007).abs() <= EXACT, "depth {}", c.depth);
-    assert_vec(&c.normal, &(Vector3::new(4.0, 12.0, 3.0) / 13.0), EXACT);
+    assert_vec(
+        &c.normal,
+        &(Vector3::new(4.0, 12.0, 3.0) / 13.0),
+        OFFSET_NORMAL,
+    );
     assert_point(&c.surface_point(), &Point3::new(1.2, 0.6, 0.35), EXACT);
     // 20.1 mm from the corner along the same direction: no contact.
     let out = Vector3::new(4.0, 12.0, 3.0) / 13.0 * 0.0201;
-    miss(&test_box(), &ball_tool(0.02), &at(1.2 + out.x, 0.6 + out.y, 0.35 + out.z));
+    miss(
+        &test_box(),
+        &ball_tool(0.02),
+        &at(1.2 + out.x, 0.6 + out.y, 0.35 + out.z),
+    );
 }
 
 /// Point tool inside the box, 1 cm below the +z face and farther from all
 /// others: depth 1 cm, normal +z (the nearest face), point = tool point.
 #[test]
 fn point_inside_box_uses_nearest_face() {
-    let c = hit(&test_box(), &ToolShape::point(), &at(1.05, 0.52, 0.34), &still());
+    let c = hit(
+        &test_box(),
+        &ToolShape::point(),
+        &at(1.05, 0.52, 0.34),
+        &still(),
+    );
     assert!((c.depth - 0.01).abs() <= EXACT, "depth {}", c.depth);
     assert_vec(&c.normal, &Vector3::z(), EXACT);
     assert_point(&c.point, &Point3::new(1.05, 0.52, 0.34), EXACT);
-    miss(&test_box(), &ToolShape::point(), &at(1.05, 0.52, 0.35 + 1e-12));
+    miss(
+        &test_box(),
+        &ToolShape::point(),
+        &at(1.05, 0.52, 0.35 + 1e-12),
+    );
 }
 
 /// Ball tool whose centre lies exactly on the +y face: depth = r, normal
@@ -306,7 +360,12 @@ fn test_capsule() -> EnvShape {
 /// depth 0.12 − 0.11 = 1 cm, normal +x, deepest point x = 0.29.
 #[test]
 fn ball_on_capsule_side() {
-    let c = hit(&test_capsule(), &ball_tool(0.02), &at(0.31, 0.45, 0.5), &still());
+    let c = hit(
+        &test_capsule(),
+        &ball_tool(0.02),
+        &at(0.31, 0.45, 0.5),
+        &still(),
+    );
     assert!((c.depth - 0.01).abs() <= ROTATED, "depth {}", c.depth);
     assert_vec(&c.normal, &Vector3::x(), ROTATED);
     assert_point(&c.point, &Point3::new(0.29, 0.45, 0.5), ROTATED);
@@ -320,7 +379,12 @@ fn ball_on_capsule_side() {
 fn ball_on_capsule_cap() {
     let n = Vector3::new(0.6, -0.8, 0.0);
     let p = Point3::new(0.2, -0.1, 0.5) + n * 0.105;
-    let c = hit(&test_capsule(), &ball_tool(0.02), &at(p.x, p.y, p.z), &still());
+    let c = hit(
+        &test_capsule(),
+        &ball_tool(0.02),
+        &at(p.x, p.y, p.z),
+        &still(),
+    );
     assert!((c.depth - 0.015).abs() <= ROTATED, "depth {}", c.depth);
     assert_vec(&c.normal, &n, ROTATED);
     let q = Point3::new(0.2, -0.1, 0.5) + n * 0.1201;
@@ -331,10 +395,19 @@ fn ball_on_capsule_cap() {
 /// along −z): depth 3 cm, normal −z.
 #[test]
 fn point_in_capsule() {
-    let c = hit(&test_capsule(), &ToolShape::point(), &at(0.2, 0.0, 0.43), &still());
+    let c = hit(
+        &test_capsule(),
+        &ToolShape::point(),
+        &at(0.2, 0.0, 0.43),
+        &still(),
+    );
     assert!((c.depth - 0.03).abs() <= ROTATED, "depth {}", c.depth);
     assert_vec(&c.normal, &-Vector3::z(), ROTATED);
-    miss(&test_capsule(), &ToolShape::point(), &at(0.2, 0.0, 0.4 - 1e-9));
+    miss(
+        &test_capsule(),
+        &ToolShape::point(),
+        &at(0.2, 0.0, 0.4 - 1e-9),
+    );
 }
 
 /// Ball tool centred exactly on the capsule's cylindrical surface (axis-
@@ -356,11 +429,20 @@ fn ball_centred_on_capsule_surface() {
 fn error_on_nan_input() {
     let wall = paper::wall();
     let tool = ToolShape::point();
-    let non_finite = |r: Result<Option<Contact>, ContactError>| {
-        matches!(r, Err(ContactError::NonFinite { .. }))
-    };
-    assert!(non_finite(contact(&wall, &tool, &at(f64::NAN, 0.0, 0.0), &still())));
-    assert!(non_finite(contact(&wall, &tool, &at(1.3, 0.0, f64::INFINITY), &still())));
+    let non_finite =
+        |r: Result<Option<Contact>, ContactError>| matches!(r, Err(ContactError::NonFinite { .. }));
+    assert!(non_finite(contact(
+        &wall,
+        &tool,
+        &at(f64::NAN, 0.0, 0.0),
+        &still()
+    )));
+    assert!(non_finite(contact(
+        &wall,
+        &tool,
+        &at(1.3, 0.0, f64::INFINITY),
+        &still()
+    )));
     let v = Vector3::new(0.0, f64::NAN, 0.0);
     assert!(non_finite(contact(&wall, &tool, &at(1.3, 0.0, 0.0), &v)));
     // NaN in the rotation.
@@ -376,7 +458,12 @@ fn error_on_nan_input() {
     ));
     // Every shape kind, with a NaN pose.
     for env in [test_box(), test_ball(), test_capsule()] {
-        assert!(non_finite(contact(&env, &ball_tool(0.01), &at(f64::NAN, 0.0, 0.0), &still())));
+        assert!(non_finite(contact(
+            &env,
+            &ball_tool(0.01),
+            &at(f64::NAN, 0.0, 0.0),
+            &still()
+        )));
     }
 }
 
@@ -384,7 +471,12 @@ fn error_on_nan_input() {
 /// error, never as a NaN contact.
 #[test]
 fn overflowing_result_is_an_error_or_no_contact() {
-    let r = contact(&test_ball(), &ball_tool(0.01), &at(1e308, 1e308, 1e308), &still());
+    let r = contact(
+        &test_ball(),
+        &ball_tool(0.01),
+        &at(1e308, 1e308, 1e308),
+        &still(),
+    );
     match r {
         Ok(None) | Err(ContactError::NonFinite { .. }) => {}
         other => panic!("unexpected {other:?}"),

@@ -1,0 +1,102 @@
+//! The hot path does not allocate.
+//!
+//! A counting global allocator (per thread, so the test harness's own
+//! threads do not interfere) checks that [`Environment::query_into`],
+//! [`Environment::wrench`] and [`contact`] perform zero heap allocations,
+//! for every shape kind, both tool kinds, in and out of contact.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use mrimp_contact::{contact, paper, ContactLaw, EnvShape, Environment, ShapeContact, ToolShape};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to `System`; the counter is a const-initialised
+// thread-local `Cell`, which does not allocate.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+#[test]
+fn queries_do_not_allocate() {
+    let rot = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.7);
+    let mut env = Environment::with_capacity(5);
+    env.push(paper::wall(), paper::law());
+    let law = ContactLaw::new(1.0e4, 50.0).expect("valid");
+    let bx = EnvShape::cuboid(
+        Vector3::new(0.2, 0.1, 0.05),
+        Isometry3::from_parts(Translation3::new(1.0, 0.5, 0.3), rot),
+    );
+    env.push(bx.expect("valid"), law);
+    env.push(
+        EnvShape::ball(0.3, Point3::new(1.1, 0.6, 0.3)).expect("valid"),
+        law,
+    );
+    let cap = EnvShape::capsule(
+        0.4,
+        0.1,
+        Isometry3::from_parts(Translation3::new(1.2, 0.4, 0.3), rot),
+    );
+    env.push(cap.expect("valid"), law);
+    let tools = [
+        ToolShape::point(),
+        ToolShape::ball(0.02, Isometry3::translation(0.0, 0.0, 0.05)).expect("valid"),
+    ];
+    let mut buf = vec![ShapeContact::default(); env.len()];
+    let v = Vector3::new(0.1, -0.2, 0.05);
+
+    let before = allocations();
+    let mut contacts = 0;
+    for tool in &tools {
+        for k in 0..200 {
+            let s = k as f64 / 200.0;
+            let pose = Isometry3::translation(0.8 + 0.6 * s, 0.3 + 0.4 * s, 0.2 + 0.2 * s);
+            let summary = env.query_into(tool, &pose, &v, &mut buf).expect("query");
+            contacts += summary.count;
+            let again = env.wrench(tool, &pose, &v).expect("query");
+            assert_eq!(again, summary);
+            for id in 0..env.len() {
+                let Some((shape, _)) = env.get(id) else {
+                    continue;
+                };
+                let _ = contact(shape, tool, &pose, &v).expect("query");
+            }
+        }
+    }
+    let after = allocations();
+    assert_eq!(after - before, 0, "the hot path allocated");
+    // Self-check: the counter does see an allocation on this thread.
+    let boxed = std::hint::black_box(Box::new(1u64));
+    assert!(allocations() > after, "counting allocator is not counting");
+    drop(boxed);
+    // The sweep really did exercise contacts.
+    assert!(contacts > 100, "only {contacts} contacts");
+}
