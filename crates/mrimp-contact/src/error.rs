@@ -13,7 +13,8 @@ pub enum ContactError {
         /// Which input.
         what: &'static str,
     },
-    /// A pose's rotation quaternion is not unit (|‖q‖² − 1| > 1e-9).
+    /// A pose's rotation quaternion is not unit
+    /// (`|‖q‖² − 1| >` [`crate::shapes::UNIT_NORM_TOLERANCE`]).
     #[error("rotation of {what} is not a unit quaternion (|q|^2 = {norm_squared})")]
     NonUnitRotation {
         /// Which pose.

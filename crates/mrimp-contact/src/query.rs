@@ -29,7 +29,7 @@
 //!   projection of the tool centre onto the box (clamping, or the nearest
 //!   face when inside) followed by `dist − r`,
 //! * capsule: the tool centre is projected onto the capsule's axis segment
-//!   (closed form) and the problem becomes ball–ball.
+//!   (a clamp of its local z) and the problem becomes ball–ball.
 //!
 //! So for `r = 0` the contact query performs exactly the point-projection
 //! query one would otherwise write by hand, with the same rounding, while
@@ -37,6 +37,19 @@
 //! normals on the measure-zero sets where the projection direction is
 //! undefined). Depth is exact up to the rounding of the coordinates, i.e.
 //! ~1e-16 m near 1.29 m.
+//!
+//! # Degenerate configurations
+//!
+//! Where the nearest surface point is not unique the normal is a valid but
+//! arbitrary choice, and the depth is still exact:
+//!
+//! * tool point exactly at a ball's centre: the ball's local +x;
+//! * tool point on a capsule's axis: a direction perpendicular to the axis
+//!   (the capsule's local +x when exactly on it; the capsule is solved in
+//!   its own frame so rounding never tilts the normal towards the axis);
+//! * tool point inside a box equidistant from several faces, or ball-tool
+//!   centre exactly on a box edge or corner: the normal of the face of the
+//!   lowest axis among them (x before y before z).
 //!
 //! The capsule is not handed to parry as a `Capsule`: for a ball whose
 //! centre lies exactly on the capsule's cylindrical surface parry 0.31 falls
@@ -46,8 +59,8 @@
 
 use nalgebra::{Isometry3, Point3, UnitVector3, Vector3};
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::query::{self, PointQuery};
-use parry3d_f64::shape::{Ball, Cuboid, HalfSpace, Segment};
+use parry3d_f64::query;
+use parry3d_f64::shape::{Ball, Cuboid, HalfSpace};
 
 use crate::convert::{
     point_from_parry, point_to_parry, pose_to_parry, unit_from_parry, vector_to_parry,
@@ -142,14 +155,27 @@ pub(crate) fn contact_at(
             half_height,
             radius: r,
         } => {
-            let axis = Segment::new(
-                Vector::new(0.0, 0.0, -half_height),
-                Vector::new(0.0, 0.0, half_height),
-            );
+            // Solved in the capsule's frame, where the nearest axis point
+            // is `(0, 0, clamp(z))`: the offset from the axis then has an
+            // exactly zero axial component on the cylindrical part. (parry's
+            // `Segment` projection computes `a + t·(b − a)`, whose z is off
+            // by rounding, which tilts the normal towards the axis when the
+            // tool point is within rounding of the axis.)
             let local = env_pos.inverse_transform_point(center_p);
-            let nearest = axis.project_local_point(local, true).point;
-            let ball_pos = Pose::from_parts(env_pos * nearest, env_pos.rotation);
-            query::contact(&ball_pos, &Ball::new(r), &tool_pos, &tool_ball, 0.0)
+            let nearest = Vector::new(0.0, 0.0, local.z.clamp(-half_height, half_height));
+            query::contact(
+                &Pose::from_translation(nearest),
+                &Ball::new(r),
+                &Pose::from_translation(local),
+                &tool_ball,
+                0.0,
+            )
+            .map(|c| {
+                c.map(|mut c| {
+                    c.transform_by_mut(&env_pos, &env_pos);
+                    c
+                })
+            })
         }
     }
     .map_err(|_| ContactError::Unsupported)?;

@@ -9,8 +9,9 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, UnitVector3, Vec
 
 use crate::error::ContactError;
 
-/// Largest accepted deviation of a pose quaternion's squared norm from 1.
-pub const UNIT_QUATERNION_TOLERANCE: f64 = 1e-9;
+/// Largest accepted deviation from 1 of the squared norm of a pose's
+/// quaternion or of a half-space's unit normal.
+pub const UNIT_NORM_TOLERANCE: f64 = 1e-9;
 
 /// The geometry of an environment shape, in the shape's local frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,7 +61,7 @@ impl EnvShape {
             EnvGeometry::HalfSpace { outward_normal } => {
                 check_vector(outward_normal.as_ref(), "half-space normal")?;
                 let n2 = outward_normal.norm_squared();
-                if (n2 - 1.0).abs() > UNIT_QUATERNION_TOLERANCE {
+                if (n2 - 1.0).abs() > UNIT_NORM_TOLERANCE {
                     return Err(ContactError::DegenerateShape {
                         what: "half-space",
                         reason: "normal is not unit",
@@ -294,7 +295,7 @@ pub(crate) fn check_pose(pose: &Isometry3<f64>, what: &'static str) -> Result<()
         return Err(ContactError::NonFinite { what });
     }
     let norm_squared = q.norm_squared();
-    if (norm_squared - 1.0).abs() > UNIT_QUATERNION_TOLERANCE {
+    if (norm_squared - 1.0).abs() > UNIT_NORM_TOLERANCE {
         return Err(ContactError::NonUnitRotation { what, norm_squared });
     }
     Ok(())

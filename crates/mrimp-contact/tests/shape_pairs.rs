@@ -290,6 +290,25 @@ fn ball_centred_on_box_face() {
     assert_vec(&c.normal, &Vector3::y(), EXACT);
 }
 
+/// Ball-tool centre exactly on an edge or a corner of a box at the origin
+/// (exact coordinates): depth = r, and the normal is the face normal of the
+/// lowest axis meeting there (+x), a valid member of the normal cone.
+#[test]
+fn ball_centred_on_box_edge_or_corner() {
+    let bx =
+        EnvShape::cuboid(Vector3::new(0.25, 0.125, 0.5), Isometry3::identity()).expect("valid");
+    for (y, z) in [(0.125, 0.0), (0.125, 0.5), (-0.125, -0.5)] {
+        let c = hit(&bx, &ball_tool(0.02), &at(0.25, y, z), &still());
+        assert!((c.depth - 0.02).abs() <= EXACT);
+        assert_vec(&c.normal, &Vector3::x(), EXACT);
+    }
+    // Equidistant inside (exactly 1/16 m below both the +y and +z faces,
+    // binary-exact coordinates so the tie is exact): +y.
+    let c = hit(&bx, &ToolShape::point(), &at(0.0, 0.0625, 0.4375), &still());
+    assert_eq!(c.depth, 0.0625);
+    assert_vec(&c.normal, &Vector3::y(), EXACT);
+}
+
 /// Box rotated +90° about z (local x → world y): a point 1 cm inside the
 /// local +x face, i.e. at world y = 0.5 + 0.19, has depth 1 cm, normal +y.
 #[test]
@@ -419,6 +438,32 @@ fn ball_centred_on_capsule_surface() {
     let capsule = EnvShape::capsule(0.5, 0.1, Isometry3::identity()).expect("valid");
     let c = hit(&capsule, &ball_tool(0.02), &at(0.1, 0.0, 0.3), &still());
     assert!((c.depth - 0.02).abs() <= EXACT);
+    assert_vec(&c.normal, &Vector3::x(), EXACT);
+}
+
+/// Degenerate: point tool at the ball's centre (depth R, normal the ball's
+/// local +x) and on the rotated capsule's axis (depth = radius, normal
+/// perpendicular to the world-y axis even though rounding moves the tool
+/// point ~1e-17 m off the axis in an arbitrary direction).
+#[test]
+fn point_at_centre_or_on_axis_has_full_depth() {
+    let c = hit(&test_ball(), &ToolShape::point(), &along_u(0.0), &still());
+    assert!((c.depth - 0.3).abs() <= EXACT);
+    assert_vec(&c.normal, &Vector3::x(), EXACT);
+    for y in [-0.05, 0.1, 0.3, 0.65] {
+        let c = hit(
+            &test_capsule(),
+            &ToolShape::point(),
+            &at(0.2, y, 0.5),
+            &still(),
+        );
+        assert!((c.depth - 0.1).abs() <= ROTATED, "depth {}", c.depth);
+        assert!(c.normal.y.abs() <= ROTATED, "normal {:?}", c.normal);
+    }
+    // Exactly on the axis of an unrotated capsule: local +x.
+    let capsule = EnvShape::capsule(0.5, 0.1, at(1.0, 2.0, 3.0)).expect("valid");
+    let c = hit(&capsule, &ToolShape::point(), &at(1.0, 2.0, 3.2), &still());
+    assert!((c.depth - 0.1).abs() <= EXACT);
     assert_vec(&c.normal, &Vector3::x(), EXACT);
 }
 

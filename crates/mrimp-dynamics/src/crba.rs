@@ -16,6 +16,8 @@ pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d nalg
 /// As [`mass_matrix`], for kinematics already computed at the current `q`.
 pub fn mass_matrix_from_kinematics(model: &Model, data: &mut Data) {
     let n = model.nv();
+    // Entries between bodies on different branches stay zero.
+    data.mass_matrix.fill(0.0);
     data.composite.copy_from_slice(model.inertias());
     for i in (0..n).rev() {
         if let Some(p) = model.joint(i).parent {
@@ -34,15 +36,6 @@ pub fn mass_matrix_from_kinematics(model: &Model, data: &mut Data) {
             let dij = model.joint(j).motion_subspace().dot(&f);
             data.mass_matrix[(i, j)] = dij;
             data.mass_matrix[(j, i)] = dij;
-        }
-    }
-    // Entries between bodies on different branches are zero.
-    for i in 0..n {
-        for j in 0..i {
-            if !model.ancestors(i).contains(&j) {
-                data.mass_matrix[(i, j)] = 0.0;
-                data.mass_matrix[(j, i)] = 0.0;
-            }
         }
     }
 }

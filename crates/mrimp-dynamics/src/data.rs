@@ -49,6 +49,8 @@ pub struct Data {
     pub jacobian: Matrix6xX<f64>,
     /// Per-body regressor blocks (6×10), body coordinates.
     pub(crate) body_regressor: Vec<SMatrix<f64, 6, PARAMS_PER_BODY>>,
+    /// Joint motion subspaces in world coordinates.
+    pub(crate) world_subspace: Vec<Motion>,
     /// Inertial regressor Y (n × 10n) from [`crate::regressor`]; rows = joints.
     pub regressor: DMatrix<f64>,
     /// Voltage-level regressor Y_v (n × layout.num_parameters()) from
@@ -85,6 +87,7 @@ impl Data {
             ab_uu: vec![0.0; n],
             jacobian: Matrix6xX::zeros(n),
             body_regressor: vec![SMatrix::zeros(); n],
+            world_subspace: vec![Motion::ZERO; n],
             regressor: DMatrix::zeros(n, PARAMS_PER_BODY * n),
             voltage_regressor: DMatrix::zeros(n, layout.num_parameters()),
             voltage_layout: layout,

@@ -10,7 +10,7 @@ use crate::spatial::{Motion, Transform};
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
     assert_eq!(q.len(), model.nv(), "q has the wrong length");
     for (i, joint) in model.joints().iter().enumerate() {
-        let local = joint.transform(q[i]);
+        let local = model.joint_transform(i, q[i]);
         data.parent_x_body[i] = local;
         data.world_x_body[i] = match joint.parent {
             Some(p) => data.world_x_body[p].compose(&local),

@@ -6,7 +6,7 @@
 
 use std::fmt;
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use crate::drive::Drive;
 use crate::spatial::{rotation_axis_angle, Inertia, Motion, Transform, PARAMS_PER_BODY};
@@ -289,6 +289,7 @@ impl ModelBuilder {
             }
             ancestors.push(chain);
         }
+        let rotation_terms = joints.iter().map(RotationTerms::new).collect();
         Ok(Model {
             name: self.name,
             base_name: self.base_name,
@@ -298,6 +299,7 @@ impl ModelBuilder {
             gravity: self.gravity.unwrap_or(Vector3::new(0.0, 0.0, -9.81)),
             children,
             ancestors,
+            rotation_terms,
             drives: Vec::new(),
             armature: vec![0.0; n],
             rotor_damping: vec![0.0; n],
@@ -317,6 +319,8 @@ pub struct Model {
     children: Vec<Vec<usize>>,
     /// `ancestors[i]` = `[i, parent(i), …, root body]`.
     ancestors: Vec<Vec<usize>>,
+    /// Precomputed factors of each joint's rotation.
+    rotation_terms: Vec<RotationTerms>,
     drives: Vec<Drive>,
     /// Reflected rotor inertia J_m / r² per joint (eq. 7), zero without drives.
     armature: Vec<f64>,
@@ -324,7 +328,41 @@ pub struct Model {
     rotor_damping: Vec<f64>,
 }
 
+/// `P·Rot(axis, q) = P + sin q·(P K) + (1 − cos q)·(P K²)` with K = [axis]×, so that a joint
+/// transform costs two scalar-matrix products instead of building and multiplying a rotation.
+#[derive(Clone, Debug, PartialEq)]
+struct RotationTerms {
+    pk: Matrix3<f64>,
+    pk2: Matrix3<f64>,
+}
+
+impl RotationTerms {
+    fn new(joint: &Joint) -> Self {
+        let a = joint.axis;
+        let k = Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0);
+        let pk = joint.placement.rot * k;
+        Self { pk2: pk * k, pk }
+    }
+}
+
 impl Model {
+    /// `parent_X_body` of joint `i` at position `q` (same as [`Joint::transform`], faster).
+    #[inline]
+    pub fn joint_transform(&self, i: usize, q: f64) -> Transform {
+        let joint = &self.joints[i];
+        match joint.kind {
+            JointKind::Revolute => {
+                let t = &self.rotation_terms[i];
+                let (s, c) = q.sin_cos();
+                Transform {
+                    rot: joint.placement.rot + t.pk * s + t.pk2 * (1.0 - c),
+                    trans: joint.placement.trans,
+                }
+            }
+            JointKind::Prismatic => joint.transform(q),
+        }
+    }
+
     pub fn name(&self) -> &str {
         &self.name
     }

@@ -100,13 +100,20 @@ fn act_force_block(x: &crate::spatial::Transform, block: &Block) -> Block {
 }
 
 /// Row j, block i of Y = S_jᵀ (jX_i* Y_i) for every ancestor j of i; zero elsewhere.
+///
+/// Each body block is moved to world coordinates once; a row is then a dot product with the
+/// joint's world motion subspace, so no transform is repeated along the chain.
 fn assemble(model: &Model, data: &mut Data) {
     data.regressor.fill(0.0);
     for i in 0..model.nv() {
-        let mut block = data.body_regressor[i];
-        let mut j = i;
-        loop {
-            let s = model.joint(j).motion_subspace();
+        let s = model.joint(i).motion_subspace();
+        data.world_subspace[i] = data.world_x_body[i].act_motion(&s);
+        data.body_regressor[i] = act_force_block(&data.world_x_body[i], &data.body_regressor[i]);
+    }
+    for i in 0..model.nv() {
+        let block = &data.body_regressor[i];
+        for &j in model.ancestors(i) {
+            let s = &data.world_subspace[j];
             for c in 0..PARAMS_PER_BODY {
                 let col = block.column(c);
                 data.regressor[(j, PARAMS_PER_BODY * i + c)] = s.ang.x * col[0]
@@ -115,13 +122,6 @@ fn assemble(model: &Model, data: &mut Data) {
                     + s.lin.x * col[3]
                     + s.lin.y * col[4]
                     + s.lin.z * col[5];
-            }
-            match model.joint(j).parent {
-                Some(p) => {
-                    block = act_force_block(&data.parent_x_body[j], &block);
-                    j = p;
-                }
-                None => break,
             }
         }
     }

@@ -253,14 +253,22 @@ impl Transform {
 
     /// Spatial inertia given in b-coordinates → a-coordinates.
     pub fn act_inertia(&self, inertia: &Inertia) -> Inertia {
+        // I' = R I Rᵀ − ([Rh]×[p]× + [p]×[Rh]×) − m [p]×², expanded with
+        // [a]×[b]× = b aᵀ − (a·b) 1 so that only outer products remain.
         let rh = self.rot * inertia.first_moment;
-        let p = skew(&self.trans);
-        let rhx = skew(&rh);
+        let p = &self.trans;
+        let m = inertia.mass;
         let rotated = self.rot * inertia.rot_inertia * self.rot.transpose();
+        let cross_terms = p * rh.transpose() + rh * p.transpose() + p * p.transpose() * m;
+        let diag = 2.0 * p.dot(&rh) + m * p.norm_squared();
+        let mut rot_inertia = rotated - cross_terms;
+        rot_inertia[(0, 0)] += diag;
+        rot_inertia[(1, 1)] += diag;
+        rot_inertia[(2, 2)] += diag;
         Inertia {
-            mass: inertia.mass,
-            first_moment: rh + self.trans * inertia.mass,
-            rot_inertia: rotated - (rhx * p + p * rhx) - p * p * inertia.mass,
+            mass: m,
+            first_moment: rh + p * m,
+            rot_inertia,
         }
     }
 }

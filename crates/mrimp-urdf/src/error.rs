@@ -1,0 +1,245 @@
+//! The one error type of the crate: [`LoadError`] = the file it concerns + an [`ErrorKind`].
+
+use mrimp_dynamics::ModelError;
+use thiserror::Error;
+
+/// A URDF or motor sidecar that cannot be loaded.
+///
+/// `Display` reads `FILE: ELEMENT: what is wrong`, for example
+/// `robots/x.urdf: joint 'elbow': child link 'link9' does not exist`.
+#[derive(Debug, Error)]
+#[error("{file}: {kind}")]
+pub struct LoadError {
+    /// The file (or the `source` name given to the `parse_*_str` functions).
+    pub file: String,
+    /// What is wrong, naming the element or field.
+    pub kind: ErrorKind,
+}
+
+impl LoadError {
+    pub(crate) fn new(file: &str, kind: ErrorKind) -> Self {
+        Self {
+            file: file.to_owned(),
+            kind,
+        }
+    }
+}
+
+/// A position in a text file, 1-based.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TextPos {
+    pub line: usize,
+    pub column: usize,
+}
+
+impl std::fmt::Display for TextPos {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {}, column {}", self.line, self.column)
+    }
+}
+
+/// Formats an optional position as ` (line L, column C)`.
+pub(crate) struct At(pub Option<TextPos>);
+
+impl std::fmt::Display for At {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            Some(p) => write!(f, " ({p})"),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Where a drive value came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValueOrigin {
+    /// The joint's own entry under `joints:`.
+    Entry,
+    /// The `defaults:` block.
+    Defaults,
+}
+
+impl std::fmt::Display for ValueOrigin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ValueOrigin::Entry => f.write_str("the joint's entry"),
+            ValueOrigin::Defaults => f.write_str("defaults:"),
+        }
+    }
+}
+
+fn quoted(names: &[String]) -> String {
+    names
+        .iter()
+        .map(|n| format!("'{n}'"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// What is wrong with a file. Every variant names the element (link, joint, field) concerned.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    // ---- files -------------------------------------------------------------------------------
+    /// The file cannot be read.
+    #[error("cannot read the {what}: {error}")]
+    Io {
+        /// `"URDF file"` or `"motor sidecar"`.
+        what: &'static str,
+        error: std::io::Error,
+    },
+
+    // ---- URDF ------------------------------------------------------------------------------
+    /// urdf-rs could not parse the XML (or a required attribute/element is missing).
+    #[error("malformed URDF: {message}")]
+    Xml { message: String },
+    /// The URDF has no `<link>`.
+    #[error("the URDF has no <link>")]
+    NoLinks,
+    /// Two links share a name.
+    #[error("link '{link}' is defined twice")]
+    DuplicateLink { link: String },
+    /// Two joints share a name.
+    #[error("joint '{joint}' is defined twice")]
+    DuplicateJoint { joint: String },
+    /// A joint refers to a link that is not defined.
+    #[error("joint '{joint}': {role} link '{link}' does not exist")]
+    UnknownLink {
+        joint: String,
+        /// `"parent"` or `"child"`.
+        role: &'static str,
+        link: String,
+    },
+    /// A link is the child of two joints (a URDF is a tree).
+    #[error("link '{link}' is the child of two joints, '{first}' and '{second}'")]
+    TwoParents {
+        link: String,
+        first: String,
+        second: String,
+    },
+    /// The joints form a closed loop.
+    #[error("the joints form a cycle: {}", describe_cycle(.links, .joints))]
+    Cycle {
+        /// Links along the cycle, each the parent of the next (the last is the parent of the first).
+        links: Vec<String>,
+        /// `joints[i]` connects `links[i]` to `links[i + 1]` (cyclically).
+        joints: Vec<String>,
+    },
+    /// More than one link is no joint's child.
+    #[error(
+        "several root links (links that are no joint's child): {}; a URDF tree has exactly one",
+        quoted(.roots)
+    )]
+    SeveralRoots { roots: Vec<String> },
+    /// A joint type this crate does not model.
+    #[error(
+        "joint '{joint}': joint type '{kind}' is not supported (only revolute, continuous, \
+         prismatic and fixed)"
+    )]
+    UnsupportedJoint { joint: String, kind: String },
+    /// A number that must be finite is NaN or infinite.
+    #[error("{element} {field}: {value} is not a finite number")]
+    NotFinite {
+        /// e.g. `link 'link1'` or `joint 'elbow'`.
+        element: String,
+        /// e.g. `<inertial><mass value>`.
+        field: String,
+        value: f64,
+    },
+    /// A link with negative mass.
+    #[error("link '{link}' <inertial><mass value>: mass {mass} is negative")]
+    NegativeMass { link: String, mass: f64 },
+    /// A rotational inertia that no rigid body can have.
+    #[error(
+        "link '{link}' <inertial><inertia>: {problem} (principal moments {:.6e}, {:.6e}, \
+         {:.6e} kg·m²)",
+        .principal_moments[0], .principal_moments[1], .principal_moments[2]
+    )]
+    BadInertia {
+        link: String,
+        /// "not positive definite" or the violated triangle inequality.
+        problem: String,
+        /// Ascending.
+        principal_moments: [f64; 3],
+    },
+    /// A moving joint with a zero axis.
+    #[error("joint '{joint}' <axis xyz>: the axis is zero")]
+    ZeroAxis { joint: String },
+    /// Inconsistent `<limit>` values.
+    #[error("joint '{joint}' <limit>: {problem}")]
+    BadLimits { joint: String, problem: String },
+    /// A negative `<dynamics>` coefficient.
+    #[error("joint '{joint}' <dynamics {field}>: {value} is negative")]
+    NegativeDynamics {
+        joint: String,
+        field: &'static str,
+        value: f64,
+    },
+    /// A moving joint whose subtree has no mass and no inertia about its axis.
+    #[error(
+        "joint '{joint}' (child link '{link}') moves no mass and no inertia about its axis: \
+         its subtree is massless, so the mass matrix would be singular"
+    )]
+    MasslessSubtree { joint: String, link: String },
+    /// Any other model error of `ModelBuilder::build` or `Model::with_drives`.
+    #[error("{0}")]
+    Model(ModelError),
+
+    // ---- motor sidecar ---------------------------------------------------------------------
+    /// The YAML reader rejected the file: syntax, a wrong type, an unknown or duplicated field.
+    /// `context` names the block (`joint 'elbow'`, `defaults:`) when known; `message` carries the
+    /// line, column and a snippet.
+    #[error("{}{message}", context.as_ref().map(|c| format!("{c}: ")).unwrap_or_default())]
+    Yaml {
+        context: Option<String>,
+        message: String,
+    },
+    /// An entry under `joints:` names no moving joint of the model.
+    #[error(
+        "joints: entry '{joint}'{}: the model has no moving joint of that name (moving joints: \
+         {})",
+        At(*.pos), .known.join(", ")
+    )]
+    UnknownDriveJoint {
+        joint: String,
+        pos: Option<TextPos>,
+        known: Vec<String>,
+    },
+    /// A moving joint without an entry under `joints:`.
+    #[error("joint '{joint}': no drive data (add an entry '{joint}:' under joints:)")]
+    MissingDrive { joint: String },
+    /// A drive field given neither in the joint's entry nor in `defaults:`.
+    #[error("joint '{joint}': field '{field}' ({symbol}) is missing in its entry and in defaults:")]
+    MissingDriveField {
+        joint: String,
+        field: &'static str,
+        symbol: &'static str,
+    },
+    /// A drive value outside its range (Drive::validate).
+    #[error(
+        "joint '{joint}': field '{field}' ({symbol}) = {value} from {origin}{} is invalid: it \
+         must be a finite number {constraint}",
+        At(*.pos)
+    )]
+    BadDrive {
+        joint: String,
+        field: &'static str,
+        symbol: &'static str,
+        value: f64,
+        origin: ValueOrigin,
+        pos: Option<TextPos>,
+        /// `"> 0"` or `"≥ 0"`.
+        constraint: &'static str,
+    },
+}
+
+fn describe_cycle(links: &[String], joints: &[String]) -> String {
+    let mut s = String::new();
+    for (l, j) in links.iter().zip(joints) {
+        s.push_str(&format!("link '{l}' -> joint '{j}' -> "));
+    }
+    if let Some(first) = links.first() {
+        s.push_str(&format!("link '{first}'"));
+    }
+    s
+}

@@ -1,0 +1,287 @@
+//! URDF text → [`Model`]: parse with urdf-rs, validate, merge fixed joints, build.
+
+use mrimp_dynamics::{
+    Frame, Inertia, Joint, JointKind, JointLimits, Model, ModelBuilder, ModelError, Transform,
+};
+use nalgebra::Vector3;
+use urdf_rs::JointType;
+
+use crate::error::{ErrorKind, LoadError};
+use crate::inertia::{check_finite, link_inertia};
+use crate::tree::Tree;
+
+/// Parses URDF text into a [`Model`] (without drives) and the loader's warnings.
+///
+/// `source` names the file in error messages. Bodies are numbered in URDF tree order (see the
+/// crate documentation), fixed joints are merged into their parent body, and every link becomes
+/// a frame named after it.
+pub fn parse_urdf_str(xml: &str, source: &str) -> Result<(Model, Vec<String>), LoadError> {
+    let err = |kind| LoadError::new(source, kind);
+    let robot = urdf_rs::read_from_string(xml).map_err(|e| {
+        let message = e.to_string();
+        let message = message
+            .strip_prefix("custom: ")
+            .map(str::to_owned)
+            .unwrap_or(message);
+        err(ErrorKind::Xml { message })
+    })?;
+    build(&robot).map_err(err)
+}
+
+fn build(robot: &urdf_rs::Robot) -> Result<(Model, Vec<String>), ErrorKind> {
+    for link in &robot.links {
+        check_finite(link)?;
+    }
+    let mut kinds = Vec::with_capacity(robot.joints.len());
+    for joint in &robot.joints {
+        check_joint_finite(joint)?;
+        kinds.push(joint_kind(joint)?);
+    }
+    let link_names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    let ends: Vec<(&str, &str, &str)> = robot
+        .joints
+        .iter()
+        .map(|j| {
+            (
+                j.name.as_str(),
+                j.parent.link.as_str(),
+                j.child.link.as_str(),
+            )
+        })
+        .collect();
+    let tree = Tree::new(&link_names, &ends)?;
+    let inertias = robot
+        .links
+        .iter()
+        .map(link_inertia)
+        .collect::<Result<Vec<Inertia>, _>>()?;
+
+    let mut warnings = Vec::new();
+    // Where each link sits: (body, body_X_link); links rigidly attached to the base have body None.
+    let mut place: Vec<(Option<usize>, Transform)> =
+        vec![(None, Transform::IDENTITY); robot.links.len()];
+    let mut bodies: Vec<(Joint, Inertia)> = Vec::new();
+    let mut frames = vec![Frame {
+        name: robot.links[tree.root].name.clone(),
+        body: None,
+        placement: Transform::IDENTITY,
+    }];
+    for &j in &tree.order {
+        let uj = &robot.joints[j];
+        let (p, c) = tree.ends[j];
+        let (body, body_x_parent) = place[p];
+        let origin = Transform::from_xyz_rpy(*uj.origin.xyz, *uj.origin.rpy);
+        let body_x_child = body_x_parent.compose(&origin);
+        let child_name = robot.links[c].name.clone();
+        match kinds[j] {
+            None => {
+                // Fixed joint: the child is part of the parent's body. On the fixed base its
+                // mass never enters the dynamics.
+                if let Some(b) = body {
+                    bodies[b].1 += body_x_child.act_inertia(&inertias[c]);
+                }
+                place[c] = (body, body_x_child);
+                frames.push(Frame {
+                    name: child_name,
+                    body,
+                    placement: body_x_child,
+                });
+            }
+            Some(kind) => {
+                let joint = moving_joint(uj, kind, body, body_x_child, child_name.clone())?;
+                if let Some(m) = &uj.mimic {
+                    warnings.push(format!(
+                        "joint '{}' mimics joint '{}': loaded as an independent joint (the \
+                         <mimic> coupling is ignored)",
+                        uj.name, m.joint
+                    ));
+                }
+                warnings.extend(limit_warnings(uj, kind));
+                let index = bodies.len();
+                bodies.push((joint, inertias[c]));
+                place[c] = (Some(index), Transform::IDENTITY);
+                frames.push(Frame {
+                    name: child_name,
+                    body: Some(index),
+                    placement: Transform::IDENTITY,
+                });
+            }
+        }
+    }
+
+    let mut builder = ModelBuilder::new(robot.name.clone(), robot.links[tree.root].name.clone());
+    let body_names: Vec<(String, String)> = bodies
+        .iter()
+        .map(|(j, _)| (j.name.clone(), j.body_name.clone()))
+        .collect();
+    for (joint, inertia) in bodies {
+        builder.add_joint(joint, inertia);
+    }
+    for frame in frames {
+        builder.add_frame(frame);
+    }
+    let model = builder.build().map_err(|e| match e {
+        ModelError::MasslessSubtree { joint } => {
+            let link = body_names
+                .iter()
+                .find(|(j, _)| *j == joint)
+                .map(|(_, l)| l.clone())
+                .unwrap_or_default();
+            ErrorKind::MasslessSubtree { joint, link }
+        }
+        other => ErrorKind::Model(other),
+    })?;
+    Ok((model, warnings))
+}
+
+/// `Some(kind)` for a moving joint, `None` for a fixed one, an error for the unsupported types.
+fn joint_kind(joint: &urdf_rs::Joint) -> Result<Option<JointKind>, ErrorKind> {
+    match joint.joint_type {
+        JointType::Revolute | JointType::Continuous => Ok(Some(JointKind::Revolute)),
+        JointType::Prismatic => Ok(Some(JointKind::Prismatic)),
+        JointType::Fixed => Ok(None),
+        JointType::Floating | JointType::Planar | JointType::Spherical => {
+            Err(ErrorKind::UnsupportedJoint {
+                joint: joint.name.clone(),
+                kind: format!("{:?}", joint.joint_type).to_lowercase(),
+            })
+        }
+    }
+}
+
+fn check_joint_finite(joint: &urdf_rs::Joint) -> Result<(), ErrorKind> {
+    let l = &joint.limit;
+    let d = joint.dynamics.clone().unwrap_or_default();
+    let finite: [(&str, &[f64]); 5] = [
+        ("<origin xyz>", &joint.origin.xyz[..]),
+        ("<origin rpy>", &joint.origin.rpy[..]),
+        ("<axis xyz>", &joint.axis.xyz[..]),
+        ("<dynamics damping>", &[d.damping]),
+        ("<dynamics friction>", &[d.friction]),
+    ];
+    let not_finite = |field: &str, value| ErrorKind::NotFinite {
+        element: format!("joint '{}'", joint.name),
+        field: field.to_owned(),
+        value,
+    };
+    for (field, values) in finite {
+        if let Some(&v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(not_finite(field, v));
+        }
+    }
+    // Limits may be infinite (unlimited; URDF 1.2 writes omitted limits so), never NaN.
+    for (field, v) in [
+        ("<limit lower>", l.lower),
+        ("<limit upper>", l.upper),
+        ("<limit velocity>", l.velocity),
+        ("<limit effort>", l.effort),
+    ] {
+        if v.is_nan() {
+            return Err(not_finite(field, v));
+        }
+    }
+    Ok(())
+}
+
+/// True when the joint had no `<limit>` element (urdf-rs then reports all zeros).
+fn limit_absent(joint: &urdf_rs::Joint) -> bool {
+    joint.limit == urdf_rs::JointLimit::default()
+}
+
+fn limits(joint: &urdf_rs::Joint) -> Result<JointLimits, ErrorKind> {
+    let l = &joint.limit;
+    if limit_absent(joint) {
+        return Ok(JointLimits::UNLIMITED);
+    }
+    let bad = |problem: String| ErrorKind::BadLimits {
+        joint: joint.name.clone(),
+        problem,
+    };
+    for (name, v) in [("velocity", l.velocity), ("effort", l.effort)] {
+        if v < 0.0 {
+            return Err(bad(format!("{name} {v} is negative")));
+        }
+    }
+    if joint.joint_type == JointType::Continuous {
+        return Ok(JointLimits {
+            velocity: l.velocity,
+            effort: l.effort,
+            ..JointLimits::UNLIMITED
+        });
+    }
+    if l.lower > l.upper {
+        return Err(bad(format!(
+            "lower {} is greater than upper {}",
+            l.lower, l.upper
+        )));
+    }
+    Ok(JointLimits {
+        lower: l.lower,
+        upper: l.upper,
+        velocity: l.velocity,
+        effort: l.effort,
+    })
+}
+
+fn limit_warnings(joint: &urdf_rs::Joint, kind: JointKind) -> Option<String> {
+    if joint.joint_type == JointType::Continuous {
+        return None;
+    }
+    let what = match kind {
+        JointKind::Revolute => "revolute",
+        JointKind::Prismatic => "prismatic",
+    };
+    if limit_absent(joint) {
+        return Some(format!(
+            "joint '{}': {what} joint without <limit>: loaded as unlimited",
+            joint.name
+        ));
+    }
+    (joint.limit.lower == 0.0 && joint.limit.upper == 0.0).then(|| {
+        format!(
+            "joint '{}': <limit> lower = upper = 0 (the URDF default when they are omitted): \
+             the joint has no range of motion",
+            joint.name
+        )
+    })
+}
+
+fn moving_joint(
+    joint: &urdf_rs::Joint,
+    kind: JointKind,
+    parent: Option<usize>,
+    placement: Transform,
+    body_name: String,
+) -> Result<Joint, ErrorKind> {
+    let axis = Vector3::from(*joint.axis.xyz);
+    let norm = axis.norm();
+    if norm < 1e-12 {
+        return Err(ErrorKind::ZeroAxis {
+            joint: joint.name.clone(),
+        });
+    }
+    let dynamics = joint.dynamics.clone().unwrap_or_default();
+    for (field, value) in [
+        ("damping", dynamics.damping),
+        ("friction", dynamics.friction),
+    ] {
+        if value < 0.0 {
+            return Err(ErrorKind::NegativeDynamics {
+                joint: joint.name.clone(),
+                field,
+                value,
+            });
+        }
+    }
+    Ok(Joint {
+        name: joint.name.clone(),
+        body_name,
+        kind,
+        axis: axis / norm,
+        parent,
+        placement,
+        limits: limits(joint)?,
+        damping: dynamics.damping,
+        friction: dynamics.friction,
+    })
+}
