@@ -47,6 +47,8 @@ pub struct Data {
     /// Frame Jacobian (6×n, rows: angular then linear, world-aligned) from
     /// [`crate::jacobian::frame_jacobian`].
     pub jacobian: Matrix6xX<f64>,
+    /// Its time derivative J̇ (6×n) from [`crate::jacobian::frame_jacobian_time_derivative`].
+    pub jacobian_dot: Matrix6xX<f64>,
     /// Per-body regressor blocks (6×10), body coordinates.
     pub(crate) body_regressor: Vec<SMatrix<f64, 6, PARAMS_PER_BODY>>,
     /// Joint motion subspaces in world coordinates.
@@ -86,6 +88,7 @@ impl Data {
             ab_d: vec![0.0; n],
             ab_uu: vec![0.0; n],
             jacobian: Matrix6xX::zeros(n),
+            jacobian_dot: Matrix6xX::zeros(n),
             body_regressor: vec![SMatrix::zeros(); n],
             world_subspace: vec![Motion::ZERO; n],
             regressor: DMatrix::zeros(n, PARAMS_PER_BODY * n),

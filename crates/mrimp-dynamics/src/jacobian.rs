@@ -76,3 +76,45 @@ pub fn frame_velocity(model: &Model, data: &Data, frame_id: usize) -> (Vector3<f
     let rot = data.world_x_body[body].rot * frame.placement.rot;
     (rot * v.ang, rot * v.lin)
 }
+
+/// Time derivative J̇(q, q̇) of the world-aligned frame Jacobian, into `data.jacobian_dot`
+/// (6×n, same layout as [`frame_jacobian`]); also leaves J(q) in `data.jacobian`.
+///
+/// Column j of J for a revolute joint is `(a_j, a_j × (p − o_j))` with `a_j` the world axis and
+/// `o_j` the joint origin; since `ȧ_j = ω_j × a_j` (ω_j the angular velocity of body j),
+/// `d/dt col_j = (ω_j × a_j, (ω_j × a_j) × (p − o_j) + a_j × (ṗ − ȯ_j))`; a prismatic column
+/// `(0, a_j)` has derivative `(0, ω_j × a_j)`. Overwrites kinematics and `data.v`.
+pub fn frame_jacobian_time_derivative(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    frame_id: usize,
+) {
+    crate::rnea::body_velocities(model, data, q, qd);
+    frame_jacobian_from_kinematics(model, data, frame_id);
+    data.jacobian_dot.fill(0.0);
+    let Some(body) = model.frame(frame_id).body else {
+        return;
+    };
+    let origin = frame_placement(model, data, frame_id).trans;
+    let (_, origin_velocity) = frame_velocity(model, data, frame_id);
+    for &j in model.ancestors(body) {
+        let x = &data.world_x_body[j];
+        let axis = x.rot * model.joint(j).axis;
+        // world angular velocity of body j and world velocity of its origin
+        let omega = x.rot * data.v[j].ang;
+        let joint_origin_velocity = x.rot * data.v[j].lin;
+        let axis_dot = omega.cross(&axis);
+        let (ang, lin) = match model.joint(j).kind {
+            JointKind::Revolute => (
+                axis_dot,
+                axis_dot.cross(&(origin - x.trans))
+                    + axis.cross(&(origin_velocity - joint_origin_velocity)),
+            ),
+            JointKind::Prismatic => (Vector3::zeros(), axis_dot),
+        };
+        data.jacobian_dot.fixed_view_mut::<3, 1>(0, j).copy_from(&ang);
+        data.jacobian_dot.fixed_view_mut::<3, 1>(3, j).copy_from(&lin);
+    }
+}

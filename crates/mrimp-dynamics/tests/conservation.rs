@@ -62,6 +62,8 @@ fn base_regressor_reproduces_full_regressor() {
         let mut data = Data::new(&model);
         let inertial = BaseParameters::inertial(&model, 30, seed);
         let voltage = BaseParameters::voltage(&model, 30, seed);
+        let regrouped = BaseParameters::voltage_regrouped(&model, 30, seed);
+        assert_eq!(regrouped.rank(), voltage.rank(), "{}: rank depends on the method", model.name());
         assert!(inertial.rank() < model.num_inertial_parameters());
         let pi = inertial_parameters(&model);
         let p = voltage_parameters(&model);
@@ -80,6 +82,10 @@ fn base_regressor_reproduces_full_regressor() {
             voltage.reduce_into(&yv, &mut yvb);
             let err = (&yv * &p - yvb * &beta_v).amax() / (1.0 + (&yv * &p).amax());
             assert!(err < 1e-9, "{}: voltage base regressor off by {err}", model.name());
+            let mut yrb = DMatrix::zeros(n, regrouped.rank());
+            regrouped.reduce_into(&yv, &mut yrb);
+            let err = (&yv * &p - yrb * regrouped.base_values(&p)).amax() / (1.0 + (&yv * &p).amax());
+            assert!(err < 1e-8, "{}: regrouped base regressor off by {err}", model.name());
         }
     }
 }

@@ -251,3 +251,27 @@ fn jdot_qdot_matches_finite_differences() {
         assert!(err < FD_TOL, "{}: J̇q̇ vs finite differences: {err}", model.name());
     }
 }
+
+#[test]
+fn jacobian_time_derivative_matches_finite_differences() {
+    use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
+    for model in models() {
+        let mut data = Data::new(&model);
+        let tool = model.frame_index("tool").expect("tool frame");
+        let (q, qd, _) = random_state(&model, &mut rng(12));
+        frame_jacobian_time_derivative(&model, &mut data, &q, &qd, tool);
+        let jdot = DMatrix::from_column_slice(6, model.nv(), data.jacobian_dot.as_slice());
+        frame_jacobian(&model, &mut data, &add_scaled(&q, &qd, FD_STEP), tool);
+        let jp = DMatrix::from_column_slice(6, model.nv(), data.jacobian.as_slice());
+        frame_jacobian(&model, &mut data, &add_scaled(&q, &qd, -FD_STEP), tool);
+        let jm = DMatrix::from_column_slice(6, model.nv(), data.jacobian.as_slice());
+        let fd = (jp - jm) / (2.0 * FD_STEP);
+        let err = rel_err(&jdot, &fd);
+        assert!(err < FD_TOL, "{}: J̇ vs finite differences: {err}", model.name());
+        // and J̇·q̇ agrees with the bias acceleration
+        let (ang, lin) = frame_jdot_qdot(&model, &mut data, &q, &qd, tool);
+        let jdq = &jdot * DVector::from_column_slice(&qd);
+        let bias = DVector::from_column_slice(&[ang.x, ang.y, ang.z, lin.x, lin.y, lin.z]);
+        assert!(rel_err_v(&jdq, &bias) < ALGEBRAIC, "{}", model.name());
+    }
+}

@@ -192,3 +192,25 @@ fn base_parameters_of_the_two_link_arm() {
     let base = reduced * voltage.base_values(&voltage_parameters(&model));
     assert!((full - base).amax() < 1e-10);
 }
+
+#[test]
+fn regrouped_voltage_parameters_are_appendix_a() {
+    // The general generator, not two-link code: physical priority, then drop the first
+    // moments that are zero in the nominal model (my₁ = my₂ = 0).
+    let model = two_link();
+    let full = voltage_parameters(&model);
+    let base = BaseParameters::voltage_regrouped(&model, 40, 3).retain_nonzero(&full, 1e-9);
+    let values = base.base_values(&full);
+    let printed = [0.061538, 0.430769, 1.815385, 0.369231, 1.661538, 13.307692];
+    assert_eq!(base.rank(), 6, "{:?}", base.names);
+    for (k, (a, b)) in values.iter().zip(printed).enumerate() {
+        assert!((a - b).abs() < 5e-7, "P[{k}] = {a} ({}) vs printed {b}", base.names[k]);
+    }
+    // and the reduced regressor times P reproduces the full voltage-level model term
+    let mut data = Data::new(&model);
+    let (q, qd, qd_r, qdd_r) = ([0.3, -1.1], [0.5, 0.2], [-0.4, 1.0], [2.0, -1.0]);
+    let y = voltage_regressor(&model, &mut data, &q, &qd, &qd_r, &qdd_r).clone();
+    let mut yb = nalgebra::DMatrix::zeros(2, 6);
+    base.reduce_into(&y, &mut yb);
+    assert!((&y * &full - yb * values).amax() < 1e-10);
+}

@@ -10,18 +10,26 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 #[error("{file}: {kind}")]
 pub struct LoadError {
-    /// The file (or the `source` name given to the `parse_*_str` functions).
-    pub file: String,
-    /// What is wrong, naming the element or field.
-    pub kind: ErrorKind,
+    file: String,
+    kind: Box<ErrorKind>,
 }
 
 impl LoadError {
     pub(crate) fn new(file: &str, kind: ErrorKind) -> Self {
         Self {
             file: file.to_owned(),
-            kind,
+            kind: Box::new(kind),
         }
+    }
+
+    /// The file (or the `source` name given to the `parse_*_str` functions).
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// What is wrong, naming the element or field.
+    pub fn kind(&self) -> &ErrorKind {
+        &self.kind
     }
 }
 
