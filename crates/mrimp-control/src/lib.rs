@@ -5,9 +5,17 @@
 //! [`Measurement`] and writes the motor voltages that the plant holds until the next tick. It sees
 //! only measurements and its own nominal model — never the plant.
 
+pub mod fuzzy;
+pub mod impedance;
+pub mod linalg;
+pub mod reference_model;
 pub mod signals;
+pub mod trajectory;
 
+pub use impedance::{ConfigError, ImpedanceConfig, ImpedanceController, Leakage, Projection, TaskSpace, Variant};
+pub use reference_model::ImpedanceGains;
 pub use signals::Signals;
+pub use trajectory::AxisTrajectory;
 
 use std::fmt;
 

@@ -159,9 +159,8 @@ pub enum ErrorKind {
     NegativeMass { link: String, mass: f64 },
     /// A rotational inertia that no rigid body can have.
     #[error(
-        "link '{link}' <inertial><inertia>: {problem} (principal moments {:.6e}, {:.6e}, \
-         {:.6e} kg·m²)",
-        .principal_moments[0], .principal_moments[1], .principal_moments[2]
+        "link '{link}' <inertial><inertia>: {problem} (principal moments {}, {}, {} kg·m²)",
+        num(.principal_moments[0]), num(.principal_moments[1]), num(.principal_moments[2])
     )]
     BadInertia {
         link: String,
@@ -217,7 +216,9 @@ pub enum ErrorKind {
     #[error("joint '{joint}': no drive data (add an entry '{joint}:' under joints:)")]
     MissingDrive { joint: String },
     /// A drive field given neither in the joint's entry nor in `defaults:`.
-    #[error("joint '{joint}': field '{field}' ({symbol}) is missing in its entry and in defaults:")]
+    #[error(
+        "joint '{joint}': field '{field}' ({symbol}) is missing in its entry and in defaults:"
+    )]
     MissingDriveField {
         joint: String,
         field: &'static str,
@@ -241,6 +242,22 @@ pub enum ErrorKind {
     },
 }
 
+/// A number with about 6 significant digits, without an exponent where it reads well.
+pub(crate) fn num(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || (1e-3..1e6).contains(&a) {
+        let s = format!("{x:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" {
+            "0".to_owned()
+        } else {
+            s.to_owned()
+        }
+    } else {
+        format!("{x:.6e}")
+    }
+}
+
 fn describe_cycle(links: &[String], joints: &[String]) -> String {
     let mut s = String::new();
     for (l, j) in links.iter().zip(joints) {
@@ -250,4 +267,19 @@ fn describe_cycle(links: &[String], joints: &[String]) -> String {
         s.push_str(&format!("link '{first}'"));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    #[test]
+    fn numbers_read_well() {
+        assert_eq!(num(3.0), "3");
+        assert_eq!(num(0.9999999999999998), "1");
+        assert_eq!(num(-1.25), "-1.25");
+        assert_eq!(num(0.0), "0");
+        assert_eq!(num(-1e-20), "-1.000000e-20");
+        assert_eq!(num(2.5e-5), "2.500000e-5");
+    }
 }

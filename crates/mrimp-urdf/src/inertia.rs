@@ -3,7 +3,7 @@
 use mrimp_dynamics::{Inertia, Transform};
 use nalgebra::Matrix3;
 
-use crate::error::ErrorKind;
+use crate::error::{num, ErrorKind};
 
 /// Relative tolerance of the checks on the principal moments.
 pub const INERTIA_TOLERANCE: f64 = 1e-9;
@@ -56,8 +56,10 @@ fn check_tensor(link: &str, tensor: &Matrix3<f64>) -> Result<(), ErrorKind> {
     }
     if moments[0] + moments[1] < moments[2] - tol {
         return Err(bad(format!(
-            "the principal moments violate the triangle inequality ({:.6e} + {:.6e} < {:.6e})",
-            moments[0], moments[1], moments[2]
+            "the principal moments violate the triangle inequality: {} + {} < {}",
+            num(moments[0]),
+            num(moments[1]),
+            num(moments[2])
         )));
     }
     Ok(())

@@ -65,10 +65,7 @@ impl Tree {
 
         if let Some(cycle) = find_cycle(&parent_joint, &ends) {
             return Err(ErrorKind::Cycle {
-                links: cycle
-                    .iter()
-                    .map(|&j| links[ends[j].0].to_owned())
-                    .collect(),
+                links: cycle.iter().map(|&j| links[ends[j].0].to_owned()).collect(),
                 joints: cycle.iter().map(|&j| joints[j].0.to_owned()).collect(),
             });
         }
@@ -154,11 +151,7 @@ mod tests {
     #[test]
     fn cycle_is_reported_in_parent_to_child_order() {
         let links = ["base", "a", "b", "c"];
-        let joints = [
-            ("j0", "base", "a"),
-            ("j1", "b", "c"),
-            ("j2", "c", "b"),
-        ];
+        let joints = [("j0", "base", "a"), ("j1", "b", "c"), ("j2", "c", "b")];
         let msg = Tree::new(&links, &joints)
             .err()
             .map(|e| e.to_string())

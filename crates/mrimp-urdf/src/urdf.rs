@@ -23,6 +23,11 @@ pub fn parse_urdf_str(xml: &str, source: &str) -> Result<(Model, Vec<String>), L
             .strip_prefix("custom: ")
             .map(str::to_owned)
             .unwrap_or(message);
+        let message = if message == "No elements found" {
+            format!("{message} (the XML is not well-formed or has no root element)")
+        } else {
+            message
+        };
         err(ErrorKind::Xml { message })
     })?;
     build(&robot).map_err(err)

@@ -75,7 +75,9 @@ mod tests {
 
     #[test]
     fn errors_carry_line_column_and_the_source_name() {
-        let err = from_str::<Doc>("a: [1\n", "dir/x.yaml").err().map(|e| e.message);
+        let err = from_str::<Doc>("a: [1\n", "dir/x.yaml")
+            .err()
+            .map(|e| e.message);
         let msg = err.unwrap_or_default();
         assert!(msg.contains("line 1"), "{msg}");
         assert!(msg.contains("dir/x.yaml"), "{msg}");

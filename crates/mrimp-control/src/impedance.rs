@@ -1,0 +1,601 @@
+//! The voltage-based model-reference impedance controller with an adaptive fuzzy uncertainty
+//! estimator (Sections 3–5), for n joints and m task coordinates of a tool frame.
+//!
+//! Per tick, with the measurement at t and the controller's own nominal model:
+//! 1. x, J, J̇ of the selected task coordinates; ẋ = J q̇ (eq. 4);
+//! 2. reference model state (x_m, ẋ_m) and ẍ_m from eq. (26) with the measured F_e;
+//! 3. e = x − x_m (34), Ξ = ė + k₁e (33), ẋ_r = ẋ_m − k₁e (44), ẍ_r = ẍ_m − k₁ė (45);
+//! 4. q̇_r = J⁻¹ẋ_r (49), q̈_r = J⁻¹(ẍ_r − J̇q̇_r) (50);
+//! 5. voltage-level regressor Y(q, q̇, q̇_r, q̈_r) reduced to the adapted parameters (51);
+//! 6. fuzzy estimate μ̂ (18) from I_a, q̇ and v(t − ε);
+//! 7. robustifying term v₁ (59) and the control law (53);
+//! 8. adaptation laws (63)–(65) and the reference model advanced to t + T.
+//!
+//! [`Variant::Paper`] implements 7–8 as printed, feeding the task-space Ξ into joint-space
+//! voltages and adaptation laws. [`Variant::Consistent`] uses the joint-space sliding variable
+//! s = q̇ − q̇_r, for which the Lyapunov argument of `docs/controller.md` holds.
+
+use mrimp_dynamics::base_parameters::BaseParameters;
+use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
+use mrimp_dynamics::kinematics::frame_placement;
+use mrimp_dynamics::regressor::{voltage_parameters, voltage_regressor};
+use mrimp_dynamics::{Data, Model};
+use nalgebra::{DMatrix, DVector};
+
+use crate::fuzzy::{self, RULES};
+use crate::linalg::damped_right_inverse_apply;
+use crate::reference_model::{ImpedanceGains, ReferenceAxis};
+use crate::trajectory::AxisTrajectory;
+use crate::{ControlError, Controller, Measurement, Signals};
+
+/// Which form of the stability argument the law follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variant {
+    /// Eqs. (53), (59), (63)–(65) as printed (requires m = n).
+    Paper,
+    /// Joint-space sliding variable s = q̇ − q̇_r with the task gains mapped through J
+    /// (`docs/controller.md`).
+    Consistent,
+}
+
+/// σ-modification (leakage) rates; zero disables each.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Leakage {
+    /// Pulls P̂ towards P̂(0): `Ṗ̂ −= Γ σ_P (P̂ − P̂(0))`.
+    pub parameters: f64,
+    /// Pulls ψ̂ towards 0: `ψ̂̇ −= γ_f σ_ψ ψ̂`.
+    pub fuzzy: f64,
+    /// Pulls η̂ towards 0: `η̂̇ −= γ_η σ_η η̂`.
+    pub eta: f64,
+}
+
+/// Projection of P̂ onto a box, relative to P̂(0): each entry stays between
+/// `lower·|P̂₀|` and `upper·|P̂₀|` around its sign (e.g. 0.5 and 2.0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Projection {
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// Which task coordinates of the tool frame are controlled.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskSpace {
+    /// Frame index in the controller's model.
+    pub frame: usize,
+    /// World position coordinates (0 = x, 1 = y, 2 = z), m of them.
+    pub axes: Vec<usize>,
+}
+
+/// Every setting of the controller; sizes: m = `task.axes.len()`, n joints, p adapted
+/// parameters.
+#[derive(Clone, Debug)]
+pub struct ImpedanceConfig {
+    pub variant: Variant,
+    /// Control period T (s).
+    pub period: f64,
+    pub task: TaskSpace,
+    /// x_d per task axis (m).
+    pub trajectory: Vec<AxisTrajectory>,
+    /// M_R, B_R, K_R per task axis (m), eq. (25).
+    pub impedance: Vec<ImpedanceGains>,
+    /// k₁ (m), eq. (33).
+    pub k1: Vec<f64>,
+    /// k₂ (m), eq. (53).
+    pub k2: Vec<f64>,
+    /// Γ diagonal (p), eq. (63).
+    pub gamma: Vec<f64>,
+    /// γ_η, eq. (65).
+    pub gamma_eta: f64,
+    /// σ and δ of v₁, eq. (59).
+    pub sigma: f64,
+    pub delta: f64,
+    /// Delay ε of the fuzzy input v(t − ε) (s), a multiple of the period.
+    pub epsilon: f64,
+    /// γ_f, eq. (64).
+    pub gamma_f: f64,
+    /// σ_f of the membership functions, eqs. (13)–(15).
+    pub sigma_f: f64,
+    /// P̂(0) = scale·P(nominal), the paper's 1.1.
+    pub initial_parameter_scale: f64,
+    /// Regrouped parameters to adapt (from the nominal model), e.g.
+    /// `BaseParameters::voltage_regrouped(..).retain_nonzero(..)`.
+    pub parameters: BaseParameters,
+    /// Damping λ of the right inverse `Jᵀ(JJᵀ + λ²)⁻¹`; 0 = exact inverse.
+    pub jacobian_damping: f64,
+    /// Clip the commanded voltage to ±u_max of the nominal drives (Assumption 3).
+    pub saturate: bool,
+    pub fuzzy_enabled: bool,
+    pub adaptation_enabled: bool,
+    pub robust_enabled: bool,
+    pub leakage: Leakage,
+    pub projection: Option<Projection>,
+}
+
+/// A configuration error, naming the setting.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigError(pub String);
+
+impl std::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+struct SignalIndex {
+    x: usize,
+    x_d: usize,
+    x_m: usize,
+    e: usize,
+    xi: usize,
+    mu_hat: usize,
+    eta_hat: usize,
+    psi_norm: usize,
+    p_hat: usize,
+    v1: usize,
+    qd_r: usize,
+}
+
+/// The controller; see the module docs.
+pub struct ImpedanceController {
+    model: Model,
+    data: Data,
+    cfg: ImpedanceConfig,
+    reference: Vec<ReferenceAxis>,
+    p_hat: DVector<f64>,
+    p_initial: DVector<f64>,
+    p_lower: DVector<f64>,
+    p_upper: DVector<f64>,
+    /// ψ̂ (n × 27), row i = joint i.
+    psi: DMatrix<f64>,
+    eta: f64,
+    /// Voltage history for v(t − ε): column k mod d.
+    history: DMatrix<f64>,
+    delay_ticks: usize,
+    ticks: usize,
+    /// 1/row_scale: Λ of the consistent variant.
+    lambda: DVector<f64>,
+    voltage_limit: DVector<f64>,
+    // scratch, sized at construction
+    x: DVector<f64>,
+    xdot: DVector<f64>,
+    jac: DMatrix<f64>,
+    jac_dot: DMatrix<f64>,
+    e: DVector<f64>,
+    xi: DVector<f64>,
+    xr_dot: DVector<f64>,
+    xr_ddot: DVector<f64>,
+    qd_r: DVector<f64>,
+    qdd_r: DVector<f64>,
+    s: DVector<f64>,
+    task_tmp: DVector<f64>,
+    task_tmp2: DVector<f64>,
+    joint_tmp: DVector<f64>,
+    joint_tmp2: DVector<f64>,
+    jjt: DMatrix<f64>,
+    solve_tmp: DVector<f64>,
+    y_reduced: DMatrix<f64>,
+    y_fuzzy: DMatrix<f64>,
+    mu_hat: DVector<f64>,
+    v1: DVector<f64>,
+    p_rate: DVector<f64>,
+    signals: Signals,
+    idx: SignalIndex,
+}
+
+fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError(format!("{name} must be positive and finite, got {x}")))
+    }
+}
+
+fn non_negative(name: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError(format!("{name} must be ≥ 0 and finite, got {x}")))
+    }
+}
+
+impl ImpedanceController {
+    /// Builds the controller on its own nominal `model` (which must carry drives).
+    pub fn new(model: Model, cfg: ImpedanceConfig) -> Result<Self, ConfigError> {
+        let n = model.nv();
+        let m = cfg.task.axes.len();
+        if !model.has_drives() {
+            return Err(ConfigError("the controller's model needs drive data".into()));
+        }
+        if cfg.task.frame >= model.frames().len() {
+            return Err(ConfigError(format!("task frame index {} does not exist", cfg.task.frame)));
+        }
+        if m == 0 || m > n {
+            return Err(ConfigError(format!(
+                "task space has {m} coordinates for {n} joints: need 1 ≤ m ≤ n"
+            )));
+        }
+        if cfg.variant == Variant::Paper && m != n {
+            return Err(ConfigError(format!(
+                "variant 'paper' needs as many task coordinates as joints (m = n), got m = {m}, n = {n}"
+            )));
+        }
+        if let Some(&a) = cfg.task.axes.iter().find(|&&a| a > 2) {
+            return Err(ConfigError(format!("task axis {a} is not 0 (x), 1 (y) or 2 (z)")));
+        }
+        for (name, len) in [
+            ("trajectory", cfg.trajectory.len()),
+            ("impedance", cfg.impedance.len()),
+            ("k1", cfg.k1.len()),
+            ("k2", cfg.k2.len()),
+        ] {
+            if len != m {
+                return Err(ConfigError(format!("{name} has {len} entries for {m} task coordinates")));
+            }
+        }
+        let p = cfg.parameters.rank();
+        if cfg.gamma.len() != p {
+            return Err(ConfigError(format!("gamma has {} entries for {p} adapted parameters", cfg.gamma.len())));
+        }
+        for (k, t) in cfg.trajectory.iter().enumerate() {
+            t.validate().map_err(|e| ConfigError(format!("trajectory[{k}]: {e}")))?;
+        }
+        for (k, g) in cfg.impedance.iter().enumerate() {
+            positive(&format!("impedance[{k}].mass"), g.mass)?;
+            non_negative(&format!("impedance[{k}].damping"), g.damping)?;
+            non_negative(&format!("impedance[{k}].stiffness"), g.stiffness)?;
+        }
+        for (k, &v) in cfg.k1.iter().enumerate() {
+            positive(&format!("k1[{k}]"), v)?;
+        }
+        for (k, &v) in cfg.k2.iter().enumerate() {
+            positive(&format!("k2[{k}]"), v)?;
+        }
+        for (k, &v) in cfg.gamma.iter().enumerate() {
+            non_negative(&format!("gamma[{k}]"), v)?;
+        }
+        positive("period", cfg.period)?;
+        non_negative("gamma_eta", cfg.gamma_eta)?;
+        non_negative("sigma", cfg.sigma)?;
+        positive("delta", cfg.delta)?;
+        positive("epsilon", cfg.epsilon)?;
+        non_negative("gamma_f", cfg.gamma_f)?;
+        positive("sigma_f", cfg.sigma_f)?;
+        positive("initial_parameter_scale", cfg.initial_parameter_scale)?;
+        non_negative("jacobian_damping", cfg.jacobian_damping)?;
+        non_negative("leakage.parameters", cfg.leakage.parameters)?;
+        non_negative("leakage.fuzzy", cfg.leakage.fuzzy)?;
+        non_negative("leakage.eta", cfg.leakage.eta)?;
+        let ratio = cfg.epsilon / cfg.period;
+        let delay_ticks = ratio.round() as usize;
+        if delay_ticks == 0 || (ratio - delay_ticks as f64).abs() > 1e-9 * ratio.max(1.0) {
+            return Err(ConfigError(format!(
+                "epsilon = {} s must be a positive multiple of the control period {} s",
+                cfg.epsilon, cfg.period
+            )));
+        }
+        let p_nominal = cfg.parameters.base_values(&voltage_parameters(&model));
+        let p_initial = &p_nominal * cfg.initial_parameter_scale;
+        let (p_lower, p_upper) = match cfg.projection {
+            Some(Projection { lower, upper }) => {
+                if !(lower.is_finite() && upper.is_finite() && 0.0 <= lower && lower < upper) {
+                    return Err(ConfigError(format!(
+                        "projection bounds must satisfy 0 ≤ lower < upper, got {lower}, {upper}"
+                    )));
+                }
+                let lo = p_initial.map(|v: f64| if v >= 0.0 { lower * v } else { upper * v });
+                let hi = p_initial.map(|v: f64| if v >= 0.0 { upper * v } else { lower * v });
+                (lo, hi)
+            }
+            None => (
+                DVector::from_element(p, f64::NEG_INFINITY),
+                DVector::from_element(p, f64::INFINITY),
+            ),
+        };
+        let data = Data::new(&model);
+        let lambda = data.voltage_layout.row_scale.iter().map(|s| 1.0 / s).collect::<Vec<_>>();
+        let voltage_limit = model.drives().iter().map(|d| d.voltage_limit).collect::<Vec<_>>();
+        let reference = cfg
+            .trajectory
+            .iter()
+            .zip(&cfg.impedance)
+            .map(|(t, g)| ReferenceAxis::new(*g, t, 0.0))
+            .collect();
+
+        let mut signals = Signals::new();
+        let idx = SignalIndex {
+            x: signals.add_vector("x", m, "m"),
+            x_d: signals.add_vector("x_d", m, "m"),
+            x_m: signals.add_vector("x_m", m, "m"),
+            e: signals.add_vector("e", m, "m"),
+            xi: signals.add_vector("xi", m, "m/s"),
+            mu_hat: signals.add_vector("mu_hat", n, "V"),
+            eta_hat: signals.add("eta_hat", "1"),
+            psi_norm: signals.add_vector("psi_norm", n, "V"),
+            p_hat: signals.add_vector("P_hat", p, "1"),
+            v1: signals.add_vector("v1", n, "V"),
+            qd_r: signals.add_vector("qd_r", n, "rad/s"),
+        };
+        Ok(Self {
+            data,
+            reference,
+            p_hat: p_initial.clone(),
+            p_initial,
+            p_lower,
+            p_upper,
+            psi: DMatrix::zeros(n, RULES),
+            eta: 0.0,
+            history: DMatrix::zeros(n, delay_ticks),
+            delay_ticks,
+            ticks: 0,
+            lambda: DVector::from_vec(lambda),
+            voltage_limit: DVector::from_vec(voltage_limit),
+            x: DVector::zeros(m),
+            xdot: DVector::zeros(m),
+            jac: DMatrix::zeros(m, n),
+            jac_dot: DMatrix::zeros(m, n),
+            e: DVector::zeros(m),
+            xi: DVector::zeros(m),
+            xr_dot: DVector::zeros(m),
+            xr_ddot: DVector::zeros(m),
+            qd_r: DVector::zeros(n),
+            qdd_r: DVector::zeros(n),
+            s: DVector::zeros(n),
+            task_tmp: DVector::zeros(m),
+            task_tmp2: DVector::zeros(m),
+            joint_tmp: DVector::zeros(n),
+            joint_tmp2: DVector::zeros(n),
+            jjt: DMatrix::zeros(m, m),
+            solve_tmp: DVector::zeros(m),
+            y_reduced: DMatrix::zeros(n, p),
+            y_fuzzy: DMatrix::zeros(n, RULES),
+            mu_hat: DVector::zeros(n),
+            v1: DVector::zeros(n),
+            p_rate: DVector::zeros(p),
+            signals,
+            idx,
+            model,
+            cfg,
+        })
+    }
+
+    /// P̂ now, in the order of `parameter_names()`.
+    pub fn parameter_estimates(&self) -> &DVector<f64> {
+        &self.p_hat
+    }
+
+    /// Names of the adapted parameters (regrouped base parameters of the nominal model).
+    pub fn parameter_names(&self) -> &[String] {
+        &self.cfg.parameters.names
+    }
+
+    /// P of the nominal model for the adapted parameters (P̂(0) / scale).
+    pub fn nominal_parameters(&self) -> DVector<f64> {
+        &self.p_initial / self.cfg.initial_parameter_scale
+    }
+
+    /// η̂ now.
+    pub fn eta_estimate(&self) -> f64 {
+        self.eta
+    }
+
+    /// ψ̂ now (n × 27).
+    pub fn fuzzy_centres(&self) -> &DMatrix<f64> {
+        &self.psi
+    }
+
+    /// Steps 1–4: task errors and joint reference velocities/accelerations.
+    fn references(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
+        let t = m.time;
+        let frame = self.cfg.task.frame;
+        frame_jacobian_time_derivative(&self.model, &mut self.data, m.q, m.qd, frame);
+        let placement = frame_placement(&self.model, &self.data, frame);
+        for (r, &axis) in self.cfg.task.axes.iter().enumerate() {
+            self.x[r] = placement.trans[axis];
+            for c in 0..self.model.nv() {
+                self.jac[(r, c)] = self.data.jacobian[(3 + axis, c)];
+                self.jac_dot[(r, c)] = self.data.jacobian_dot[(3 + axis, c)];
+            }
+        }
+        self.joint_tmp.copy_from_slice(m.qd);
+        self.jac.mul_to(&self.joint_tmp, &mut self.xdot);
+        for r in 0..self.x.len() {
+            let axis = self.cfg.task.axes[r];
+            let reference = &self.reference[r];
+            let traj = &self.cfg.trajectory[r];
+            let (x_m, xm_dot) = (reference.position, reference.velocity);
+            let xm_ddot = reference.acceleration(traj, t, x_m, xm_dot, m.contact_force[axis]);
+            let k1 = self.cfg.k1[r];
+            let e = self.x[r] - x_m;
+            let e_dot = self.xdot[r] - xm_dot;
+            self.e[r] = e;
+            self.xi[r] = e_dot + k1 * e;
+            self.xr_dot[r] = xm_dot - k1 * e;
+            self.xr_ddot[r] = xm_ddot - k1 * e_dot;
+        }
+        let lambda = self.cfg.jacobian_damping;
+        if !damped_right_inverse_apply(&self.jac, &self.xr_dot, lambda, &mut self.jjt, &mut self.solve_tmp, &mut self.qd_r) {
+            return Err(ControlError {
+                time: t,
+                message: "task Jacobian is singular (set jacobian_damping > 0)".into(),
+            });
+        }
+        self.jac_dot.mul_to(&self.qd_r, &mut self.task_tmp);
+        self.task_tmp2.copy_from(&self.xr_ddot);
+        self.task_tmp2 -= &self.task_tmp;
+        if !damped_right_inverse_apply(&self.jac, &self.task_tmp2, lambda, &mut self.jjt, &mut self.solve_tmp, &mut self.qdd_r) {
+            return Err(ControlError {
+                time: t,
+                message: "task Jacobian is singular (set jacobian_damping > 0)".into(),
+            });
+        }
+        for i in 0..self.model.nv() {
+            self.s[i] = m.qd[i] - self.qd_r[i];
+        }
+        Ok(())
+    }
+}
+
+impl Controller for ImpedanceController {
+    fn num_joints(&self) -> usize {
+        self.model.nv()
+    }
+
+    fn period(&self) -> f64 {
+        self.cfg.period
+    }
+
+    fn update(&mut self, m: &Measurement<'_>, voltages: &mut [f64]) -> Result<(), ControlError> {
+        let n = self.model.nv();
+        let t = m.time;
+        let dt = self.cfg.period;
+        self.references(m)?;
+
+        // 5. Y(q, q̇, q̇_r, q̈_r) reduced to the adapted parameters
+        voltage_regressor(&self.model, &mut self.data, m.q, m.qd, self.qd_r.as_slice(), self.qdd_r.as_slice());
+        self.cfg.parameters.reduce_into(&self.data.voltage_regressor, &mut self.y_reduced);
+
+        // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε)
+        let slot = self.ticks % self.delay_ticks;
+        for i in 0..n {
+            if self.cfg.fuzzy_enabled {
+                let mut row = [0.0; RULES];
+                fuzzy::basis(m.current[i], m.qd[i], self.history[(i, slot)], self.cfg.sigma_f, &mut row);
+                let mut mu = 0.0;
+                for l in 0..RULES {
+                    self.y_fuzzy[(i, l)] = row[l];
+                    mu += row[l] * self.psi[(i, l)];
+                }
+                self.mu_hat[i] = mu;
+            } else {
+                self.mu_hat[i] = 0.0;
+            }
+        }
+
+        // 7. damping term, robustifying term v₁ (59) and control law (53).
+        // `w` is the error that drives the law: Ξ (paper) or s (consistent).
+        let decay = self.cfg.delta * (-self.cfg.sigma * t).exp();
+        match self.cfg.variant {
+            Variant::Paper => {
+                // J(q̇ − q̇_r) = Ξ; v₁ = η̂² Jᵀ J Ξ / (η̂ ‖J Ξ‖ + δ e^{−σt})
+                self.jac.mul_to(&self.xi, &mut self.task_tmp);
+                let norm = self.task_tmp.norm();
+                self.jac.tr_mul_to(&self.task_tmp, &mut self.joint_tmp);
+                let gain = if self.cfg.robust_enabled {
+                    self.eta * self.eta / (self.eta * norm + decay)
+                } else {
+                    0.0
+                };
+                for i in 0..n {
+                    self.v1[i] = gain * self.joint_tmp[i];
+                }
+                for i in 0..n {
+                    self.joint_tmp2[i] = self.cfg.k2[i] * self.xi[i];
+                }
+            }
+            Variant::Consistent => {
+                // Λ⁻¹ Jᵀ k₂ J s  and  v₁ = Λ⁻¹ η̂² Jᵀ J s / (η̂ ‖J s‖ + δ e^{−σt})
+                self.jac.mul_to(&self.s, &mut self.task_tmp);
+                let norm = self.task_tmp.norm();
+                for r in 0..self.task_tmp.len() {
+                    self.task_tmp2[r] = self.cfg.k2[r] * self.task_tmp[r];
+                }
+                self.jac.tr_mul_to(&self.task_tmp2, &mut self.joint_tmp2);
+                self.jac.tr_mul_to(&self.task_tmp, &mut self.joint_tmp);
+                let gain = if self.cfg.robust_enabled {
+                    self.eta * self.eta / (self.eta * norm + decay)
+                } else {
+                    0.0
+                };
+                for i in 0..n {
+                    self.joint_tmp2[i] /= self.lambda[i];
+                    self.v1[i] = gain * self.joint_tmp[i] / self.lambda[i];
+                }
+            }
+        }
+        self.y_reduced.mul_to(&self.p_hat, &mut self.joint_tmp);
+        for i in 0..n {
+            let mut v = self.joint_tmp[i] - self.joint_tmp2[i] + self.mu_hat[i] - self.v1[i];
+            if self.cfg.saturate {
+                let limit = self.voltage_limit[i];
+                v = v.clamp(-limit, limit);
+            }
+            if !v.is_finite() {
+                return Err(ControlError {
+                    time: t,
+                    message: format!("commanded voltage v[{i}] is not finite"),
+                });
+            }
+            voltages[i] = v;
+        }
+
+        // 8. adaptation laws (63)–(65), explicit Euler over the tick
+        let weighted_norm = self.task_tmp.norm();
+        if self.cfg.adaptation_enabled {
+            // error weights per joint row: Ξ_i (paper) or Λ_ii s_i (consistent)
+            for i in 0..n {
+                self.joint_tmp2[i] = match self.cfg.variant {
+                    Variant::Paper => self.xi[i],
+                    Variant::Consistent => self.lambda[i] * self.s[i],
+                };
+            }
+            self.y_reduced.tr_mul_to(&self.joint_tmp2, &mut self.p_rate);
+            for k in 0..self.p_hat.len() {
+                let leak = self.cfg.leakage.parameters * (self.p_hat[k] - self.p_initial[k]);
+                let rate = -self.cfg.gamma[k] * (self.p_rate[k] + leak);
+                self.p_hat[k] = (self.p_hat[k] + dt * rate).clamp(self.p_lower[k], self.p_upper[k]);
+            }
+            if self.cfg.fuzzy_enabled {
+                for i in 0..n {
+                    let w = self.joint_tmp2[i];
+                    for l in 0..RULES {
+                        let leak = self.cfg.leakage.fuzzy * self.psi[(i, l)];
+                        self.psi[(i, l)] -= dt * self.cfg.gamma_f * (w * self.y_fuzzy[(i, l)] + leak);
+                    }
+                }
+            }
+            if self.cfg.robust_enabled {
+                // ‖J Ξ‖ (paper, eq. 65) or ‖J s‖ (consistent), computed above
+                self.eta += dt * self.cfg.gamma_eta * (weighted_norm - self.cfg.leakage.eta * self.eta);
+                self.eta = self.eta.max(0.0);
+            }
+        }
+
+        // voltage history for v(t − ε): slot now holds v(t), read again d ticks later
+        for i in 0..n {
+            self.history[(i, slot)] = voltages[i];
+        }
+        self.ticks += 1;
+
+        // signals at t (before the reference model moves on)
+        let idx = &self.idx;
+        for r in 0..self.x.len() {
+            let (x_d, _, _) = self.cfg.trajectory[r].eval(t);
+            self.signals.set(idx.x + r, self.x[r]);
+            self.signals.set(idx.x_d + r, x_d);
+            self.signals.set(idx.x_m + r, self.reference[r].position);
+            self.signals.set(idx.e + r, self.e[r]);
+            self.signals.set(idx.xi + r, self.xi[r]);
+        }
+        for i in 0..n {
+            self.signals.set(idx.mu_hat + i, self.mu_hat[i]);
+            self.signals.set(idx.psi_norm + i, self.psi.row(i).norm());
+            self.signals.set(idx.v1 + i, self.v1[i]);
+            self.signals.set(idx.qd_r + i, self.qd_r[i]);
+        }
+        self.signals.set(idx.eta_hat, self.eta);
+        self.signals.set_slice(idx.p_hat, self.p_hat.as_slice());
+
+        for r in 0..self.reference.len() {
+            let axis = self.cfg.task.axes[r];
+            let force = m.contact_force[axis];
+            self.reference[r].advance(&self.cfg.trajectory[r], t, dt, force);
+        }
+        Ok(())
+    }
+
+    fn signals(&self) -> &Signals {
+        &self.signals
+    }
+}

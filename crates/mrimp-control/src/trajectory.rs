@@ -1,0 +1,151 @@
+//! Desired task-space trajectories x_d(t): a small typed vocabulary instead of code.
+
+use std::f64::consts::PI;
+
+/// One coordinate of x_d(t) with its first two derivatives.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AxisTrajectory {
+    /// x_d = value.
+    Constant { value: f64 },
+    /// Half-cosine blend from `from` to `to` over [start, start + duration), constant outside
+    /// (right-continuous: at `start` the acceleration already has its blend value):
+    /// `x_d = from + (to − from)(1 − cos(π (t − start)/duration))/2`. Eq. (77) is
+    /// `CosineBlend { from: 0, to: 1.3, start: 0, duration: 3 }`.
+    CosineBlend { from: f64, to: f64, start: f64, duration: f64 },
+    /// Piecewise linear through `(time, value)` knots (times increasing), constant before the
+    /// first and after the last; the acceleration is zero between knots.
+    Linear { knots: Vec<(f64, f64)> },
+    /// `offset + amplitude·sin(2π f t + phase)`.
+    Sine { offset: f64, amplitude: f64, frequency_hz: f64, phase: f64 },
+}
+
+impl AxisTrajectory {
+    /// (x_d, ẋ_d, ẍ_d) at time t.
+    pub fn eval(&self, t: f64) -> (f64, f64, f64) {
+        match self {
+            AxisTrajectory::Constant { value } => (*value, 0.0, 0.0),
+            AxisTrajectory::CosineBlend { from, to, start, duration } => {
+                if t < *start {
+                    (*from, 0.0, 0.0)
+                } else if t >= start + duration {
+                    (*to, 0.0, 0.0)
+                } else {
+                    let w = PI / duration;
+                    let half = 0.5 * (to - from);
+                    let phase = w * (t - start);
+                    (
+                        from + half * (1.0 - phase.cos()),
+                        half * w * phase.sin(),
+                        half * w * w * phase.cos(),
+                    )
+                }
+            }
+            AxisTrajectory::Linear { knots } => {
+                let Some(first) = knots.first() else {
+                    return (0.0, 0.0, 0.0);
+                };
+                if t <= first.0 {
+                    return (first.1, 0.0, 0.0);
+                }
+                for w in knots.windows(2) {
+                    let ((t0, x0), (t1, x1)) = (w[0], w[1]);
+                    if t < t1 {
+                        let slope = (x1 - x0) / (t1 - t0);
+                        return (x0 + slope * (t - t0), slope, 0.0);
+                    }
+                }
+                let last = knots[knots.len() - 1];
+                (last.1, 0.0, 0.0)
+            }
+            AxisTrajectory::Sine { offset, amplitude, frequency_hz, phase } => {
+                let w = 2.0 * PI * frequency_hz;
+                let arg = w * t + phase;
+                (
+                    offset + amplitude * arg.sin(),
+                    amplitude * w * arg.cos(),
+                    -amplitude * w * w * arg.sin(),
+                )
+            }
+        }
+    }
+
+    /// Checks the parameters; the message names the problem.
+    pub fn validate(&self) -> Result<(), String> {
+        let finite = |x: f64, what: &str| {
+            if x.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("{what} must be finite, got {x}"))
+            }
+        };
+        match self {
+            AxisTrajectory::Constant { value } => finite(*value, "value"),
+            AxisTrajectory::CosineBlend { from, to, start, duration } => {
+                finite(*from, "from")?;
+                finite(*to, "to")?;
+                finite(*start, "start")?;
+                if !(duration.is_finite() && *duration > 0.0) {
+                    return Err(format!("duration must be positive, got {duration}"));
+                }
+                Ok(())
+            }
+            AxisTrajectory::Linear { knots } => {
+                if knots.is_empty() {
+                    return Err("knots must not be empty".into());
+                }
+                for (k, w) in knots.windows(2).enumerate() {
+                    if !(w[1].0 > w[0].0) {
+                        return Err(format!("knot times must increase (knot {})", k + 1));
+                    }
+                }
+                for &(t, x) in knots {
+                    finite(t, "knot time")?;
+                    finite(x, "knot value")?;
+                }
+                Ok(())
+            }
+            AxisTrajectory::Sine { offset, amplitude, frequency_hz, phase } => {
+                finite(*offset, "offset")?;
+                finite(*amplitude, "amplitude")?;
+                finite(*phase, "phase")?;
+                if !(frequency_hz.is_finite() && *frequency_hz >= 0.0) {
+                    return Err(format!("frequency_hz must be ≥ 0, got {frequency_hz}"));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq_77_cosine_blend() {
+        let x = AxisTrajectory::CosineBlend { from: 0.0, to: 1.3, start: 0.0, duration: 3.0 };
+        for t in [0.0, 0.7, 1.5, 2.9, 3.0, 5.0] {
+            let expected = if t < 3.0 { 0.65 - 0.65 * (PI * t / 3.0).cos() } else { 1.3 };
+            assert!((x.eval(t).0 - expected).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let cases = [
+            AxisTrajectory::CosineBlend { from: 0.2, to: -1.0, start: 0.5, duration: 2.0 },
+            AxisTrajectory::Sine { offset: 0.1, amplitude: 0.3, frequency_hz: 0.7, phase: 0.2 },
+            AxisTrajectory::Linear { knots: vec![(0.0, 0.0), (1.0, 2.0), (3.0, 1.0)] },
+        ];
+        let h = 1e-6;
+        for traj in cases {
+            for t in [0.8, 1.3, 2.2] {
+                let (_, v, a) = traj.eval(t);
+                let vp = traj.eval(t + h);
+                let vm = traj.eval(t - h);
+                assert!(((vp.0 - vm.0) / (2.0 * h) - v).abs() < 1e-7, "{traj:?} at {t}");
+                assert!(((vp.1 - vm.1) / (2.0 * h) - a).abs() < 1e-5, "{traj:?} at {t}");
+            }
+        }
+    }
+}

@@ -1,0 +1,97 @@
+//! External voltage disturbances φ(t) of eq. (3).
+//!
+//! Eq. (3) reads `v = R I_a + L İ_a + K_b r⁻¹ q̇ + φ(t)`, so the armature sees `v − φ(t)`:
+//! a `+4 V` step *lowers* the effective armature voltage by 4 V (İ_a drops by `4 V / L`
+//! at the onset). The paper's Simulation 1 applies a step at `t = 1.5 s` of about 10 % of
+//! `u_max = 40 V`.
+//!
+//! A disturbance is evaluated at every Runge–Kutta stage time, so a step that switches inside
+//! a substep is seen by the stages at or after its onset (a local error in that one substep;
+//! place `start` on a substep boundary, e.g. a multiple of the control period, to avoid it).
+
+use std::f64::consts::TAU;
+
+/// One joint's disturbance voltage φ_i(t) (V). Zero before `start`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Disturbance {
+    /// φ = 0.
+    #[default]
+    None,
+    /// φ = `amplitude` for `t ≥ start`, 0 before.
+    Step {
+        /// Height (V).
+        amplitude: f64,
+        /// Onset time (s).
+        start: f64,
+    },
+    /// φ = `amplitude · sin(2π·frequency_hz·(t − start) + phase)` for `t ≥ start`, 0 before.
+    Sine {
+        /// Amplitude (V).
+        amplitude: f64,
+        /// Frequency (Hz).
+        frequency_hz: f64,
+        /// Phase at `t = start` (rad).
+        phase: f64,
+        /// Onset time (s).
+        start: f64,
+    },
+}
+
+impl Disturbance {
+    /// φ(t) (V).
+    #[inline]
+    pub fn value(&self, t: f64) -> f64 {
+        match *self {
+            Disturbance::None => 0.0,
+            Disturbance::Step { amplitude, start } => {
+                if t >= start {
+                    amplitude
+                } else {
+                    0.0
+                }
+            }
+            Disturbance::Sine {
+                amplitude,
+                frequency_hz,
+                phase,
+                start,
+            } => {
+                if t >= start {
+                    amplitude * (TAU * frequency_hz * (t - start) + phase).sin()
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// Checks that every parameter is finite and the frequency is `≥ 0`; on failure names it.
+    pub fn validate(&self) -> Result<(), String> {
+        let fields: &[(&str, f64)] = match self {
+            Disturbance::None => &[],
+            Disturbance::Step { amplitude, start } => {
+                &[("amplitude", *amplitude), ("start", *start)]
+            }
+            Disturbance::Sine {
+                amplitude,
+                frequency_hz,
+                phase,
+                start,
+            } => {
+                if !(*frequency_hz >= 0.0) {
+                    return Err(format!("frequency_hz = {frequency_hz} must be >= 0"));
+                }
+                &[
+                    ("amplitude", *amplitude),
+                    ("frequency_hz", *frequency_hz),
+                    ("phase", *phase),
+                    ("start", *start),
+                ]
+            }
+        };
+        match fields.iter().find(|(_, v)| !v.is_finite()) {
+            Some((name, v)) => Err(format!("{name} = {v} is not finite")),
+            None => Ok(()),
+        }
+    }
+}

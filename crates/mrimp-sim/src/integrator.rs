@@ -1,0 +1,144 @@
+//! Fixed-step explicit Runge–Kutta 4 on the flat state `z = (q, q̇, I_a)`, and the stiffness
+//! analysis behind the choice of substep.
+//!
+//! # Why explicit RK4
+//!
+//! The plant is smooth between contact events, the control voltage is constant within a tick
+//! (zero-order hold), and the controller runs at a high rate (the paper's scenario: 10 kHz).
+//! Classical RK4 is fourth-order accurate, needs four evaluations of the derivative per substep
+//! (each one contact query plus one articulated-body pass), no Jacobian of the dynamics and no
+//! linear solve, and it allocates nothing. Its weakness is stiffness: the substep must resolve
+//! the fastest mode of the linearised plant.
+//!
+//! # Stability limit
+//!
+//! For `ż = λ z`, RK4 multiplies the state per step by
+//! `R(hλ) = 1 + hλ + (hλ)²/2 + (hλ)³/6 + (hλ)⁴/24`. `|R| ≤ 1` holds on the negative real axis for
+//! `h|λ| ≤ 2.785` ([`RK4_REAL_AXIS_LIMIT`]) and on the imaginary axis for `h|λ| ≤ 2√2 ≈ 2.828`
+//! ([`RK4_IMAGINARY_AXIS_LIMIT`]). Accuracy is lost well before that: at `h|λ| = 0.5` a decaying
+//! mode is off by 4·10⁻⁴ (relative) per step and an undamped oscillation loses 10⁻⁴ of its amplitude per
+//! step (≈ 0.13 % per period); [`ACCURACY_LIMIT`] = 0.5 is where the pre-run check of
+//! [`crate::stability`] starts to warn.
+//!
+//! The fast modes of the electrically driven arm:
+//!
+//! * **Armature circuit.** Per joint, eq. (3) with the link side of eq. (7) linearised at rest,
+//!   `(L s + R)(m s + c) + K_m K_b / r² = 0` with `m` the joint's effective inertia (including
+//!   `J_m/r²`) and `c = B_m/r²` (+ URDF damping). Its fast root is ≈ `−R/L`: for Table 2,
+//!   `L/R = 1 mH / 1.6 Ω = 0.625 ms`, `|λ| = 1600 s⁻¹`. RK4 is stable for
+//!   `h < 2.785·L/R = 1.74 ms` and accurate (`h|λ| ≤ 0.5`) for `h ≤ 0.31 ms`. The slow root is
+//!   the back-EMF braking `≈ (K_m K_b/(R r²) + B_m/r²)/m = (105.6 + 2.5) N·m·s / m`, i.e. tens
+//!   of s⁻¹ for the two-link arm.
+//! * **Contact.** A spring `K_e` on the tool point against the arm's effective mass at the tool.
+//!   The fastest contact mode is `ω = √(K_e · λ_max(J M⁻¹ Jᵀ))` (J the tool point's linear
+//!   Jacobian, M = D + diag(J_m/r²)), i.e. `√(K_e/m_min)` with `m_min` the smallest effective
+//!   mass over all directions; a damper `B_e` adds a rate `B_e/m_min`. For the paper's wall,
+//!   `K_e = 10⁵ N/m` against ~10 kg gives `ω ≈ 100 rad/s` (16 Hz); even `m = 1 kg` gives
+//!   316 rad/s. RK4 stays stable up to `h = 2.83/ω ≈ 9–28 ms`.
+//!
+//! So at the paper's 10 kHz control rate a single RK4 substep per tick (`h = 0.1 ms`) gives
+//! `h R/L = 0.16` and `h ω ≈ 0.01–0.03`: neither mode is stiff for RK4 and no implicit method is
+//! needed. A coarser control rate (1 kHz → `h R/L = 1.6`) is still stable but the current
+//! transient is inaccurate; use `k > 1` substeps per tick. The check is
+//! [`crate::stability::check_substep`], which evaluates both rates at the initial configuration
+//! and returns warnings (it never prints).
+
+/// `|R(hλ)| ≤ 1` on the negative real axis for `h|λ|` up to this value.
+pub const RK4_REAL_AXIS_LIMIT: f64 = 2.785_293_563_405_282;
+/// `|R(hλ)| ≤ 1` on the imaginary axis for `h|λ|` up to `2√2`.
+pub const RK4_IMAGINARY_AXIS_LIMIT: f64 = 2.828_427_124_746_190;
+/// `h|λ|` above which the pre-run check warns that a mode is resolved inaccurately.
+pub const ACCURACY_LIMIT: f64 = 0.5;
+
+/// Preallocated stage buffers of classical RK4 for a state of fixed dimension.
+#[derive(Clone, Debug)]
+pub struct Rk4 {
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    stage: Vec<f64>,
+}
+
+impl Rk4 {
+    /// Buffers for a state of dimension `dim`.
+    pub fn new(dim: usize) -> Self {
+        Self {
+            k1: vec![0.0; dim],
+            k2: vec![0.0; dim],
+            k3: vec![0.0; dim],
+            k4: vec![0.0; dim],
+            stage: vec![0.0; dim],
+        }
+    }
+
+    /// Dimension of the state.
+    pub fn dim(&self) -> usize {
+        self.stage.len()
+    }
+
+    /// Advances `z` from `t` to `t + h` in place. `f(stage, t_s, z_s, dz)` writes the derivative
+    /// at stage `stage ∈ 0..4` (times `t, t+h/2, t+h/2, t+h`); stage 0 is evaluated at the
+    /// unchanged `z`. On error `z` is left unchanged.
+    #[inline]
+    pub fn step<E>(
+        &mut self,
+        t: f64,
+        h: f64,
+        z: &mut [f64],
+        mut f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
+    ) -> Result<(), E> {
+        debug_assert_eq!(z.len(), self.stage.len());
+        let half = 0.5 * h;
+        f(0, t, z, &mut self.k1)?;
+        for ((s, &zi), &k) in self.stage.iter_mut().zip(z.iter()).zip(&self.k1) {
+            *s = zi + half * k;
+        }
+        f(1, t + half, &self.stage, &mut self.k2)?;
+        for ((s, &zi), &k) in self.stage.iter_mut().zip(z.iter()).zip(&self.k2) {
+            *s = zi + half * k;
+        }
+        f(2, t + half, &self.stage, &mut self.k3)?;
+        for ((s, &zi), &k) in self.stage.iter_mut().zip(z.iter()).zip(&self.k3) {
+            *s = zi + h * k;
+        }
+        f(3, t + h, &self.stage, &mut self.k4)?;
+        let sixth = h / 6.0;
+        for (i, zi) in z.iter_mut().enumerate() {
+            *zi += sixth * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ż = −z from 1 over 1 s with h = 0.01: RK4 error ≈ h⁴/120·t·e^{−t} ≈ 3e-11.
+    #[test]
+    fn rk4_is_fourth_order_on_decay() {
+        let mut rk = Rk4::new(1);
+        let mut z = [1.0];
+        for k in 0..100 {
+            rk.step(k as f64 * 0.01, 0.01, &mut z, |_, _, z, dz| {
+                dz[0] = -z[0];
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+        }
+        assert!((z[0] - (-1.0f64).exp()).abs() < 1e-10, "{}", z[0]);
+    }
+
+    /// Just inside and outside the real-axis stability limit.
+    #[test]
+    fn rk4_real_axis_stability_limit() {
+        let r = |x: f64| 1.0 + x + x * x / 2.0 + x.powi(3) / 6.0 + x.powi(4) / 24.0;
+        assert!(r(-RK4_REAL_AXIS_LIMIT + 1e-9).abs() < 1.0);
+        assert!(r(-RK4_REAL_AXIS_LIMIT - 1e-6).abs() > 1.0);
+        // Imaginary axis: |R(iy)|² = (1 − y²/2 + y⁴/24)² + (y − y³/6)².
+        let r2 = |y: f64| (1.0 - y * y / 2.0 + y.powi(4) / 24.0).powi(2) + (y - y.powi(3) / 6.0).powi(2);
+        assert!(r2(RK4_IMAGINARY_AXIS_LIMIT - 1e-6) <= 1.0);
+        assert!(r2(RK4_IMAGINARY_AXIS_LIMIT + 1e-6) > 1.0);
+    }
+}
