@@ -82,14 +82,16 @@ mod tests {
         let mut axis = ReferenceAxis::new(gains, &traj, 0.0);
         let dt = 1e-4;
         // x_m = x_d solves eq. (26) with F_e = 0 and matching initial conditions. RK4 is exact
-        // to rounding on the smooth blend; the one step that straddles the acceleration jump
-        // at t = 3 s (Δẍ_d = 0.65 (π/3)²) errs by O(dt² Δẍ_d / 6), bounded here by dt² Δẍ_d / 4.
-        let jump = 0.65 * (std::f64::consts::PI / 3.0).powi(2);
-        let tol = dt * dt * jump / 4.0;
+        // to rounding on the smooth blend (checked to 1e-12 m). The step that straddles the
+        // acceleration jump at t = 3 s leaves a velocity error ≈ dt·Δẍ_d/6 ≈ 1.2e-5 m/s, which
+        // the fast pole (≈ −B_R/M_R = −278 s⁻¹) turns into a position error below
+        // dt·Δẍ_d/(6·278)·e ≈ 1.2e-7 m: checked to 2e-7 m after the blend.
         for k in 0..40_000 {
             axis.advance(&traj, k as f64 * dt, dt, 0.0);
-            let (x_d, _, _) = traj.eval((k + 1) as f64 * dt);
-            assert!((axis.position - x_d).abs() < tol, "t = {}: {} vs {x_d}", (k + 1) as f64 * dt, axis.position);
+            let t = (k + 1) as f64 * dt;
+            let (x_d, _, _) = traj.eval(t);
+            let tol = if t < 2.9999 { 1e-12 } else { 2e-7 };
+            assert!((axis.position - x_d).abs() < tol, "t = {t}: {} vs {x_d}", axis.position);
         }
     }
 }

@@ -141,10 +141,22 @@ impl<'de> Deserialize<'de> for JointEntries {
 
 /// Parses a motor sidecar for `model`: one [`Drive`] per moving joint, in model order.
 ///
-/// `source` names the file in error messages. Every moving joint needs an entry under
-/// `joints:`; fields missing in an entry come from `defaults:`. The drives are validated with
-/// [`Drive::validate`] (errors name the joint, the field, its paper symbol, where the value came
-/// from and its line).
+/// `source` names the file in error messages. The format is `docs/motor-sidecar.md`: an optional
+/// `defaults:` block and one entry per moving joint under `joints:`, keyed by joint name; each
+/// field may be spelled with its name or its paper symbol (`resistance` or `R`, …). Fields
+/// missing in an entry come from `defaults:`. An empty entry (`elbow: {}` or `elbow:`) takes
+/// everything from the defaults.
+///
+/// Errors ([`ErrorKind`]), each naming the file and the joint, block or field:
+/// malformed YAML, a wrong value type, an unknown field, a field given twice (name and symbol)
+/// or a duplicated entry ([`ErrorKind::Yaml`], with line, column and a snippet, and the joint or
+/// `defaults:` block it is in); an entry for a joint that is not a moving joint of the model
+/// ([`ErrorKind::UnknownDriveJoint`], listing the moving joints); a moving joint without an entry
+/// ([`ErrorKind::MissingDrive`]); a field missing in both the entry and `defaults:`
+/// ([`ErrorKind::MissingDriveField`]); a value rejected by [`Drive::validate`]: non-finite,
+/// non-positive resistance, inductance, torque constant, gear ratio or voltage limit, negative
+/// back-EMF constant, rotor inertia or damping ([`ErrorKind::BadDrive`], with the value, where
+/// it came from and its line).
 pub fn parse_motors_str(yaml: &str, source: &str, model: &Model) -> Result<Vec<Drive>, LoadError> {
     let err = |kind| LoadError::new(source, kind);
     set_context(None);

@@ -1,0 +1,507 @@
+//! The electrically driven arm in contact with a static environment: the right-hand side of
+//! eqs. (1)–(3), i.e. eq. (6) `ż = f(z) + b v − b φ(t)`.
+//!
+//! For joint i with drive i (R, L, K_b, K_m, J_m, B_m, r):
+//!
+//! ```text
+//! L İ_a = v_applied − R I_a − K_b r⁻¹ q̇ − φ(t)                                   (3)
+//! (D(q) + J_m/r²) q̈ + C(q, q̇) q̇ + G(q) = K_m r⁻¹ I_a − B_m r⁻² q̇
+//!                                         − b q̇ − f_c tanh(q̇/v_ε) + Jᵀ w_tool      (1)+(2)
+//! ```
+//!
+//! The second line is eq. (7) divided by r (eq. (2) solved for τ_r and inserted into eq. (1)).
+//! `b` and `f_c` are the URDF `<dynamics damping friction>` of the joint, used only when enabled
+//! in [`PlantOptions`] (Coulomb friction regularised with `tanh`, width `v_ε`). The contact
+//! term: `w_tool = [torque; force]` is the wrench the environment exerts **on** the tool, torque
+//! about the tool frame's origin, and `J` the tool frame's world-aligned Jacobian (rows angular
+//! then linear), so `Jᵀ w_tool = −Jᵀ F_e` with eq. (1)'s `F_e` the force on the environment.
+//! `D, C, G` and the reflected rotor inertia come from [`mrimp_dynamics::aba::forward_dynamics`].
+//!
+//! `v_applied` is the commanded voltage clipped to `±u_max` ([`Plant::clip_voltages`]).
+
+use mrimp_contact::{ContactError, ContactSummary, Environment, ToolShape, Wrench};
+use mrimp_dynamics::aba::forward_dynamics;
+use mrimp_dynamics::energy::mechanical_energy;
+use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
+use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
+use mrimp_dynamics::{Data, Model, Transform};
+use nalgebra::{Isometry3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+use crate::disturbance::Disturbance;
+use crate::error::SimError;
+use crate::state::PlantState;
+
+/// Optional terms of the plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantOptions {
+    /// Add the URDF joint damping `−b q̇` (default `false`; the paper has none).
+    pub joint_damping: bool,
+    /// Add the URDF Coulomb friction `−f_c tanh(q̇/v_ε)` (default `false`).
+    pub joint_friction: bool,
+    /// Regularisation velocity `v_ε` of the Coulomb friction (rad/s or m/s), default 1e-3.
+    /// It adds a stiff rate `f_c/(v_ε m)` near `q̇ = 0`, which the pre-run check includes.
+    pub friction_velocity: f64,
+}
+
+impl Default for PlantOptions {
+    fn default() -> Self {
+        Self {
+            joint_damping: false,
+            joint_friction: false,
+            friction_velocity: 1e-3,
+        }
+    }
+}
+
+/// Per-joint constants of eq. (3) and the link side of eq. (7), precomputed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct DriveTerms {
+    pub inv_inductance: f64,
+    pub resistance: f64,
+    pub inductance: f64,
+    /// K_b / r (V per link rad/s).
+    pub emf_per_speed: f64,
+    /// K_m / r (link N·m per A).
+    pub torque_per_amp: f64,
+    /// B_m / r² (+ URDF damping when enabled) (N·m·s/rad).
+    pub damping: f64,
+    /// URDF Coulomb friction when enabled, else 0 (N·m).
+    pub friction: f64,
+    /// u_max (V).
+    pub voltage_limit: f64,
+}
+
+/// The contact state at one plant state, world frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactSample {
+    /// World position of the tool point (the origin of the tool shape's offset frame; the tool
+    /// frame's origin for the default point tool) (m).
+    pub tool_position: Vector3<f64>,
+    /// World velocity of the tool point (m/s).
+    pub tool_velocity: Vector3<f64>,
+    /// Total wrench of the environment **on** the tool, torque about the tool frame's origin.
+    pub wrench_on_tool: Wrench,
+    /// Number of shapes in contact.
+    pub count: usize,
+    /// Deepest penetration (m), 0 without contact.
+    pub max_depth: f64,
+}
+
+impl ContactSample {
+    /// Eq. (1)/(80)'s F_e: the force the tool exerts **on** the environment (N),
+    /// `= −wrench_on_tool.force`. This is what [`mrimp_control::Measurement::contact_force`]
+    /// carries.
+    pub fn force_on_environment(&self) -> Vector3<f64> {
+        -self.wrench_on_tool.force
+    }
+
+    /// Whether any shape is penetrated.
+    pub fn in_contact(&self) -> bool {
+        self.count > 0
+    }
+}
+
+/// The time derivative of a [`PlantState`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateDerivative {
+    /// dq/dt = q̇.
+    pub qd: Vec<f64>,
+    /// q̈.
+    pub qdd: Vec<f64>,
+    /// İ_a (A/s).
+    pub current_rate: Vec<f64>,
+}
+
+/// Preallocated scratch space for one [`Plant`]: the dynamics [`Data`], torque buffers and the
+/// last contact evaluation. Make it with [`Plant::workspace`] and use it only with that plant.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    data: Data,
+    tau: Vec<f64>,
+    tau_contact: Vec<f64>,
+    summary: ContactSummary,
+    tool_point: Point3<f64>,
+    tool_velocity: Vector3<f64>,
+    jacobian_valid: bool,
+}
+
+impl Workspace {
+    /// The dynamics workspace (kinematics and Jacobian of the last evaluation).
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
+    /// Joint torques `Jᵀ w_tool` of the last contact evaluation (N·m or N).
+    pub fn contact_torque(&self) -> &[f64] {
+        &self.tau_contact
+    }
+
+    /// Contact summary of the last contact evaluation.
+    pub fn contact_summary(&self) -> &ContactSummary {
+        &self.summary
+    }
+}
+
+/// An immutable electrically driven arm (model with drives), its environment, its tool and the
+/// per-joint voltage disturbances. All evaluations write into a caller-owned [`Workspace`].
+#[derive(Clone, Debug)]
+pub struct Plant {
+    model: Model,
+    environment: Environment,
+    tool_frame: usize,
+    tool: ToolShape,
+    disturbances: Vec<Disturbance>,
+    options: PlantOptions,
+    terms: Vec<DriveTerms>,
+    /// Some contact law has damping, so each stage needs the tool velocity.
+    needs_velocity: bool,
+    /// The tool point is the tool frame's origin, so the frame rotation is irrelevant.
+    point_at_origin: bool,
+}
+
+impl Plant {
+    /// A plant from a model **with drives** (one per joint), an environment, the index of the
+    /// tool frame in `model.frames()`, the tool shape on it, and one disturbance per joint
+    /// (or an empty vector for none).
+    pub fn new(
+        model: Model,
+        environment: Environment,
+        tool_frame: usize,
+        tool: ToolShape,
+        disturbances: Vec<Disturbance>,
+    ) -> Result<Self, SimError> {
+        let n = model.nv();
+        if !model.has_drives() {
+            return Err(SimError::setup(format!(
+                "model '{}' has no drives: the electrically driven plant needs a motor per joint",
+                model.name()
+            )));
+        }
+        if tool_frame >= model.frames().len() {
+            return Err(SimError::setup(format!(
+                "tool frame index {tool_frame} is out of range: model '{}' has {} frames",
+                model.name(),
+                model.frames().len()
+            )));
+        }
+        let disturbances = if disturbances.is_empty() {
+            vec![Disturbance::None; n]
+        } else {
+            disturbances
+        };
+        if disturbances.len() != n {
+            return Err(SimError::setup(format!(
+                "{} disturbances given for {n} joints",
+                disturbances.len()
+            )));
+        }
+        for (joint, d) in model.joints().iter().zip(&disturbances) {
+            d.validate().map_err(|e| {
+                SimError::setup(format!("disturbance of joint '{}': {e}", joint.name))
+            })?;
+        }
+        let needs_velocity = (0..environment.len())
+            .filter_map(|id| environment.get(id))
+            .any(|(_, law)| law.damping() > 0.0);
+        let point_at_origin = tool.offset().translation.vector == Vector3::zeros();
+        let options = PlantOptions::default();
+        let terms = drive_terms(&model, &options);
+        Ok(Self {
+            model,
+            environment,
+            tool_frame,
+            tool,
+            disturbances,
+            options,
+            terms,
+            needs_velocity,
+            point_at_origin,
+        })
+    }
+
+    /// The same plant with other [`PlantOptions`].
+    pub fn with_options(mut self, options: PlantOptions) -> Result<Self, SimError> {
+        if !(options.friction_velocity.is_finite() && options.friction_velocity > 0.0) {
+            return Err(SimError::setup(format!(
+                "friction_velocity = {} must be finite and > 0",
+                options.friction_velocity
+            )));
+        }
+        self.terms = drive_terms(&self.model, &options);
+        self.options = options;
+        Ok(self)
+    }
+
+    /// Number of joints n.
+    #[inline]
+    pub fn num_joints(&self) -> usize {
+        self.model.nv()
+    }
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+    pub fn environment(&self) -> &Environment {
+        &self.environment
+    }
+    /// Index of the tool frame in `model().frames()`.
+    pub fn tool_frame(&self) -> usize {
+        self.tool_frame
+    }
+    pub fn tool(&self) -> &ToolShape {
+        &self.tool
+    }
+    pub fn disturbances(&self) -> &[Disturbance] {
+        &self.disturbances
+    }
+    pub fn options(&self) -> &PlantOptions {
+        &self.options
+    }
+    pub(crate) fn terms(&self) -> &[DriveTerms] {
+        &self.terms
+    }
+
+    /// A fresh workspace for this plant (allocates; reuse it).
+    pub fn workspace(&self) -> Workspace {
+        let n = self.num_joints();
+        Workspace {
+            data: Data::new(&self.model),
+            tau: vec![0.0; n],
+            tau_contact: vec![0.0; n],
+            summary: ContactSummary {
+                wrench: Wrench::zero(Point3::origin()),
+                count: 0,
+                max_depth: 0.0,
+            },
+            tool_point: Point3::origin(),
+            tool_velocity: Vector3::zeros(),
+            jacobian_valid: false,
+        }
+    }
+
+    /// Supply limit: `applied_i = clamp(commanded_i, −u_max,i, u_max,i)`. NaN stays NaN.
+    #[inline]
+    pub fn clip_voltages(&self, commanded: &[f64], applied: &mut [f64]) {
+        for ((a, &c), d) in applied.iter_mut().zip(commanded).zip(&self.terms) {
+            *a = c.clamp(-d.voltage_limit, d.voltage_limit);
+        }
+    }
+
+    /// φ(t) per joint into `out` (V).
+    #[inline]
+    pub fn disturbance_values(&self, t: f64, out: &mut [f64]) {
+        for (o, d) in out.iter_mut().zip(&self.disturbances) {
+            *o = d.value(t);
+        }
+    }
+
+    /// Mechanical energy `½ q̇ᵀ(D + J_m/r²)q̇ + potential` (J) at (q, q̇).
+    pub fn mechanical_energy(&self, ws: &mut Workspace, q: &[f64], qd: &[f64]) -> f64 {
+        mechanical_energy(&self.model, &mut ws.data, q, qd)
+    }
+
+    /// Tool pose, tool velocity and the contact wrench at (q, q̇); also leaves `Jᵀ w_tool` in
+    /// the workspace for the next derivative evaluation at the same state.
+    pub fn evaluate_contact(
+        &self,
+        ws: &mut Workspace,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<ContactSample, ContactError> {
+        self.contact_stage(ws, q, qd, true)?;
+        Ok(ContactSample {
+            tool_position: ws.tool_point.coords,
+            tool_velocity: ws.tool_velocity,
+            wrench_on_tool: ws.summary.wrench,
+            count: ws.summary.count,
+            max_depth: ws.summary.max_depth,
+        })
+    }
+
+    /// `dz = f(z) + b(v − φ(t))` for the flat state `z = [q, q̇, I_a]` (length 3n) and the
+    /// **applied** (already clipped) voltages. Does not allocate. A non-finite `z` gives a NaN
+    /// `dz` (no contact query), so that the caller's finiteness check names the quantity.
+    pub fn derivative_into(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        z: &[f64],
+        applied_voltage: &[f64],
+        dz: &mut [f64],
+    ) -> Result<(), ContactError> {
+        if !z.iter().all(|x| x.is_finite()) {
+            dz.fill(f64::NAN);
+            return Ok(());
+        }
+        let n = self.num_joints();
+        self.contact_stage(ws, &z[..n], &z[n..2 * n], false)?;
+        self.dynamics(ws, t, z, applied_voltage, dz);
+        Ok(())
+    }
+
+    /// [`Plant::derivative_into`] on a [`PlantState`] (allocates the result; for tests and
+    /// one-off evaluations).
+    pub fn derivative(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        state: &PlantState,
+        applied_voltage: &[f64],
+    ) -> Result<StateDerivative, ContactError> {
+        let n = self.num_joints();
+        let mut z = vec![0.0; 3 * n];
+        state.write_flat(&mut z);
+        let mut dz = vec![0.0; 3 * n];
+        self.derivative_into(ws, t, &z, applied_voltage, &mut dz)?;
+        Ok(StateDerivative {
+            qd: dz[..n].to_vec(),
+            qdd: dz[n..2 * n].to_vec(),
+            current_rate: dz[2 * n..].to_vec(),
+        })
+    }
+
+    /// Contact at (q, q̇): writes the summary, the tool point (and its velocity when needed or
+    /// `full`) and `Jᵀ w_tool` into the workspace. Kinematics are left at q.
+    pub(crate) fn contact_stage(
+        &self,
+        ws: &mut Workspace,
+        q: &[f64],
+        qd: &[f64],
+        full: bool,
+    ) -> Result<(), ContactError> {
+        let model = &self.model;
+        forward_kinematics(model, &mut ws.data, q);
+        let frame_pose = frame_placement(model, &ws.data, self.tool_frame);
+        let iso = self.isometry(&frame_pose);
+        ws.tool_point = self.tool.center(&iso);
+        ws.jacobian_valid = false;
+        if self.needs_velocity || full {
+            frame_jacobian_from_kinematics(model, &mut ws.data, self.tool_frame);
+            ws.jacobian_valid = true;
+            let arm = ws.tool_point.coords - frame_pose.trans;
+            ws.tool_velocity = point_velocity(&ws.data.jacobian, qd, &arm);
+        } else {
+            ws.tool_velocity = Vector3::zeros();
+        }
+        ws.summary = if self.environment.is_empty() {
+            ContactSummary {
+                wrench: Wrench::zero(Point3::from(frame_pose.trans)),
+                count: 0,
+                max_depth: 0.0,
+            }
+        } else {
+            self.environment
+                .wrench(&self.tool, &iso, &ws.tool_velocity)?
+        };
+        if ws.summary.count == 0 {
+            ws.tau_contact.fill(0.0);
+            return Ok(());
+        }
+        if !ws.jacobian_valid {
+            frame_jacobian_from_kinematics(model, &mut ws.data, self.tool_frame);
+            ws.jacobian_valid = true;
+        }
+        let w = &ws.summary.wrench;
+        let j = &ws.data.jacobian;
+        for (c, tau) in ws.tau_contact.iter_mut().enumerate() {
+            let col = j.column(c);
+            *tau = col[0] * w.torque.x
+                + col[1] * w.torque.y
+                + col[2] * w.torque.z
+                + col[3] * w.force.x
+                + col[4] * w.force.y
+                + col[5] * w.force.z;
+        }
+        Ok(())
+    }
+
+    /// The rest of the derivative, with `Jᵀ w_tool` already in the workspace for this `z`.
+    #[inline]
+    pub(crate) fn dynamics(
+        &self,
+        ws: &mut Workspace,
+        t: f64,
+        z: &[f64],
+        applied_voltage: &[f64],
+        dz: &mut [f64],
+    ) {
+        let n = self.num_joints();
+        let (q, rest) = z.split_at(n);
+        let (qd, current) = rest.split_at(n);
+        let v_eps = self.options.friction_velocity;
+        for i in 0..n {
+            let d = &self.terms[i];
+            let mut tau = d.torque_per_amp * current[i] - d.damping * qd[i] + ws.tau_contact[i];
+            if d.friction > 0.0 {
+                tau -= d.friction * (qd[i] / v_eps).tanh();
+            }
+            ws.tau[i] = tau;
+        }
+        let qdd = forward_dynamics(&self.model, &mut ws.data, q, qd, &ws.tau);
+        let (dq, rest) = dz.split_at_mut(n);
+        let (dqd, dcurrent) = rest.split_at_mut(n);
+        dq.copy_from_slice(qd);
+        dqd.copy_from_slice(qdd.as_slice());
+        for i in 0..n {
+            let d = &self.terms[i];
+            let phi = self.disturbances[i].value(t);
+            dcurrent[i] = (applied_voltage[i]
+                - phi
+                - d.resistance * current[i]
+                - d.emf_per_speed * qd[i])
+                * d.inv_inductance;
+        }
+    }
+
+    /// World pose of the tool frame as an isometry (identity rotation when the tool point is the
+    /// frame origin, where the rotation does not matter).
+    #[inline]
+    fn isometry(&self, x: &Transform) -> Isometry3<f64> {
+        let translation = Translation3::from(x.trans);
+        if self.point_at_origin {
+            return Isometry3::from_parts(translation, UnitQuaternion::identity());
+        }
+        let rotation =
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(x.rot));
+        // Re-normalise: rounding in long kinematic chains must not trip the unit check.
+        Isometry3::from_parts(translation, UnitQuaternion::new_normalize(*rotation.quaternion()))
+    }
+}
+
+/// World velocity of the point `origin + arm` of the frame whose Jacobian is `j`:
+/// `J_lin q̇ + (J_ang q̇) × arm`.
+#[inline]
+fn point_velocity(j: &Matrix6xX<f64>, qd: &[f64], arm: &Vector3<f64>) -> Vector3<f64> {
+    let mut w = Vector3::zeros();
+    let mut v = Vector3::zeros();
+    for (c, &rate) in qd.iter().enumerate() {
+        let col = j.column(c);
+        w += Vector3::new(col[0], col[1], col[2]) * rate;
+        v += Vector3::new(col[3], col[4], col[5]) * rate;
+    }
+    v + w.cross(arm)
+}
+
+fn drive_terms(model: &Model, options: &PlantOptions) -> Vec<DriveTerms> {
+    model
+        .drives()
+        .iter()
+        .zip(model.joints())
+        .map(|(d, j)| {
+            let urdf_damping = if options.joint_damping { j.damping } else { 0.0 };
+            DriveTerms {
+                inv_inductance: 1.0 / d.inductance,
+                resistance: d.resistance,
+                inductance: d.inductance,
+                emf_per_speed: d.back_emf_constant / d.gear_ratio,
+                torque_per_amp: d.torque_per_amp(),
+                damping: d.reflected_damping() + urdf_damping,
+                friction: if options.joint_friction {
+                    j.friction
+                } else {
+                    0.0
+                },
+                voltage_limit: d.voltage_limit,
+            }
+        })
+        .collect()
+}
