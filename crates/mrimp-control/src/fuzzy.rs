@@ -82,12 +82,17 @@ mod tests {
         // Reference: log-sum-exp over all 27 rules at once (not factorised).
         let (i, v, u, s) = (10.0, 3.0, -25.0, 0.55);
         let raw = raw_basis(i, v, u, s);
-        assert!(raw.iter().any(|x| x.is_nan()), "the raw form underflows to 0/0 here");
+        assert!(
+            raw.iter().any(|x| x.is_nan()),
+            "the raw form underflows to 0/0 here"
+        );
         let mut logs = [0.0; RULES];
         for a in 0..3 {
             for b in 0..3 {
                 for c in 0..3 {
-                    let sq = (i - CENTRES[a]).powi(2) + (v - CENTRES[b]).powi(2) + (u - CENTRES[c]).powi(2);
+                    let sq = (i - CENTRES[a]).powi(2)
+                        + (v - CENTRES[b]).powi(2)
+                        + (u - CENTRES[c]).powi(2);
                     logs[rule_index(a, b, c)] = -sq / (2.0 * s * s);
                 }
             }
@@ -98,7 +103,11 @@ mod tests {
         basis(i, v, u, s, &mut y);
         for l in 0..RULES {
             let expected = (logs[l] - max).exp() / sum;
-            assert!((y[l] - expected).abs() < 1e-14, "rule {l}: {} vs {expected}", y[l]);
+            assert!(
+                (y[l] - expected).abs() < 1e-14,
+                "rule {l}: {} vs {expected}",
+                y[l]
+            );
         }
         let total: f64 = y.iter().sum();
         assert!((total - 1.0).abs() < 1e-14);

@@ -15,6 +15,9 @@
 //! voltages and adaptation laws. [`Variant::Consistent`] uses the joint-space sliding variable
 //! s = q̇ − q̇_r, for which the Lyapunov argument of `docs/controller.md` holds.
 
+// Index loops here mirror the equations' subscripts (row i, rule l) over several arrays.
+#![allow(clippy::needless_range_loop)]
+
 use mrimp_dynamics::base_parameters::BaseParameters;
 use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
 use mrimp_dynamics::kinematics::frame_placement;
@@ -188,7 +191,9 @@ fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
     if x.is_finite() && x > 0.0 {
         Ok(())
     } else {
-        Err(ConfigError(format!("{name} must be positive and finite, got {x}")))
+        Err(ConfigError(format!(
+            "{name} must be positive and finite, got {x}"
+        )))
     }
 }
 
@@ -196,7 +201,9 @@ fn non_negative(name: &str, x: f64) -> Result<(), ConfigError> {
     if x.is_finite() && x >= 0.0 {
         Ok(())
     } else {
-        Err(ConfigError(format!("{name} must be ≥ 0 and finite, got {x}")))
+        Err(ConfigError(format!(
+            "{name} must be ≥ 0 and finite, got {x}"
+        )))
     }
 }
 
@@ -206,10 +213,15 @@ impl ImpedanceController {
         let n = model.nv();
         let m = cfg.task.axes.len();
         if !model.has_drives() {
-            return Err(ConfigError("the controller's model needs drive data".into()));
+            return Err(ConfigError(
+                "the controller's model needs drive data".into(),
+            ));
         }
         if cfg.task.frame >= model.frames().len() {
-            return Err(ConfigError(format!("task frame index {} does not exist", cfg.task.frame)));
+            return Err(ConfigError(format!(
+                "task frame index {} does not exist",
+                cfg.task.frame
+            )));
         }
         if m == 0 || m > n {
             return Err(ConfigError(format!(
@@ -222,7 +234,9 @@ impl ImpedanceController {
             )));
         }
         if let Some(&a) = cfg.task.axes.iter().find(|&&a| a > 2) {
-            return Err(ConfigError(format!("task axis {a} is not 0 (x), 1 (y) or 2 (z)")));
+            return Err(ConfigError(format!(
+                "task axis {a} is not 0 (x), 1 (y) or 2 (z)"
+            )));
         }
         for (name, len) in [
             ("trajectory", cfg.trajectory.len()),
@@ -231,15 +245,21 @@ impl ImpedanceController {
             ("k2", cfg.k2.len()),
         ] {
             if len != m {
-                return Err(ConfigError(format!("{name} has {len} entries for {m} task coordinates")));
+                return Err(ConfigError(format!(
+                    "{name} has {len} entries for {m} task coordinates"
+                )));
             }
         }
         let p = cfg.parameters.rank();
         if cfg.gamma.len() != p {
-            return Err(ConfigError(format!("gamma has {} entries for {p} adapted parameters", cfg.gamma.len())));
+            return Err(ConfigError(format!(
+                "gamma has {} entries for {p} adapted parameters",
+                cfg.gamma.len()
+            )));
         }
         for (k, t) in cfg.trajectory.iter().enumerate() {
-            t.validate().map_err(|e| ConfigError(format!("trajectory[{k}]: {e}")))?;
+            t.validate()
+                .map_err(|e| ConfigError(format!("trajectory[{k}]: {e}")))?;
         }
         for (k, g) in cfg.impedance.iter().enumerate() {
             positive(&format!("impedance[{k}].mass"), g.mass)?;
@@ -294,8 +314,17 @@ impl ImpedanceController {
             ),
         };
         let data = Data::new(&model);
-        let lambda = data.voltage_layout.row_scale.iter().map(|s| 1.0 / s).collect::<Vec<_>>();
-        let voltage_limit = model.drives().iter().map(|d| d.voltage_limit).collect::<Vec<_>>();
+        let lambda = data
+            .voltage_layout
+            .row_scale
+            .iter()
+            .map(|s| 1.0 / s)
+            .collect::<Vec<_>>();
+        let voltage_limit = model
+            .drives()
+            .iter()
+            .map(|d| d.voltage_limit)
+            .collect::<Vec<_>>();
         let reference = cfg
             .trajectory
             .iter()
@@ -415,7 +444,14 @@ impl ImpedanceController {
             self.xr_ddot[r] = xm_ddot - k1 * e_dot;
         }
         let lambda = self.cfg.jacobian_damping;
-        if !damped_right_inverse_apply(&self.jac, &self.xr_dot, lambda, &mut self.jjt, &mut self.solve_tmp, &mut self.qd_r) {
+        if !damped_right_inverse_apply(
+            &self.jac,
+            &self.xr_dot,
+            lambda,
+            &mut self.jjt,
+            &mut self.solve_tmp,
+            &mut self.qd_r,
+        ) {
             return Err(ControlError {
                 time: t,
                 message: "task Jacobian is singular (set jacobian_damping > 0)".into(),
@@ -424,7 +460,14 @@ impl ImpedanceController {
         self.jac_dot.mul_to(&self.qd_r, &mut self.task_tmp);
         self.task_tmp2.copy_from(&self.xr_ddot);
         self.task_tmp2 -= &self.task_tmp;
-        if !damped_right_inverse_apply(&self.jac, &self.task_tmp2, lambda, &mut self.jjt, &mut self.solve_tmp, &mut self.qdd_r) {
+        if !damped_right_inverse_apply(
+            &self.jac,
+            &self.task_tmp2,
+            lambda,
+            &mut self.jjt,
+            &mut self.solve_tmp,
+            &mut self.qdd_r,
+        ) {
             return Err(ControlError {
                 time: t,
                 message: "task Jacobian is singular (set jacobian_damping > 0)".into(),
@@ -453,15 +496,30 @@ impl Controller for ImpedanceController {
         self.references(m)?;
 
         // 5. Y(q, q̇, q̇_r, q̈_r) reduced to the adapted parameters
-        voltage_regressor(&self.model, &mut self.data, m.q, m.qd, self.qd_r.as_slice(), self.qdd_r.as_slice());
-        self.cfg.parameters.reduce_into(&self.data.voltage_regressor, &mut self.y_reduced);
+        voltage_regressor(
+            &self.model,
+            &mut self.data,
+            m.q,
+            m.qd,
+            self.qd_r.as_slice(),
+            self.qdd_r.as_slice(),
+        );
+        self.cfg
+            .parameters
+            .reduce_into(&self.data.voltage_regressor, &mut self.y_reduced);
 
         // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε)
         let slot = self.ticks % self.delay_ticks;
         for i in 0..n {
             if self.cfg.fuzzy_enabled {
                 let mut row = [0.0; RULES];
-                fuzzy::basis(m.current[i], m.qd[i], self.history[(i, slot)], self.cfg.sigma_f, &mut row);
+                fuzzy::basis(
+                    m.current[i],
+                    m.qd[i],
+                    self.history[(i, slot)],
+                    self.cfg.sigma_f,
+                    &mut row,
+                );
                 let mut mu = 0.0;
                 for l in 0..RULES {
                     self.y_fuzzy[(i, l)] = row[l];
@@ -551,13 +609,15 @@ impl Controller for ImpedanceController {
                     let w = self.joint_tmp2[i];
                     for l in 0..RULES {
                         let leak = self.cfg.leakage.fuzzy * self.psi[(i, l)];
-                        self.psi[(i, l)] -= dt * self.cfg.gamma_f * (w * self.y_fuzzy[(i, l)] + leak);
+                        self.psi[(i, l)] -=
+                            dt * self.cfg.gamma_f * (w * self.y_fuzzy[(i, l)] + leak);
                     }
                 }
             }
             if self.cfg.robust_enabled {
                 // ‖J Ξ‖ (paper, eq. 65) or ‖J s‖ (consistent), computed above
-                self.eta += dt * self.cfg.gamma_eta * (weighted_norm - self.cfg.leakage.eta * self.eta);
+                self.eta +=
+                    dt * self.cfg.gamma_eta * (weighted_norm - self.cfg.leakage.eta * self.eta);
                 self.eta = self.eta.max(0.0);
             }
         }

@@ -12,7 +12,9 @@ pub mod reference_model;
 pub mod signals;
 pub mod trajectory;
 
-pub use impedance::{ConfigError, ImpedanceConfig, ImpedanceController, Leakage, Projection, TaskSpace, Variant};
+pub use impedance::{
+    ConfigError, ImpedanceConfig, ImpedanceController, Leakage, Projection, TaskSpace, Variant,
+};
 pub use reference_model::ImpedanceGains;
 pub use signals::Signals;
 pub use trajectory::AxisTrajectory;

@@ -12,7 +12,7 @@ pub fn solve_spd_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
         for k in 0..j {
             d -= a[(j, k)] * a[(j, k)];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if d.is_nan() || d <= 0.0 || !d.is_finite() {
             return false;
         }
         let l = d.sqrt();
@@ -78,8 +78,11 @@ mod tests {
     fn right_inverse_of_a_square_matrix_is_the_inverse() {
         let j = DMatrix::from_row_slice(2, 2, &[0.3, -1.2, 0.8, 0.5]);
         let rhs = DVector::from_vec(vec![0.7, -0.1]);
-        let (mut jjt, mut y, mut out) = (DMatrix::zeros(2, 2), DVector::zeros(2), DVector::zeros(2));
-        assert!(damped_right_inverse_apply(&j, &rhs, 0.0, &mut jjt, &mut y, &mut out));
+        let (mut jjt, mut y, mut out) =
+            (DMatrix::zeros(2, 2), DVector::zeros(2), DVector::zeros(2));
+        assert!(damped_right_inverse_apply(
+            &j, &rhs, 0.0, &mut jjt, &mut y, &mut out
+        ));
         let back = &j * &out;
         assert!((back - rhs).amax() < 1e-14);
     }
@@ -88,9 +91,14 @@ mod tests {
     fn singular_without_damping_is_reported() {
         let j = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
         let rhs = DVector::from_vec(vec![1.0, 0.0]);
-        let (mut jjt, mut y, mut out) = (DMatrix::zeros(2, 2), DVector::zeros(2), DVector::zeros(2));
-        assert!(!damped_right_inverse_apply(&j, &rhs, 0.0, &mut jjt, &mut y, &mut out));
-        assert!(damped_right_inverse_apply(&j, &rhs, 0.1, &mut jjt, &mut y, &mut out));
+        let (mut jjt, mut y, mut out) =
+            (DMatrix::zeros(2, 2), DVector::zeros(2), DVector::zeros(2));
+        assert!(!damped_right_inverse_apply(
+            &j, &rhs, 0.0, &mut jjt, &mut y, &mut out
+        ));
+        assert!(damped_right_inverse_apply(
+            &j, &rhs, 0.1, &mut jjt, &mut y, &mut out
+        ));
         assert!(out.iter().all(|x| x.is_finite()));
     }
 }

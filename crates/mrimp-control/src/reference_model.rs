@@ -35,7 +35,14 @@ impl ReferenceAxis {
 
     /// ẍ_m from eq. (26) at time t for the state (x, ẋ) and the force F_e along this axis.
     #[inline]
-    pub fn acceleration(&self, trajectory: &AxisTrajectory, t: f64, x: f64, xd: f64, force: f64) -> f64 {
+    pub fn acceleration(
+        &self,
+        trajectory: &AxisTrajectory,
+        t: f64,
+        x: f64,
+        xd: f64,
+        force: f64,
+    ) -> f64 {
         let (x_d, xd_d, xdd_d) = trajectory.eval(t);
         let g = &self.gains;
         xdd_d + (g.damping * (xd_d - xd) + g.stiffness * (x_d - x) - force) / g.mass
@@ -64,7 +71,11 @@ mod tests {
     #[test]
     fn constant_force_reaches_the_analytic_offset() {
         // In steady state K_R (x_d − x_m) = F_e.
-        let gains = ImpedanceGains { mass: 5.4, damping: 1500.0, stiffness: 500.0 };
+        let gains = ImpedanceGains {
+            mass: 5.4,
+            damping: 1500.0,
+            stiffness: 500.0,
+        };
         let traj = AxisTrajectory::Constant { value: 1.3 };
         let mut axis = ReferenceAxis::new(gains, &traj, 0.0);
         let dt = 1e-4;
@@ -72,13 +83,26 @@ mod tests {
         for k in 0..600_000 {
             axis.advance(&traj, k as f64 * dt, dt, 4.0);
         }
-        assert!((axis.position - (1.3 - 4.0 / 500.0)).abs() < 1e-10, "{}", axis.position);
+        assert!(
+            (axis.position - (1.3 - 4.0 / 500.0)).abs() < 1e-10,
+            "{}",
+            axis.position
+        );
     }
 
     #[test]
     fn free_motion_tracks_the_desired_trajectory_exactly_from_rest() {
-        let gains = ImpedanceGains { mass: 5.4, damping: 1500.0, stiffness: 500.0 };
-        let traj = AxisTrajectory::CosineBlend { from: 0.0, to: 1.3, start: 0.0, duration: 3.0 };
+        let gains = ImpedanceGains {
+            mass: 5.4,
+            damping: 1500.0,
+            stiffness: 500.0,
+        };
+        let traj = AxisTrajectory::CosineBlend {
+            from: 0.0,
+            to: 1.3,
+            start: 0.0,
+            duration: 3.0,
+        };
         let mut axis = ReferenceAxis::new(gains, &traj, 0.0);
         let dt = 1e-4;
         // x_m = x_d solves eq. (26) with F_e = 0 and matching initial conditions. RK4 is exact
@@ -91,7 +115,11 @@ mod tests {
             let t = (k + 1) as f64 * dt;
             let (x_d, _, _) = traj.eval(t);
             let tol = if t < 2.9999 { 1e-12 } else { 2e-7 };
-            assert!((axis.position - x_d).abs() < tol, "t = {t}: {} vs {x_d}", axis.position);
+            assert!(
+                (axis.position - x_d).abs() < tol,
+                "t = {t}: {} vs {x_d}",
+                axis.position
+            );
         }
     }
 }

@@ -11,12 +11,22 @@ pub enum AxisTrajectory {
     /// (right-continuous: at `start` the acceleration already has its blend value):
     /// `x_d = from + (to − from)(1 − cos(π (t − start)/duration))/2`. Eq. (77) is
     /// `CosineBlend { from: 0, to: 1.3, start: 0, duration: 3 }`.
-    CosineBlend { from: f64, to: f64, start: f64, duration: f64 },
+    CosineBlend {
+        from: f64,
+        to: f64,
+        start: f64,
+        duration: f64,
+    },
     /// Piecewise linear through `(time, value)` knots (times increasing), constant before the
     /// first and after the last; the acceleration is zero between knots.
     Linear { knots: Vec<(f64, f64)> },
     /// `offset + amplitude·sin(2π f t + phase)`.
-    Sine { offset: f64, amplitude: f64, frequency_hz: f64, phase: f64 },
+    Sine {
+        offset: f64,
+        amplitude: f64,
+        frequency_hz: f64,
+        phase: f64,
+    },
 }
 
 impl AxisTrajectory {
@@ -24,7 +34,12 @@ impl AxisTrajectory {
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
         match self {
             AxisTrajectory::Constant { value } => (*value, 0.0, 0.0),
-            AxisTrajectory::CosineBlend { from, to, start, duration } => {
+            AxisTrajectory::CosineBlend {
+                from,
+                to,
+                start,
+                duration,
+            } => {
                 if t < *start {
                     (*from, 0.0, 0.0)
                 } else if t >= start + duration {
@@ -57,7 +72,12 @@ impl AxisTrajectory {
                 let last = knots[knots.len() - 1];
                 (last.1, 0.0, 0.0)
             }
-            AxisTrajectory::Sine { offset, amplitude, frequency_hz, phase } => {
+            AxisTrajectory::Sine {
+                offset,
+                amplitude,
+                frequency_hz,
+                phase,
+            } => {
                 let w = 2.0 * PI * frequency_hz;
                 let arg = w * t + phase;
                 (
@@ -80,7 +100,12 @@ impl AxisTrajectory {
         };
         match self {
             AxisTrajectory::Constant { value } => finite(*value, "value"),
-            AxisTrajectory::CosineBlend { from, to, start, duration } => {
+            AxisTrajectory::CosineBlend {
+                from,
+                to,
+                start,
+                duration,
+            } => {
                 finite(*from, "from")?;
                 finite(*to, "to")?;
                 finite(*start, "start")?;
@@ -94,7 +119,7 @@ impl AxisTrajectory {
                     return Err("knots must not be empty".into());
                 }
                 for (k, w) in knots.windows(2).enumerate() {
-                    if !(w[1].0 > w[0].0) {
+                    if w[1].0.is_nan() || w[1].0 <= w[0].0 {
                         return Err(format!("knot times must increase (knot {})", k + 1));
                     }
                 }
@@ -104,7 +129,12 @@ impl AxisTrajectory {
                 }
                 Ok(())
             }
-            AxisTrajectory::Sine { offset, amplitude, frequency_hz, phase } => {
+            AxisTrajectory::Sine {
+                offset,
+                amplitude,
+                frequency_hz,
+                phase,
+            } => {
                 finite(*offset, "offset")?;
                 finite(*amplitude, "amplitude")?;
                 finite(*phase, "phase")?;
@@ -123,9 +153,18 @@ mod tests {
 
     #[test]
     fn eq_77_cosine_blend() {
-        let x = AxisTrajectory::CosineBlend { from: 0.0, to: 1.3, start: 0.0, duration: 3.0 };
+        let x = AxisTrajectory::CosineBlend {
+            from: 0.0,
+            to: 1.3,
+            start: 0.0,
+            duration: 3.0,
+        };
         for t in [0.0, 0.7, 1.5, 2.9, 3.0, 5.0] {
-            let expected = if t < 3.0 { 0.65 - 0.65 * (PI * t / 3.0).cos() } else { 1.3 };
+            let expected = if t < 3.0 {
+                0.65 - 0.65 * (PI * t / 3.0).cos()
+            } else {
+                1.3
+            };
             assert!((x.eval(t).0 - expected).abs() < 1e-15);
         }
     }
@@ -133,9 +172,21 @@ mod tests {
     #[test]
     fn derivatives_match_finite_differences() {
         let cases = [
-            AxisTrajectory::CosineBlend { from: 0.2, to: -1.0, start: 0.5, duration: 2.0 },
-            AxisTrajectory::Sine { offset: 0.1, amplitude: 0.3, frequency_hz: 0.7, phase: 0.2 },
-            AxisTrajectory::Linear { knots: vec![(0.0, 0.0), (1.0, 2.0), (3.0, 1.0)] },
+            AxisTrajectory::CosineBlend {
+                from: 0.2,
+                to: -1.0,
+                start: 0.5,
+                duration: 2.0,
+            },
+            AxisTrajectory::Sine {
+                offset: 0.1,
+                amplitude: 0.3,
+                frequency_hz: 0.7,
+                phase: 0.2,
+            },
+            AxisTrajectory::Linear {
+                knots: vec![(0.0, 0.0), (1.0, 2.0), (3.0, 1.0)],
+            },
         ];
         let h = 1e-6;
         for traj in cases {
@@ -143,8 +194,14 @@ mod tests {
                 let (_, v, a) = traj.eval(t);
                 let vp = traj.eval(t + h);
                 let vm = traj.eval(t - h);
-                assert!(((vp.0 - vm.0) / (2.0 * h) - v).abs() < 1e-7, "{traj:?} at {t}");
-                assert!(((vp.1 - vm.1) / (2.0 * h) - a).abs() < 1e-5, "{traj:?} at {t}");
+                assert!(
+                    ((vp.0 - vm.0) / (2.0 * h) - v).abs() < 1e-7,
+                    "{traj:?} at {t}"
+                );
+                assert!(
+                    ((vp.1 - vm.1) / (2.0 * h) - a).abs() < 1e-5,
+                    "{traj:?} at {t}"
+                );
             }
         }
     }

@@ -65,7 +65,12 @@ impl BaseParameters {
         Self::finish(independent, dependent, k, names)
     }
 
-    fn finish(independent: Vec<usize>, dependent: Vec<usize>, mut k: DMatrix<f64>, names: &[String]) -> Self {
+    fn finish(
+        independent: Vec<usize>,
+        dependent: Vec<usize>,
+        mut k: DMatrix<f64>,
+        names: &[String],
+    ) -> Self {
         k.apply(|x| {
             if x.abs() < COEFFICIENT_CLEANUP {
                 *x = 0.0
@@ -103,7 +108,11 @@ impl BaseParameters {
     /// This makes the choice of representatives — and therefore what each base parameter
     /// means and how it is scaled — deterministic and physically readable, unlike pivoting by
     /// column norm.
-    pub fn from_stacked_prioritized(w: &DMatrix<f64>, names: &[String], priority: &[usize]) -> Self {
+    pub fn from_stacked_prioritized(
+        w: &DMatrix<f64>,
+        names: &[String],
+        priority: &[usize],
+    ) -> Self {
         let (rows, cols) = w.shape();
         assert_eq!(names.len(), cols, "one name per column");
         assert_eq!(priority.len(), cols, "priority must order every column");
@@ -188,8 +197,12 @@ impl BaseParameters {
     pub fn retain_nonzero(&self, full: &DVector<f64>, rel_tol: f64) -> Self {
         let beta = self.base_values(full);
         let max = beta.amax();
-        let keep: Vec<usize> = (0..self.rank()).filter(|&k| beta[k].abs() > rel_tol * max).collect();
-        let combination = DMatrix::from_fn(keep.len(), self.dependent.len(), |r, c| self.combination[(keep[r], c)]);
+        let keep: Vec<usize> = (0..self.rank())
+            .filter(|&k| beta[k].abs() > rel_tol * max)
+            .collect();
+        let combination = DMatrix::from_fn(keep.len(), self.dependent.len(), |r, c| {
+            self.combination[(keep[r], c)]
+        });
         Self {
             independent: keep.iter().map(|&k| self.independent[k]).collect(),
             dependent: self.dependent.clone(),

@@ -114,7 +114,11 @@ pub fn frame_jacobian_time_derivative(
             ),
             JointKind::Prismatic => (Vector3::zeros(), axis_dot),
         };
-        data.jacobian_dot.fixed_view_mut::<3, 1>(0, j).copy_from(&ang);
-        data.jacobian_dot.fixed_view_mut::<3, 1>(3, j).copy_from(&lin);
+        data.jacobian_dot
+            .fixed_view_mut::<3, 1>(0, j)
+            .copy_from(&ang);
+        data.jacobian_dot
+            .fixed_view_mut::<3, 1>(3, j)
+            .copy_from(&lin);
     }
 }

@@ -113,7 +113,11 @@ pub enum ModelError {
     /// Drive data count differs from the joint count.
     DriveCount { expected: usize, got: usize },
     /// A drive has an invalid value.
-    BadDrive { joint: String, field: &'static str, value: f64 },
+    BadDrive {
+        joint: String,
+        field: &'static str,
+        value: f64,
+    },
 }
 
 impl fmt::Display for ModelError {
@@ -137,8 +141,15 @@ impl fmt::Display for ModelError {
             ModelError::DriveCount { expected, got } => {
                 write!(f, "expected drive data for {expected} joints, got {got}")
             }
-            ModelError::BadDrive { joint, field, value } => {
-                write!(f, "joint '{joint}': drive field '{field}' = {value} is invalid")
+            ModelError::BadDrive {
+                joint,
+                field,
+                value,
+            } => {
+                write!(
+                    f,
+                    "joint '{joint}': drive field '{field}' = {value} is invalid"
+                )
             }
         }
     }
@@ -273,7 +284,8 @@ impl ModelBuilder {
         for (i, j) in joints.iter().enumerate() {
             let s = j.motion_subspace();
             let apparent = s.dot(&subtree[i].mul_motion(&s));
-            if !(apparent > 1e-12 * (1.0 + subtree[i].mass)) {
+            // written so that NaN also fails
+            if apparent.is_nan() || apparent <= 1e-12 * (1.0 + subtree[i].mass) {
                 return Err(ModelError::MasslessSubtree {
                     joint: j.name.clone(),
                 });

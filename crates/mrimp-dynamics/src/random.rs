@@ -136,10 +136,7 @@ pub fn random_model(spec: RandomModelSpec, seed: u64) -> Model {
     builder.add_frame(Frame {
         name: "tool".into(),
         body: Some(spec.joints - 1),
-        placement: Transform::new(
-            rotation_rpy(rpy(&mut rng)),
-            Vector3::new(0.1, -0.05, 0.2),
-        ),
+        placement: Transform::new(rotation_rpy(rpy(&mut rng)), Vector3::new(0.1, -0.05, 0.2)),
     });
     let shared = random_drive(&mut rng);
     let drives = (0..spec.joints)
@@ -151,7 +148,9 @@ pub fn random_model(spec: RandomModelSpec, seed: u64) -> Model {
             }
         })
         .collect();
-    let model = builder.build().expect("random models are valid by construction");
+    let model = builder
+        .build()
+        .expect("random models are valid by construction");
     model
         .with_drives(drives)
         .expect("random drives are valid by construction")
@@ -163,13 +162,25 @@ pub fn random_state(model: &Model, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>,
         .joints()
         .iter()
         .map(|j| {
-            let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
-            let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
+            let lo = if j.limits.lower.is_finite() {
+                j.limits.lower
+            } else {
+                -std::f64::consts::PI
+            };
+            let hi = if j.limits.upper.is_finite() {
+                j.limits.upper
+            } else {
+                std::f64::consts::PI
+            };
             rng.random_range(lo..=hi)
         })
         .collect();
-    let qd = (0..model.nv()).map(|_| rng.random_range(-2.0..2.0)).collect();
-    let qdd = (0..model.nv()).map(|_| rng.random_range(-5.0..5.0)).collect();
+    let qd = (0..model.nv())
+        .map(|_| rng.random_range(-2.0..2.0))
+        .collect();
+    let qdd = (0..model.nv())
+        .map(|_| rng.random_range(-5.0..5.0))
+        .collect();
     (q, qd, qdd)
 }
 

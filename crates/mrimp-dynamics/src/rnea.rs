@@ -101,10 +101,16 @@ pub(crate) fn body_velocities(model: &Model, data: &mut Data, q: &[f64], qd: &[f
 /// `B(I, v) w = ½[v ×* (I w) + w ×* (I v) − I (v × w)]`, the factorisation whose sum over the
 /// tree makes Ḋ − 2C skew symmetric (Echeandia & Wensing 2021, in Plücker form).
 #[inline]
-pub(crate) fn slotine_li_body_force(inertia: &Inertia, a_r: &Motion, v: &Motion, v_r: &Motion) -> Force {
+pub(crate) fn slotine_li_body_force(
+    inertia: &Inertia,
+    a_r: &Motion,
+    v: &Motion,
+    v_r: &Motion,
+) -> Force {
     let iv = inertia.mul_motion(v);
     let ivr = inertia.mul_motion(v_r);
-    let coupling = v.cross_force(&ivr) + v_r.cross_force(&iv) - inertia.mul_motion(&v.cross_motion(v_r));
+    let coupling =
+        v.cross_force(&ivr) + v_r.cross_force(&iv) - inertia.mul_motion(&v.cross_motion(v_r));
     inertia.mul_motion(a_r) + coupling.scale(0.5)
 }
 

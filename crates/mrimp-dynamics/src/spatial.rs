@@ -394,8 +394,9 @@ impl Inertia {
     }
 
     /// Names of the 10 parameters, in order.
-    pub const PARAMETER_NAMES: [&'static str; PARAMS_PER_BODY] =
-        ["m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz"];
+    pub const PARAMETER_NAMES: [&'static str; PARAMS_PER_BODY] = [
+        "m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz",
+    ];
 }
 
 impl std::ops::Add for Inertia {

@@ -65,7 +65,11 @@ fn mass_matrix_is_symmetric_positive_definite() {
             let d = mass_matrix(&model, &mut data, &q).clone();
             assert_eq!(d, d.transpose(), "{}: D not symmetric", model.name());
             let min_eig = d.symmetric_eigenvalues().min();
-            assert!(min_eig > 0.0, "{}: D not positive definite ({min_eig})", model.name());
+            assert!(
+                min_eig > 0.0,
+                "{}: D not positive definite ({min_eig})",
+                model.name()
+            );
         }
     }
 }
@@ -84,7 +88,11 @@ fn mass_matrix_columns_equal_rnea_with_unit_accelerations() {
             e[k] = 1.0;
             let col = rnea(&model, &mut data, &q, &zero, &e).clone();
             let err = rel_err_v(&col, &d.column(k).into_owned());
-            assert!(err < ALGEBRAIC, "{}: column {k} differs by {err}", model.name());
+            assert!(
+                err < ALGEBRAIC,
+                "{}: column {k} differs by {err}",
+                model.name()
+            );
         }
     }
 }
@@ -98,9 +106,14 @@ fn coriolis_gravity_and_mass_matrix_reproduce_rnea() {
         let d = mass_matrix(&model, &mut data, &q).clone();
         let c = coriolis_matrix(&model, &mut data, &q, &qd).clone();
         let g = gravity(&model, &mut data, &q).clone();
-        let composed = &d * DVector::from_column_slice(&qdd) + &c * DVector::from_column_slice(&qd) + g;
+        let composed =
+            &d * DVector::from_column_slice(&qdd) + &c * DVector::from_column_slice(&qd) + g;
         let err = rel_err_v(&tau, &composed);
-        assert!(err < ALGEBRAIC, "{}: D q̈ + C q̇ + G differs from RNEA by {err}", model.name());
+        assert!(
+            err < ALGEBRAIC,
+            "{}: D q̈ + C q̇ + G differs from RNEA by {err}",
+            model.name()
+        );
     }
 }
 
@@ -118,7 +131,11 @@ fn mass_matrix_derivative_equals_c_plus_c_transpose() {
         assert!(err < FD_TOL, "{}: Ḋ ≠ C + Cᵀ, error {err}", model.name());
         let skew = &d_dot - &c * 2.0;
         let asym = rel_err(&skew, &(-skew.transpose()));
-        assert!(asym < FD_TOL, "{}: Ḋ − 2C not skew, error {asym}", model.name());
+        assert!(
+            asym < FD_TOL,
+            "{}: Ḋ − 2C not skew, error {asym}",
+            model.name()
+        );
     }
 }
 
@@ -144,8 +161,13 @@ fn slotine_li_is_d_qddr_plus_c_qdr_plus_g() {
         let d = mass_matrix(&model, &mut data, &q).clone();
         let c = coriolis_matrix(&model, &mut data, &q, &qd).clone();
         let g = gravity(&model, &mut data, &q).clone();
-        let composed = d * DVector::from_column_slice(&qdd_r) + c * DVector::from_column_slice(&qd_r) + g;
-        assert!(rel_err_v(&tau_sl, &composed) < ALGEBRAIC, "{}", model.name());
+        let composed =
+            d * DVector::from_column_slice(&qdd_r) + c * DVector::from_column_slice(&qd_r) + g;
+        assert!(
+            rel_err_v(&tau_sl, &composed) < ALGEBRAIC,
+            "{}",
+            model.name()
+        );
     }
 }
 
@@ -209,14 +231,20 @@ fn forward_dynamics_inverts_inverse_dynamics() {
 /// Rotation vector of a rotation matrix near identity: vee((R − Rᵀ)/2) = sin θ·axis, which is
 /// θ·axis to O(θ³) and, unlike an acos-based log, keeps full precision for tiny angles.
 fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
-    Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) * 0.5
+    Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    ) * 0.5
 }
 
 #[test]
 fn jacobian_matches_finite_differences() {
     for model in models() {
         let mut data = Data::new(&model);
-        let tool = model.frame_index("tool").expect("random models have a tool frame");
+        let tool = model
+            .frame_index("tool")
+            .expect("random models have a tool frame");
         let mut r = rng(10);
         let (q, dir, _) = random_state(&model, &mut r);
         frame_jacobian(&model, &mut data, &q, tool);
@@ -230,7 +258,11 @@ fn jacobian_matches_finite_differences() {
         let predicted = &j * DVector::from_column_slice(&dir);
         let fd = DVector::from_column_slice(&[ang.x, ang.y, ang.z, lin.x, lin.y, lin.z]);
         let err = rel_err_v(&DVector::from_column_slice(predicted.as_slice()), &fd);
-        assert!(err < FD_TOL, "{}: J·δ vs finite differences: {err}", model.name());
+        assert!(
+            err < FD_TOL,
+            "{}: J·δ vs finite differences: {err}",
+            model.name()
+        );
     }
 }
 
@@ -248,7 +280,11 @@ fn jdot_qdot_matches_finite_differences() {
         let fd = (jp - jm) / (2.0 * FD_STEP) * DVector::from_column_slice(&qd);
         let analytic = DVector::from_column_slice(&[ang.x, ang.y, ang.z, lin.x, lin.y, lin.z]);
         let err = rel_err_v(&analytic, &DVector::from_column_slice(fd.as_slice()));
-        assert!(err < FD_TOL, "{}: J̇q̇ vs finite differences: {err}", model.name());
+        assert!(
+            err < FD_TOL,
+            "{}: J̇q̇ vs finite differences: {err}",
+            model.name()
+        );
     }
 }
 
@@ -267,7 +303,11 @@ fn jacobian_time_derivative_matches_finite_differences() {
         let jm = DMatrix::from_column_slice(6, model.nv(), data.jacobian.as_slice());
         let fd = (jp - jm) / (2.0 * FD_STEP);
         let err = rel_err(&jdot, &fd);
-        assert!(err < FD_TOL, "{}: J̇ vs finite differences: {err}", model.name());
+        assert!(
+            err < FD_TOL,
+            "{}: J̇ vs finite differences: {err}",
+            model.name()
+        );
         // and J̇·q̇ agrees with the bias acceleration
         let (ang, lin) = frame_jdot_qdot(&model, &mut data, &q, &qd, tool);
         let jdq = &jdot * DVector::from_column_slice(&qd);

@@ -8,7 +8,9 @@ use mrimp_dynamics::coriolis::coriolis_matrix;
 use mrimp_dynamics::crba::mass_matrix;
 use mrimp_dynamics::regressor::{voltage_parameters, voltage_regressor};
 use mrimp_dynamics::rnea::gravity;
-use mrimp_dynamics::{Data, Drive, Frame, Inertia, Joint, JointKind, JointLimits, Model, ModelBuilder, Transform};
+use mrimp_dynamics::{
+    Data, Drive, Frame, Inertia, Joint, JointKind, JointLimits, Model, ModelBuilder, Transform,
+};
 use nalgebra::{DVector, Matrix3, Vector3};
 
 const TOL: f64 = 1e-12;
@@ -68,7 +70,10 @@ fn two_link() -> Model {
         .expect("two-link model is valid")
 }
 
-fn states() -> Vec<([f64; 2], [f64; 2], [f64; 2], [f64; 2])> {
+/// (q, q̇, q̇_r, q̈_r).
+type State = ([f64; 2], [f64; 2], [f64; 2], [f64; 2]);
+
+fn states() -> Vec<State> {
     vec![
         ([0.728627, 1.777995], [0.3, -0.7], [1.1, 0.4], [-0.5, 2.0]),
         ([-1.2, 0.4], [2.0, 1.5], [-0.3, 0.9], [0.7, -1.3]),
@@ -112,7 +117,12 @@ fn mass_coriolis_gravity_match_closed_form() {
 }
 
 /// Appendix A: P and the regressor (A.1), exactly as printed.
-fn appendix_a(q: [f64; 2], qd: [f64; 2], qd_r: [f64; 2], qdd_r: [f64; 2]) -> (DVector<f64>, [[f64; 6]; 2]) {
+fn appendix_a(
+    q: [f64; 2],
+    qd: [f64; 2],
+    qd_r: [f64; 2],
+    qdd_r: [f64; 2],
+) -> (DVector<f64>, [[f64; 6]; 2]) {
     let d = table2_drive();
     let c = d.resistance / d.torque_constant;
     let r = d.gear_ratio;
@@ -168,7 +178,11 @@ fn voltage_regressor_equals_appendix_a() {
         let ours = voltage_regressor(&model, &mut data, &q, &qd, &qd_r, &qdd_r).clone() * &p_full;
         for i in 0..2 {
             let theirs: f64 = (0..6).map(|k| y[i][k] * p[k]).sum();
-            assert!((ours[i] - theirs).abs() < 1e-11 * (1.0 + theirs.abs()), "row {i}: {} vs {theirs}", ours[i]);
+            assert!(
+                (ours[i] - theirs).abs() < 1e-11 * (1.0 + theirs.abs()),
+                "row {i}: {} vs {theirs}",
+                ours[i]
+            );
         }
     }
 }
@@ -204,7 +218,11 @@ fn regrouped_voltage_parameters_are_appendix_a() {
     let printed = [0.061538, 0.430769, 1.815385, 0.369231, 1.661538, 13.307692];
     assert_eq!(base.rank(), 6, "{:?}", base.names);
     for (k, (a, b)) in values.iter().zip(printed).enumerate() {
-        assert!((a - b).abs() < 5e-7, "P[{k}] = {a} ({}) vs printed {b}", base.names[k]);
+        assert!(
+            (a - b).abs() < 5e-7,
+            "P[{k}] = {a} ({}) vs printed {b}",
+            base.names[k]
+        );
     }
     // and the reduced regressor times P reproduces the full voltage-level model term
     let mut data = Data::new(&model);
