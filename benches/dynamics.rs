@@ -2,7 +2,9 @@
 //! cycling through 256 random states within the joint limits (q̇ in [−2, 2], q̈ in [−5, 5]).
 
 use divan::{black_box, Bencher};
-use mrimp_dynamics::random::{random_model, random_state, rng, RandomModelSpec};
+use std::path::Path;
+
+use mrimp_dynamics::random::{humanoid_tree, random_model, random_state, rng, RandomModelSpec};
 use mrimp_dynamics::{aba, crba, regressor, rnea, Data, Model};
 
 fn main() {
@@ -18,20 +20,22 @@ struct Fixture {
 
 fn fixture(name: &str) -> Fixture {
     let model = match name {
-        "chain7" => random_model(RandomModelSpec::chain(7), 7),
         "chain30" => random_model(RandomModelSpec::chain(30), 30),
-        "tree44" => random_model(
-            RandomModelSpec { joints: 44, branching: 0.3, prismatic: 0.0, distinct_drives: true },
-            44,
-        ),
-        _ => random_model(RandomModelSpec::chain(2), 2),
+        "humanoid44" => humanoid_tree(44),
+        robot => {
+            let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("robots/{robot}.urdf"));
+            match mrimp_urdf::load_robot(&urdf, None, mrimp_urdf::DriveRequirement::IfPresent) {
+                Ok(r) => r.model,
+                Err(e) => panic!("benchmark robot: {e}"),
+            }
+        }
     };
     let mut r = rng(1);
     let states = (0..STATES).map(|_| random_state(&model, &mut r)).collect();
     Fixture { model, states }
 }
 
-const ROBOTS: &[&str] = &["chain2", "chain7", "chain30", "tree44"];
+const ROBOTS: &[&str] = &["two_link", "ur5", "panda", "chain30", "humanoid44"];
 
 #[divan::bench(args = ROBOTS)]
 fn rnea(b: Bencher, name: &str) {

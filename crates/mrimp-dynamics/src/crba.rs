@@ -14,26 +14,27 @@ pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d nalg
 }
 
 /// As [`mass_matrix`], for kinematics already computed at the current `q`.
+///
+/// Works in world coordinates (as Pinocchio does): each body inertia is moved to the world
+/// once, composites are plain sums, and `D_ij = S_jᵀ (I_i^c S_i)` needs no transform per pair.
 pub fn mass_matrix_from_kinematics(model: &Model, data: &mut Data) {
     let n = model.nv();
     // Entries between bodies on different branches stay zero.
     data.mass_matrix.fill(0.0);
-    data.composite.copy_from_slice(model.inertias());
+    for i in 0..n {
+        data.composite[i] = data.world_x_body[i].act_inertia(model.inertia(i));
+        data.world_subspace[i] = data.world_x_body[i].act_motion(&model.joint(i).motion_subspace());
+    }
     for i in (0..n).rev() {
         if let Some(p) = model.joint(i).parent {
-            let moved = data.parent_x_body[i].act_inertia(&data.composite[i]);
-            data.composite[p] += moved;
+            let child = data.composite[i];
+            data.composite[p] += child;
         }
     }
     for i in 0..n {
-        let s_i = model.joint(i).motion_subspace();
-        let mut f = data.composite[i].mul_motion(&s_i);
-        data.mass_matrix[(i, i)] = s_i.dot(&f);
-        let mut j = i;
-        while let Some(p) = model.joint(j).parent {
-            f = data.parent_x_body[j].act_force(&f);
-            j = p;
-            let dij = model.joint(j).motion_subspace().dot(&f);
+        let f = data.composite[i].mul_motion(&data.world_subspace[i]);
+        for &j in model.ancestors(i) {
+            let dij = data.world_subspace[j].dot(&f);
             data.mass_matrix[(i, j)] = dij;
             data.mass_matrix[(j, i)] = dij;
         }

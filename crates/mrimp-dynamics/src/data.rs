@@ -35,7 +35,7 @@ pub struct Data {
     pub mass_matrix: DMatrix<f64>,
     /// Coriolis matrix C(q, q̇) (n×n) from [`crate::coriolis::coriolis_matrix`].
     pub coriolis: DMatrix<f64>,
-    /// Composite inertias (CRBA) in body coordinates.
+    /// Composite inertias (CRBA) in world coordinates.
     pub(crate) composite: Vec<Inertia>,
     /// Articulated-body inertias (ABA) as 6×6 matrices, body coordinates.
     pub(crate) ab_inertia: Vec<SMatrix<f64, 6, 6>>,
@@ -49,8 +49,6 @@ pub struct Data {
     pub jacobian: Matrix6xX<f64>,
     /// Its time derivative J̇ (6×n) from [`crate::jacobian::frame_jacobian_time_derivative`].
     pub jacobian_dot: Matrix6xX<f64>,
-    /// Per-body regressor blocks (6×10), body coordinates.
-    pub(crate) body_regressor: Vec<SMatrix<f64, 6, PARAMS_PER_BODY>>,
     /// Joint motion subspaces in world coordinates.
     pub(crate) world_subspace: Vec<Motion>,
     /// Inertial regressor Y (n × 10n) from [`crate::regressor`]; rows = joints.
@@ -89,7 +87,6 @@ impl Data {
             ab_uu: vec![0.0; n],
             jacobian: Matrix6xX::zeros(n),
             jacobian_dot: Matrix6xX::zeros(n),
-            body_regressor: vec![SMatrix::zeros(); n],
             world_subspace: vec![Motion::ZERO; n],
             regressor: DMatrix::zeros(n, PARAMS_PER_BODY * n),
             voltage_regressor: DMatrix::zeros(n, layout.num_parameters()),

@@ -188,3 +188,64 @@ pub fn random_state(model: &Model, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>,
 pub fn rng(seed: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed)
 }
+
+/// A fixed-base humanoid-shaped tree of 44 revolute joints with axis-aligned axes and random
+/// valid inertias, shaped like TALOS with its grippers (for benchmarks against Pinocchio's
+/// TALOS figures): 2 torso, 2 head, 2 × 7 arm, 2 × 7 gripper (a 3-joint finger chain and two
+/// 2-joint fingers on each wrist), 2 × 6 leg joints. Depth ≤ 12.
+pub fn humanoid_tree(seed: u64) -> Model {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut builder = ModelBuilder::new("humanoid44", "base");
+    let axes = [Vector3::x(), Vector3::y(), Vector3::z()];
+    let add = |builder: &mut ModelBuilder, rng: &mut ChaCha8Rng, name: String, parent: Option<usize>| {
+        let axis = axes[rng.random_range(0..3)];
+        let offset = Vector3::new(
+            rng.random_range(-0.2..0.2),
+            rng.random_range(-0.2..0.2),
+            rng.random_range(-0.3..0.0),
+        );
+        let joint = Joint {
+            name: format!("{name}_joint"),
+            body_name: name,
+            kind: JointKind::Revolute,
+            axis,
+            parent,
+            placement: Transform::from_translation(offset),
+            limits: JointLimits { lower: -2.0, upper: 2.0, velocity: 5.0, effort: 100.0 },
+            damping: 0.0,
+            friction: 0.0,
+        };
+        let inertia = random_inertia(rng);
+        builder.add_joint(joint, inertia)
+    };
+    let chain = |builder: &mut ModelBuilder, rng: &mut ChaCha8Rng, prefix: &str, parent: Option<usize>, len: usize| {
+        let mut last = parent;
+        for k in 0..len {
+            last = Some(add(builder, rng, format!("{prefix}_{k}"), last));
+        }
+        last
+    };
+    let torso = chain(&mut builder, &mut rng, "torso", None, 2);
+    chain(&mut builder, &mut rng, "head", torso, 2);
+    for side in ["left", "right"] {
+        let wrist = chain(&mut builder, &mut rng, &format!("{side}_arm"), torso, 7);
+        chain(&mut builder, &mut rng, &format!("{side}_finger_a"), wrist, 3);
+        chain(&mut builder, &mut rng, &format!("{side}_finger_b"), wrist, 2);
+        chain(&mut builder, &mut rng, &format!("{side}_finger_c"), wrist, 2);
+    }
+    for side in ["left", "right"] {
+        chain(&mut builder, &mut rng, &format!("{side}_leg"), None, 6);
+    }
+    let last = builder.len() - 1;
+    builder.add_frame(Frame {
+        name: "tool".into(),
+        body: Some(last),
+        placement: Transform::IDENTITY,
+    });
+    let n = builder.len();
+    let drive = random_drive(&mut rng);
+    builder
+        .build()
+        .and_then(|m| m.with_drives(vec![drive; n]))
+        .expect("the humanoid tree is valid by construction")
+}

@@ -8,14 +8,13 @@
 //! π stacks 10 parameters per body in the order of [`crate::spatial::Inertia`]:
 //! `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`, inertia about the body frame origin.
 
-use nalgebra::{DVector, SMatrix};
+use nalgebra::DVector;
 
 use crate::data::Data;
 use crate::model::Model;
 use crate::rnea::{base_acceleration, body_velocities};
-use crate::spatial::{cross_force_block, inertia_regressor, Inertia, Motion, PARAMS_PER_BODY};
+use crate::spatial::{Inertia, Motion, PARAMS_PER_BODY};
 
-type Block = SMatrix<f64, 6, PARAMS_PER_BODY>;
 
 /// Classical regressor into `data.regressor` (n × 10n): `Y·π = τ` of [`crate::rnea::rnea`].
 pub fn regressor<'d>(
@@ -27,8 +26,8 @@ pub fn regressor<'d>(
 ) -> &'d nalgebra::DMatrix<f64> {
     assert_eq!(qdd.len(), model.nv(), "qdd has the wrong length");
     body_velocities(model, data, q, qd);
-    body_blocks(model, data, |i| qd[i], |i| qdd[i], true);
-    assemble(model, data);
+    reference_motion(model, data, |i| qd[i], |i| qdd[i]);
+    assemble(model, data, true);
     &data.regressor
 }
 
@@ -45,19 +44,14 @@ pub fn slotine_li_regressor<'d>(
     assert_eq!(qd_r.len(), model.nv(), "qd_r has the wrong length");
     assert_eq!(qdd_r.len(), model.nv(), "qdd_r has the wrong length");
     body_velocities(model, data, q, qd);
-    body_blocks(model, data, |i| qd_r[i], |i| qdd_r[i], false);
-    assemble(model, data);
+    reference_motion(model, data, |i| qd_r[i], |i| qdd_r[i]);
+    assemble(model, data, false);
     &data.regressor
 }
 
-/// Per-body 6×10 blocks `Y_i` with `Y_i·π_i = I_i a_r + B(I_i, v) v_r` (body coordinates).
-fn body_blocks(
-    model: &Model,
-    data: &mut Data,
-    qd_r: impl Fn(usize) -> f64,
-    qdd_r: impl Fn(usize) -> f64,
-    classical: bool,
-) {
+/// Forward pass: body velocities are in `data.v`; reference velocities and accelerations
+/// `v_r,i`, `a_r,i` of the Slotine-Li recursion go to `data.v_r`, `data.a` (body coordinates).
+fn reference_motion(model: &Model, data: &mut Data, qd_r: impl Fn(usize) -> f64, qdd_r: impl Fn(usize) -> f64) {
     let a0 = base_acceleration(model, true);
     for (i, joint) in model.joints().iter().enumerate() {
         let s = joint.motion_subspace();
@@ -66,62 +60,69 @@ fn body_blocks(
             None => (Motion::ZERO, a0),
         };
         let x = &data.parent_x_body[i];
-        let v = data.v[i];
         let vrj = s.scale(qd_r(i));
-        let v_r = x.inv_act_motion(&vr_parent) + vrj;
-        let a_r = x.inv_act_motion(&ar_parent) + s.scale(qdd_r(i)) + v.cross_motion(&vrj);
-        data.body_regressor[i] = if classical {
-            inertia_regressor(&a_r) + cross_force_block(&v, &inertia_regressor(&v))
-        } else {
-            let sym = cross_force_block(&v, &inertia_regressor(&v_r))
-                + cross_force_block(&v_r, &inertia_regressor(&v))
-                - inertia_regressor(&v.cross_motion(&v_r));
-            inertia_regressor(&a_r) + sym * 0.5
-        };
-        data.v_r[i] = v_r;
-        data.a[i] = a_r;
+        data.v_r[i] = x.inv_act_motion(&vr_parent) + vrj;
+        data.a[i] = x.inv_act_motion(&ar_parent) + s.scale(qdd_r(i)) + data.v[i].cross_motion(&vrj);
     }
 }
 
-/// Applies `a_X_b*` to every column of a 6×10 block of force vectors.
+/// `φ(u, x)` with `u·(I x) = φ(u, x)·π` for the 10 parameters of one body: the row a joint
+/// with motion subspace u (in the body's coordinates) sees of `I x`.
 #[inline]
-fn act_force_block(x: &crate::spatial::Transform, block: &Block) -> Block {
-    let mut out = Block::zeros();
-    for c in 0..PARAMS_PER_BODY {
-        let f = crate::spatial::Force {
-            ang: block.fixed_view::<3, 1>(0, c).into_owned(),
-            lin: block.fixed_view::<3, 1>(3, c).into_owned(),
-        };
-        let g = x.act_force(&f);
-        out.fixed_view_mut::<3, 1>(0, c).copy_from(&g.ang);
-        out.fixed_view_mut::<3, 1>(3, c).copy_from(&g.lin);
-    }
-    out
+fn phi(u: &Motion, x: &Motion) -> [f64; PARAMS_PER_BODY] {
+    let (ua, ul) = (&u.ang, &u.lin);
+    let (w, v) = (&x.ang, &x.lin);
+    // u_a·(h × v) + u_l·(ω × h) = h·(v × u_a + u_l × ω)
+    let h = v.cross(ua) + ul.cross(w);
+    [
+        ul.dot(v),
+        h.x,
+        h.y,
+        h.z,
+        ua.x * w.x,
+        ua.x * w.y + ua.y * w.x,
+        ua.y * w.y,
+        ua.x * w.z + ua.z * w.x,
+        ua.y * w.z + ua.z * w.y,
+        ua.z * w.z,
+    ]
 }
 
-/// Row j, block i of Y = S_jᵀ (jX_i* Y_i) for every ancestor j of i; zero elsewhere.
+/// Row j, block i of Y for every ancestor j of body i (zero elsewhere), from the motions in
+/// `data.v`, `data.v_r`, `data.a`.
 ///
-/// Each body block is moved to world coordinates once; a row is then a dot product with the
-/// joint's world motion subspace, so no transform is repeated along the chain.
-fn assemble(model: &Model, data: &mut Data) {
+/// With u = S_j in body-i coordinates and `u·(v ×* f) = −(v × u)·f`, the Slotine-Li body force
+/// `I a_r + ½[v ×* I v_r + v_r ×* I v − I (v × v_r)]` contributes
+/// `φ(u, a_r − ½ v × v_r) − ½[φ(v × u, v_r) + φ(v_r × u, v)]`; the classical one (v_r = v)
+/// `φ(u, a) − φ(v × u, v)`. Each pair costs one motion transform and a few dot products.
+fn assemble(model: &Model, data: &mut Data, classical: bool) {
     data.regressor.fill(0.0);
     for i in 0..model.nv() {
         let s = model.joint(i).motion_subspace();
         data.world_subspace[i] = data.world_x_body[i].act_motion(&s);
-        data.body_regressor[i] = act_force_block(&data.world_x_body[i], &data.body_regressor[i]);
     }
     for i in 0..model.nv() {
-        let block = &data.body_regressor[i];
+        let (v, v_r, a) = (data.v[i], data.v_r[i], data.a[i]);
+        let a_eff = if classical { a } else { a - v.cross_motion(&v_r).scale(0.5) };
+        let world_x_i = data.world_x_body[i];
         for &j in model.ancestors(i) {
-            let s = &data.world_subspace[j];
-            for c in 0..PARAMS_PER_BODY {
-                let col = block.column(c);
-                data.regressor[(j, PARAMS_PER_BODY * i + c)] = s.ang.x * col[0]
-                    + s.ang.y * col[1]
-                    + s.ang.z * col[2]
-                    + s.lin.x * col[3]
-                    + s.lin.y * col[4]
-                    + s.lin.z * col[5];
+            let u = if j == i {
+                model.joint(i).motion_subspace()
+            } else {
+                world_x_i.inv_act_motion(&data.world_subspace[j])
+            };
+            let row = if classical {
+                let p1 = phi(&u, &a_eff);
+                let p2 = phi(&v.cross_motion(&u), &v);
+                std::array::from_fn::<f64, PARAMS_PER_BODY, _>(|k| p1[k] - p2[k])
+            } else {
+                let p1 = phi(&u, &a_eff);
+                let p2 = phi(&v.cross_motion(&u), &v_r);
+                let p3 = phi(&v_r.cross_motion(&u), &v);
+                std::array::from_fn::<f64, PARAMS_PER_BODY, _>(|k| p1[k] - 0.5 * (p2[k] + p3[k]))
+            };
+            for (k, value) in row.iter().enumerate() {
+                data.regressor[(j, PARAMS_PER_BODY * i + k)] = *value;
             }
         }
     }

@@ -453,25 +453,6 @@ pub fn inertia_regressor(x: &Motion) -> nalgebra::SMatrix<f64, 6, 10> {
     k
 }
 
-/// `v ×*` applied column-wise to a 6×10 block whose columns are force vectors.
-#[inline]
-pub fn cross_force_block(
-    v: &Motion,
-    block: &nalgebra::SMatrix<f64, 6, 10>,
-) -> nalgebra::SMatrix<f64, 6, 10> {
-    let mut out = nalgebra::SMatrix::<f64, 6, 10>::zeros();
-    for c in 0..10 {
-        let f = Force {
-            ang: block.fixed_view::<3, 1>(0, c).into_owned(),
-            lin: block.fixed_view::<3, 1>(3, c).into_owned(),
-        };
-        let g = v.cross_force(&f);
-        out.fixed_view_mut::<3, 1>(0, c).copy_from(&g.ang);
-        out.fixed_view_mut::<3, 1>(3, c).copy_from(&g.lin);
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,574 @@
+//! The simulation loop: a discrete-time controller at its period, the voltage held between
+//! ticks (zero-order hold), the plant integrated by RK4 in `k` fixed substeps per tick.
+//!
+//! One tick k, at `t_k = k·T` (T = [`Controller::period`]):
+//!
+//! 1. evaluate tool pose, tool velocity and contact at `z(t_k)`;
+//! 2. call [`Controller::update`] once with the [`Measurement`] `(t_k, q, q̇, I_a, F_e)`,
+//!    giving the commanded voltages; clip them to `±u_max` (the applied voltages);
+//! 3. deliver the [`TickRecord`] of `t_k` to the caller;
+//! 4. integrate `k` RK4 substeps of `h = T/k` with the applied voltage held, checking after each
+//!    substep that the state is finite and below the [`RunawayBounds`].
+//!
+//! Nothing in a tick allocates: every buffer is made in [`Simulator::new`]. The first stage of
+//! the first substep reuses the contact evaluation of step 1, so a tick costs `4k` articulated
+//! body passes and `4k` contact queries.
+
+use mrimp_control::{Controller, Measurement};
+use mrimp_dynamics::Model;
+
+use crate::error::{Quantity, SimError};
+use crate::integrator::Rk4;
+use crate::plant::{ContactSample, Plant, Workspace};
+use crate::record::{ContactEvent, ContactEventKind, TickRecord};
+use crate::stability::{check_substep, StepWarning};
+use crate::state::PlantState;
+use crate::summary::{RunSummary, Statistics};
+
+/// Default number of contact events kept (further events are counted, not stored).
+pub const DEFAULT_EVENT_CAPACITY: usize = 1024;
+
+/// The number of substeps per tick for a control `period` and an RK4 `substep` (both s);
+/// an error unless `period` is an integer multiple (≥ 1) of `substep` to 1e-9 relative.
+pub fn substeps_for(period: f64, substep: f64) -> Result<usize, SimError> {
+    if !(period.is_finite() && period > 0.0 && substep.is_finite() && substep > 0.0) {
+        return Err(SimError::setup(format!(
+            "control period {period} s and substep {substep} s must be finite and > 0"
+        )));
+    }
+    let k = (period / substep).round();
+    if k < 1.0 || (k * substep - period).abs() > 1e-9 * period {
+        return Err(SimError::setup(format!(
+            "control period {period} s is not an integer multiple of the substep {substep} s"
+        )));
+    }
+    Ok(k as usize)
+}
+
+/// Per-joint bounds beyond which a run is stopped as a runaway.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunawayBounds {
+    /// |I_a| bound per joint (A).
+    pub current: Vec<f64>,
+    /// |q̇| bound per joint (rad/s or m/s).
+    pub velocity: Vec<f64>,
+}
+
+impl RunawayBounds {
+    /// Default multiple of the stall current and of the no-load speed.
+    pub const DEFAULT_FACTOR: f64 = 10.0;
+
+    /// 10× the stall current `u_max/R` and 10× the no-load speed `u_max r / K_b` of each drive
+    /// (no velocity bound when `K_b = 0`). Neither can be exceeded by a clipped voltage alone
+    /// (short of external torques or disturbances), so crossing them means something diverged.
+    pub fn for_model(model: &Model) -> Self {
+        Self::scaled(model, Self::DEFAULT_FACTOR, Self::DEFAULT_FACTOR)
+    }
+
+    /// `current_factor × u_max/R` and `velocity_factor × u_max r/K_b` per joint.
+    pub fn scaled(model: &Model, current_factor: f64, velocity_factor: f64) -> Self {
+        let drives = model.drives();
+        Self {
+            current: drives
+                .iter()
+                .map(|d| current_factor * d.voltage_limit / d.resistance)
+                .collect(),
+            velocity: drives
+                .iter()
+                .map(|d| {
+                    if d.back_emf_constant > 0.0 {
+                        velocity_factor * d.voltage_limit * d.gear_ratio / d.back_emf_constant
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// No bounds (only the finiteness check remains).
+    pub fn unbounded(n: usize) -> Self {
+        Self {
+            current: vec![f64::INFINITY; n],
+            velocity: vec![f64::INFINITY; n],
+        }
+    }
+}
+
+/// A plant, its state and the scheduling of a controller. See the module docs.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    plant: Plant,
+    ws: Workspace,
+    rk4: Rk4,
+    /// Current state `[q, q̇, I_a]`.
+    z: Vec<f64>,
+    /// State at the start of the current substep, restored on failure.
+    z_good: Vec<f64>,
+    /// Time of `z` (s).
+    time: f64,
+    substeps: usize,
+    period: Option<f64>,
+    ticks: u64,
+    steps: u64,
+    commanded: Vec<f64>,
+    applied: Vec<f64>,
+    disturbance: Vec<f64>,
+    sample: ContactSample,
+    bounds: RunawayBounds,
+    in_contact: bool,
+    events: Vec<ContactEvent>,
+    event_capacity: usize,
+    events_dropped: u64,
+    events_reported: usize,
+    stats: Statistics,
+    warnings: Vec<StepWarning>,
+}
+
+impl Simulator {
+    /// A simulator at `initial` (t = 0) that integrates `substeps_per_tick ≥ 1` RK4 substeps
+    /// per control tick (see [`substeps_for`] to derive it from a substep length). Runaway
+    /// bounds default to [`RunawayBounds::for_model`].
+    pub fn new(
+        plant: Plant,
+        initial: PlantState,
+        substeps_per_tick: usize,
+    ) -> Result<Self, SimError> {
+        let n = plant.num_joints();
+        initial.validate(n)?;
+        if substeps_per_tick == 0 {
+            return Err(SimError::setup("substeps per tick must be >= 1"));
+        }
+        let mut z = vec![0.0; 3 * n];
+        initial.write_flat(&mut z);
+        let mut ws = plant.workspace();
+        let sample = plant
+            .evaluate_contact(&mut ws, &initial.q, &initial.qd)
+            .map_err(|source| SimError::Contact {
+                time: 0.0,
+                last_good_time: 0.0,
+                source,
+            })?;
+        let mut stats = Statistics::new(n);
+        stats.currents(&initial.current);
+        Ok(Self {
+            bounds: RunawayBounds::for_model(plant.model()),
+            rk4: Rk4::new(3 * n),
+            z_good: z.clone(),
+            z,
+            time: 0.0,
+            substeps: substeps_per_tick,
+            period: None,
+            ticks: 0,
+            steps: 0,
+            commanded: vec![0.0; n],
+            applied: vec![0.0; n],
+            disturbance: vec![0.0; n],
+            sample,
+            in_contact: false,
+            events: Vec::with_capacity(DEFAULT_EVENT_CAPACITY),
+            event_capacity: DEFAULT_EVENT_CAPACITY,
+            events_dropped: 0,
+            events_reported: 0,
+            stats,
+            warnings: Vec::new(),
+            ws,
+            plant,
+        })
+    }
+
+    /// Replaces the runaway bounds (one entry per joint, each `> 0` or `+inf`).
+    pub fn with_runaway_bounds(mut self, bounds: RunawayBounds) -> Result<Self, SimError> {
+        let n = self.plant.num_joints();
+        if bounds.current.len() != n || bounds.velocity.len() != n {
+            return Err(SimError::setup(format!(
+                "runaway bounds need {n} entries per quantity"
+            )));
+        }
+        if bounds.current.iter().chain(&bounds.velocity).any(|b| !(*b > 0.0)) {
+            return Err(SimError::setup("runaway bounds must be > 0"));
+        }
+        self.bounds = bounds;
+        Ok(self)
+    }
+
+    /// Keeps at most `capacity` contact events (allocated now; later ones are counted only).
+    pub fn with_event_capacity(mut self, capacity: usize) -> Self {
+        self.events = Vec::with_capacity(capacity);
+        self.event_capacity = capacity;
+        self
+    }
+
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+    pub fn runaway_bounds(&self) -> &RunawayBounds {
+        &self.bounds
+    }
+    /// Time of the current state (s). After a failure: the last good time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Control ticks completed.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+    /// RK4 substeps completed.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    pub fn substeps_per_tick(&self) -> usize {
+        self.substeps
+    }
+    /// The controller's period, once the first tick has run or [`Simulator::preflight`] was
+    /// called.
+    pub fn period(&self) -> Option<f64> {
+        self.period
+    }
+    pub fn q(&self) -> &[f64] {
+        &self.z[..self.plant.num_joints()]
+    }
+    pub fn qd(&self) -> &[f64] {
+        let n = self.plant.num_joints();
+        &self.z[n..2 * n]
+    }
+    pub fn current(&self) -> &[f64] {
+        &self.z[2 * self.plant.num_joints()..]
+    }
+    /// The current state (allocates).
+    pub fn state(&self) -> PlantState {
+        PlantState::from_flat(&self.z)
+    }
+    /// The last commanded voltages (V), before clipping.
+    pub fn commanded_voltage(&self) -> &[f64] {
+        &self.commanded
+    }
+    /// The voltages held at the motors (V).
+    pub fn applied_voltage(&self) -> &[f64] {
+        &self.applied
+    }
+    /// The contact evaluation of the last tick (or of the final state after [`Simulator::run`]).
+    pub fn last_contact(&self) -> &ContactSample {
+        &self.sample
+    }
+    /// Contact events so far, oldest first.
+    pub fn events(&self) -> &[ContactEvent] {
+        &self.events
+    }
+
+    /// Validates the controller against the plant (joint count, period > 0) and checks the
+    /// substep `T/k` against the plant's fast modes at the current configuration
+    /// (see [`crate::stability`]). Returns the warnings; allocates.
+    pub fn preflight(&mut self, controller: &dyn Controller) -> Result<Vec<StepWarning>, SimError> {
+        let period = self.ensure_period(controller)?;
+        let n = self.plant.num_joints();
+        Ok(check_substep(
+            &self.plant,
+            &self.z[..n],
+            period / self.substeps as f64,
+        ))
+    }
+
+    /// Runs the ticks that cover `duration` (s) from the current time (`⌈duration/T⌉`, with a
+    /// 1e-9 tolerance), calling `on_tick` with every tick's record, then evaluates the contact
+    /// at the final state. Returns the summary of everything since the simulator was created.
+    /// On failure returns the error at once; records already delivered stay delivered and
+    /// [`Simulator::summary`] still describes the run up to the last good state.
+    pub fn run(
+        &mut self,
+        controller: &mut dyn Controller,
+        duration: f64,
+        mut on_tick: impl FnMut(&TickRecord<'_>),
+    ) -> Result<RunSummary, SimError> {
+        self.warnings = self.preflight(controller)?;
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(SimError::setup(format!(
+                "duration {duration} s must be finite and >= 0"
+            )));
+        }
+        let period = self.period.expect("set by preflight");
+        let ticks = (duration / period - 1e-9).ceil().max(0.0) as u64;
+        for _ in 0..ticks {
+            self.tick(controller, &mut on_tick)?;
+        }
+        self.refresh_contact()?;
+        Ok(self.summary())
+    }
+
+    /// One control tick without a record (for benchmarks and tests).
+    pub fn step_tick(&mut self, controller: &mut dyn Controller) -> Result<(), SimError> {
+        self.tick(controller, &mut |_: &TickRecord<'_>| {})
+    }
+
+    /// One control tick, delivering its record to `on_tick`.
+    pub fn step_tick_with(
+        &mut self,
+        controller: &mut dyn Controller,
+        mut on_tick: impl FnMut(&TickRecord<'_>),
+    ) -> Result<(), SimError> {
+        self.tick(controller, &mut on_tick)
+    }
+
+    /// Re-evaluates the contact at the current state (updates [`Simulator::last_contact`],
+    /// contact events and the peak force).
+    pub fn refresh_contact(&mut self) -> Result<&ContactSample, SimError> {
+        let n = self.plant.num_joints();
+        let time = self.time;
+        self.sample = self
+            .plant
+            .evaluate_contact(&mut self.ws, &self.z[..n], &self.z[n..2 * n])
+            .map_err(|source| SimError::Contact {
+                time,
+                last_good_time: time,
+                source,
+            })?;
+        let (count, norm) = (self.sample.count, self.sample.wrench_on_tool.force.norm());
+        self.track_contact(time, count > 0, norm);
+        Ok(&self.sample)
+    }
+
+    /// The summary so far (allocates).
+    pub fn summary(&self) -> RunSummary {
+        let period = self.period.unwrap_or(f64::NAN);
+        let f = self.sample.force_on_environment();
+        RunSummary {
+            ticks: self.ticks,
+            steps: self.steps,
+            simulated_time: self.time,
+            period,
+            substep: period / self.substeps as f64,
+            contact_onset_time: self.stats.contact_onset_time,
+            peak_contact_force: self.stats.peak_contact_force,
+            peak_contact_force_time: self.stats.peak_contact_force_time,
+            final_contact_force: [f.x, f.y, f.z],
+            final_in_contact: self.sample.in_contact(),
+            max_abs_applied_voltage: self.stats.max_abs_applied_voltage.clone(),
+            time_at_voltage_limit: self
+                .stats
+                .ticks_at_voltage_limit
+                .iter()
+                .map(|&k| k as f64 * period)
+                .collect(),
+            min_current: self.stats.min_current.clone(),
+            max_current: self.stats.max_current.clone(),
+            contact_events: self.events.clone(),
+            events_dropped: self.events_dropped,
+            warnings: self.warnings.clone(),
+        }
+    }
+
+    fn ensure_period(&mut self, controller: &dyn Controller) -> Result<f64, SimError> {
+        let period = controller.period();
+        match self.period {
+            Some(p) if p == period => Ok(p),
+            Some(p) => Err(SimError::setup(format!(
+                "controller period changed from {p} s to {period} s"
+            ))),
+            None => {
+                let n = self.plant.num_joints();
+                if controller.num_joints() != n {
+                    return Err(SimError::setup(format!(
+                        "controller drives {} joints, the plant has {n}",
+                        controller.num_joints()
+                    )));
+                }
+                if !(period.is_finite() && period > 0.0) {
+                    return Err(SimError::setup(format!(
+                        "controller period {period} s must be finite and > 0"
+                    )));
+                }
+                self.period = Some(period);
+                Ok(period)
+            }
+        }
+    }
+
+    fn track_contact(&mut self, time: f64, in_contact: bool, force_norm: f64) {
+        if in_contact != self.in_contact {
+            self.in_contact = in_contact;
+            let kind = if in_contact {
+                if self.stats.contact_onset_time.is_none() {
+                    self.stats.contact_onset_time = Some(time);
+                }
+                ContactEventKind::Onset
+            } else {
+                ContactEventKind::Loss
+            };
+            if self.events.len() < self.event_capacity {
+                self.events.push(ContactEvent { kind, time });
+            } else {
+                self.events_dropped += 1;
+            }
+        }
+        self.stats.contact_force(time, force_norm);
+    }
+
+    fn tick<F: FnMut(&TickRecord<'_>) + ?Sized>(
+        &mut self,
+        controller: &mut dyn Controller,
+        on_tick: &mut F,
+    ) -> Result<(), SimError> {
+        let period = self.ensure_period(controller)?;
+        let n = self.plant.num_joints();
+        let t_k = self.ticks as f64 * period;
+        self.time = t_k;
+
+        // 1. Contact and tool at z(t_k); leaves Jᵀw in the workspace for the first stage.
+        self.refresh_contact()?;
+
+        // 2. Controller, supply limit.
+        let f = self.sample.force_on_environment();
+        let measurement = Measurement {
+            time: t_k,
+            q: &self.z[..n],
+            qd: &self.z[n..2 * n],
+            current: &self.z[2 * n..],
+            contact_force: [f.x, f.y, f.z],
+        };
+        controller
+            .update(&measurement, &mut self.commanded)
+            .map_err(|source| SimError::Controller {
+                time: t_k,
+                last_good_time: t_k,
+                source,
+            })?;
+        if let Some(i) = self.commanded.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                time: t_k,
+                last_good_time: t_k,
+                quantity: Quantity::CommandedVoltage,
+                joint: i,
+                value: self.commanded[i],
+            });
+        }
+        self.plant.clip_voltages(&self.commanded, &mut self.applied);
+        let limits = self.plant.terms().iter().map(|d| d.voltage_limit);
+        self.stats.voltages(&self.applied, limits);
+        self.plant.disturbance_values(t_k, &mut self.disturbance);
+
+        // 3. Record of t_k.
+        let p = self.sample.tool_position;
+        let v = self.sample.tool_velocity;
+        let record = TickRecord {
+            tick: self.ticks,
+            time: t_k,
+            q: &self.z[..n],
+            qd: &self.z[n..2 * n],
+            current: &self.z[2 * n..],
+            commanded_voltage: &self.commanded,
+            applied_voltage: &self.applied,
+            disturbance: &self.disturbance,
+            tool_position: [p.x, p.y, p.z],
+            tool_velocity: [v.x, v.y, v.z],
+            contact_force: [f.x, f.y, f.z],
+            in_contact: self.sample.in_contact(),
+            contact_count: self.sample.count,
+            max_depth: self.sample.max_depth,
+            signals: controller.signals().values(),
+            events: &self.events[self.events_reported..],
+        };
+        on_tick(&record);
+        self.events_reported = self.events.len();
+
+        // 4. k substeps with the voltage held.
+        let h = period / self.substeps as f64;
+        for j in 0..self.substeps {
+            let t_s = t_k + j as f64 * h;
+            self.substep(j == 0, t_s, h)?;
+        }
+        self.ticks += 1;
+        self.time = self.ticks as f64 * period;
+        Ok(())
+    }
+
+    /// One RK4 substep from `t_s`; `reuse_contact` when the workspace already holds `Jᵀw` at
+    /// the current state.
+    fn substep(&mut self, reuse_contact: bool, t_s: f64, h: f64) -> Result<(), SimError> {
+        let n = self.plant.num_joints();
+        self.z_good.copy_from_slice(&self.z);
+        let plant = &self.plant;
+        let ws = &mut self.ws;
+        let applied = &self.applied;
+        let mut start_contact = None;
+        let result = self.rk4.step(t_s, h, &mut self.z, |stage, t, z, dz| {
+            if !z.iter().all(|x| x.is_finite()) {
+                dz.fill(f64::NAN);
+                return Ok(());
+            }
+            if !(reuse_contact && stage == 0) {
+                plant
+                    .contact_stage(ws, &z[..n], &z[n..2 * n], false)
+                    .map_err(|source| SimError::Contact {
+                        time: t,
+                        last_good_time: t_s,
+                        source,
+                    })?;
+                if stage == 0 {
+                    let s = ws.contact_summary();
+                    start_contact = Some((s.count > 0, s.wrench.force.norm()));
+                }
+            }
+            plant.dynamics(ws, t, z, applied, dz);
+            Ok(())
+        });
+        let t_end = t_s + h;
+        if let Err(e) = result.and_then(|()| self.check_state(t_end, t_s)) {
+            self.z.copy_from_slice(&self.z_good);
+            self.time = t_s;
+            return Err(e);
+        }
+        if let Some((in_contact, norm)) = start_contact {
+            self.track_contact(t_s, in_contact, norm);
+        }
+        self.steps += 1;
+        self.time = t_end;
+        self.stats.currents(&self.z[2 * n..]);
+        Ok(())
+    }
+
+    /// Finiteness (in the order q̇, I_a, q) and runaway bounds (I_a, then q̇) of `z`.
+    fn check_state(&self, time: f64, last_good_time: f64) -> Result<(), SimError> {
+        let n = self.plant.num_joints();
+        let z = &self.z;
+        if !z.iter().all(|x| x.is_finite()) {
+            for (quantity, offset) in [
+                (Quantity::JointVelocity, n),
+                (Quantity::Current, 2 * n),
+                (Quantity::JointPosition, 0),
+            ] {
+                if let Some(i) = z[offset..offset + n].iter().position(|x| !x.is_finite()) {
+                    return Err(SimError::NonFinite {
+                        time,
+                        last_good_time,
+                        quantity,
+                        joint: i,
+                        value: z[offset + i],
+                    });
+                }
+            }
+        }
+        for (i, (&current, &bound)) in z[2 * n..].iter().zip(&self.bounds.current).enumerate() {
+            if current.abs() > bound {
+                return Err(SimError::CurrentRunaway {
+                    time,
+                    last_good_time,
+                    joint: i,
+                    value: current,
+                    bound,
+                });
+            }
+        }
+        for (i, (&qd, &bound)) in z[n..2 * n].iter().zip(&self.bounds.velocity).enumerate() {
+            if qd.abs() > bound {
+                return Err(SimError::VelocityRunaway {
+                    time,
+                    last_good_time,
+                    joint: i,
+                    value: qd,
+                    bound,
+                });
+            }
+        }
+        Ok(())
+    }
+}

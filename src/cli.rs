@@ -1,0 +1,166 @@
+//! Command-line definitions (clap derive). One variant of [`Command`] per subcommand, one
+//! `…Args` struct per variant; the code of each lives in `src/commands/<name>.rs`.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+use nalgebra::Vector3;
+
+const AFTER_HELP: &str = "\
+Units are SI throughout: m, kg, s, rad, N, N·m, V, A, Ω, H; angles in radians.
+Joint order is the model order: depth first from the root link, children in file order;
+fixed joints are merged into their parent body and are not joints of the model.
+
+Exit codes: 0 ok, 1 internal failure, 2 usage error, 3 input error (bad URDF, motor sidecar
+or states file). Errors are printed on stderr as `mrimp: error: <message>`.";
+
+/// Model-reference impedance control of electrically driven robot manipulators.
+#[derive(Debug, Parser)]
+#[command(name = "mrimp", version, about, after_help = AFTER_HELP)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands. `run` (the closed-loop simulation) is to be added here as
+/// `Run(RunArgs)`, with its code in `src/commands/run.rs` and a match arm in
+/// `commands::dispatch`.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print the model of a robot: joints, bodies, frames, parameter counts, drives, warnings.
+    #[command(after_help = AFTER_HELP)]
+    Inspect(InspectArgs),
+    /// Evaluate the rigid-body dynamics at given states and print them as JSON.
+    #[command(after_help = DYNAMICS_AFTER_HELP)]
+    Dynamics(DynamicsArgs),
+}
+
+/// `mrimp inspect`.
+#[derive(Debug, Args)]
+pub struct InspectArgs {
+    /// The robot's URDF file.
+    #[arg(value_name = "ROBOT.urdf")]
+    pub urdf: PathBuf,
+
+    /// Motor sidecar (YAML, docs/motor-sidecar.md) with R [Ω], L [H], K_b [V·s/rad],
+    /// K_m [N·m/A], J_m [kg·m²], B_m [N·m·s/rad], r [link speed/motor speed], u_max [V] per
+    /// joint. Default: ROBOT.motors.yaml next to the URDF, if it exists (inspect works without
+    /// drives); a file given here must exist.
+    #[arg(long, value_name = "FILE")]
+    pub motors: Option<PathBuf>,
+
+    /// Print one JSON object instead of tables (numbers at full precision, SI units;
+    /// unlimited joint limits are null).
+    #[arg(long)]
+    pub json: bool,
+}
+
+const DYNAMICS_AFTER_HELP: &str = "\
+STATES.json is an array of states, or one state object. Each state has the fields
+  q     joint positions [rad or m]
+  qd    joint velocities [rad/s or m/s]
+  qdd   joint accelerations [rad/s² or m/s²]
+  qd_r  reference velocities for the Slotine-Li torque [rad/s or m/s]; default qd
+  qdd_r reference accelerations [rad/s² or m/s²]; default qdd
+each either an array in model order or an object keyed by joint name (every joint required).
+Example: [{\"q\": {\"shoulder\": 0.3, \"elbow\": -0.5}, \"qd\": [0.1, 0.2], \"qdd\": [0, 0]}]
+
+Output: a JSON array, one object per state, with `joints` (names in model order),
+`tau` = D(q) qdd + C(q, qd) qd + G(q) [N·m or N], `tau_sl` = D qdd_r + C qd_r + G,
+`mass_matrix` D [kg·m²] and `coriolis_matrix` C (n×n, arrays of rows), `gravity` G,
+`regressor` Y (n × 10n, rows = joints) and `parameters` π (10 per body:
+m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz about the body origin) with Y·π = tau,
+`parameter_names`, and for the frame: `frame`, `position` [m] and `rotation` (3×3 rows) of
+the frame in the world (root link) frame, `jacobian_linear` and `jacobian_angular` (3×n each,
+world-aligned). The torques are the rigid-body terms only: no rotor inertia, no joint damping
+or friction. With drives (a motor sidecar), also `voltage_regressor` Y_v (n × (10n + 2 per
+drive group)), `voltage_parameters` P, `voltage_parameter_names` and `voltage` = Y_v·P [V]
+(the model part of the control law, eq. 53; docs/regressor.md).
+
+Units are SI throughout; angles in radians. Exit codes: 0 ok, 1 internal failure, 2 usage
+error (including an unknown --frame), 3 input error (bad URDF, motor sidecar or states file).";
+
+/// `mrimp dynamics`.
+#[derive(Debug, Args)]
+pub struct DynamicsArgs {
+    /// The robot's URDF file.
+    #[arg(value_name = "ROBOT.urdf")]
+    pub urdf: PathBuf,
+
+    /// JSON file with the states (see below); `-` reads standard input.
+    #[arg(long, value_name = "STATES.json")]
+    pub states: PathBuf,
+
+    /// Frame (a link name of the URDF) whose pose [m] and Jacobian are printed. Default: the
+    /// last frame, in model order, attached to the last body of the model, i.e. the tool
+    /// frame at the end of the last branch (`ee` on two_link, `tool0` on ur5).
+    #[arg(long, value_name = "NAME")]
+    pub frame: Option<String>,
+
+    /// Gravity acceleration in world (root link) coordinates [m/s²], as X,Y,Z.
+    /// Default 0,0,-9.81; the two-link arm of the paper uses 0,-9.81,0.
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        value_parser = parse_gravity,
+        allow_hyphen_values = true
+    )]
+    pub gravity: Option<Vector3<f64>>,
+
+    /// Motor sidecar (YAML, docs/motor-sidecar.md); adds the voltage-level regressor to the
+    /// output. Default: ROBOT.motors.yaml next to the URDF, if it exists; a file given here
+    /// must exist.
+    #[arg(long, value_name = "FILE")]
+    pub motors: Option<PathBuf>,
+}
+
+/// Parses `X,Y,Z` (three finite numbers separated by commas, spaces allowed) in m/s².
+pub fn parse_gravity(text: &str) -> Result<Vector3<f64>, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "'{text}' is not three numbers X,Y,Z separated by commas (m/s²)"
+        ));
+    }
+    let mut g = [0.0; 3];
+    for (slot, (part, axis)) in g.iter_mut().zip(parts.iter().zip(["X", "Y", "Z"])) {
+        let value: f64 = part
+            .parse()
+            .map_err(|_| format!("'{text}': {axis} = '{part}' is not a number"))?;
+        if !value.is_finite() {
+            return Err(format!("'{text}': {axis} = '{part}' is not finite"));
+        }
+        *slot = value;
+    }
+    Ok(Vector3::new(g[0], g[1], g[2]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gravity_parses_three_numbers() {
+        assert_eq!(
+            parse_gravity("0,-9.81,0"),
+            Ok(Vector3::new(0.0, -9.81, 0.0))
+        );
+        assert_eq!(
+            parse_gravity(" 1 , 2e0, -3 "),
+            Ok(Vector3::new(1.0, 2.0, -3.0))
+        );
+    }
+
+    #[test]
+    fn bad_gravity_is_rejected() {
+        for bad in ["", "0,0", "0,0,0,0", "0,x,0", "0,inf,0", "0,NaN,0", "0;0;0"] {
+            assert!(parse_gravity(bad).is_err(), "{bad:?} accepted");
+        }
+    }
+
+    #[test]
+    fn cli_is_consistent() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+}
