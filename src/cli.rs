@@ -49,6 +49,17 @@ pub struct InspectArgs {
     #[arg(long, value_name = "FILE")]
     pub motors: Option<PathBuf>,
 
+    /// Gravity acceleration in world (root link) coordinates [m/s²], as X,Y,Z, for the
+    /// base-parameter counts (which parameters gravity makes identifiable). Default 0,0,-9.81;
+    /// the two-link arm of the paper uses 0,-9.81,0.
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        value_parser = parse_gravity,
+        allow_hyphen_values = true
+    )]
+    pub gravity: Option<Vector3<f64>>,
+
     /// Print one JSON object instead of tables (numbers at full precision, SI units;
     /// unlimited joint limits are null).
     #[arg(long)]
@@ -65,8 +76,9 @@ STATES.json is an array of states, or one state object. Each state has the field
 each either an array in model order or an object keyed by joint name (every joint required).
 Example: [{\"q\": {\"shoulder\": 0.3, \"elbow\": -0.5}, \"qd\": [0.1, 0.2], \"qdd\": [0, 0]}]
 
-Output: a JSON array, one object per state, with `joints` (names in model order),
-`tau` = D(q) qdd + C(q, qd) qd + G(q) [N·m or N], `tau_sl` = D qdd_r + C qd_r + G,
+Output: a JSON array, one object per state, with `joints` (names in model order), the state
+`q`, `qd`, `qdd`, `qd_r`, `qdd_r` in model order (references after defaulting),
+`gravity_acceleration` [m/s²], `tau` = D(q) qdd + C(q, qd) qd + G(q) [N·m or N], `tau_sl` = D qdd_r + C qd_r + G,
 `mass_matrix` D [kg·m²] and `coriolis_matrix` C (n×n, arrays of rows), `gravity` G,
 `regressor` Y (n × 10n, rows = joints) and `parameters` π (10 per body:
 m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz about the body origin) with Y·π = tau,
@@ -92,8 +104,9 @@ pub struct DynamicsArgs {
     pub states: PathBuf,
 
     /// Frame (a link name of the URDF) whose pose [m] and Jacobian are printed. Default: the
-    /// last frame, in model order, attached to the last body of the model, i.e. the tool
-    /// frame at the end of the last branch (`ee` on two_link, `tool0` on ur5).
+    /// tip of the last body in model order (the end of the last branch), i.e. of the links on
+    /// that body the one farthest from its origin, the later one on a tie (`ee` on two_link,
+    /// `tool0` on ur5, `panda_hand_tcp` on panda).
     #[arg(long, value_name = "NAME")]
     pub frame: Option<String>,
 
@@ -118,17 +131,15 @@ pub struct DynamicsArgs {
 pub fn parse_gravity(text: &str) -> Result<Vector3<f64>, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != 3 {
-        return Err(format!(
-            "'{text}' is not three numbers X,Y,Z separated by commas (m/s²)"
-        ));
+        return Err("expected three numbers X,Y,Z separated by commas (m/s²)".to_owned());
     }
     let mut g = [0.0; 3];
     for (slot, (part, axis)) in g.iter_mut().zip(parts.iter().zip(["X", "Y", "Z"])) {
         let value: f64 = part
             .parse()
-            .map_err(|_| format!("'{text}': {axis} = '{part}' is not a number"))?;
+            .map_err(|_| format!("{axis} = '{part}' is not a number"))?;
         if !value.is_finite() {
-            return Err(format!("'{text}': {axis} = '{part}' is not finite"));
+            return Err(format!("{axis} = '{part}' is not finite"));
         }
         *slot = value;
     }

@@ -35,12 +35,27 @@ pub struct State {
 pub enum StatesError {
     #[error("{file}: cannot read the states file: {error}")]
     Io { file: String, error: std::io::Error },
-    #[error("{file}: {location}{message}")]
-    Invalid {
-        file: String,
-        location: Location,
-        message: String,
-    },
+    #[error("{0}")]
+    Invalid(Box<InvalidStates>),
+}
+
+impl StatesError {
+    pub fn invalid(file: &str, location: Location, message: impl Into<String>) -> Self {
+        StatesError::Invalid(Box::new(InvalidStates {
+            file: file.to_owned(),
+            location,
+            message: message.into(),
+        }))
+    }
+}
+
+/// What is wrong with a states file, and where.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {location}{message}")]
+pub struct InvalidStates {
+    pub file: String,
+    pub location: Location,
+    pub message: String,
 }
 
 /// Where in the states file an error is.
@@ -61,7 +76,8 @@ pub enum Element {
 }
 
 impl fmt::Display for Location {
-    /// `state 2, field 'qd', element 1 (line 4, column 17): ` — empty when nothing is known.
+    /// `state 2, field 'qd', element 1 (line 4, column 17): `, or `line 4, column 17: ` when
+    /// only the position is known; empty when nothing is.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let mut parts = Vec::new();
         if let Some(s) = self.state {
@@ -77,10 +93,11 @@ impl fmt::Display for Location {
         }
         let mut text = parts.join(", ");
         if let Some((line, column)) = self.position {
-            if !text.is_empty() {
-                text.push(' ');
+            if text.is_empty() {
+                text = format!("line {line}, column {column}");
+            } else {
+                text.push_str(&format!(" (line {line}, column {column})"));
             }
-            text.push_str(&format!("(line {line}, column {column})"));
         }
         if !text.is_empty() {
             write!(f, "{text}: ")?;
@@ -113,25 +130,19 @@ pub fn read_states(path: &Path, model: &Model) -> Result<Vec<State>, StatesError
 
 /// Parses and validates the text of a states file; `file` names it in errors.
 pub fn parse_states_str(text: &str, file: &str, model: &Model) -> Result<Vec<State>, StatesError> {
-    let raw = parse_raw(text).map_err(|(location, message)| StatesError::Invalid {
-        file: file.to_owned(),
-        location,
-        message,
-    })?;
+    let raw = parse_raw(text)
+        .map_err(|(location, message)| StatesError::invalid(file, location, message))?;
     raw.into_iter()
         .enumerate()
         .map(|(index, state)| {
             validate(state, model).map_err(|(field, element, message)| {
-                StatesError::Invalid {
-                    file: file.to_owned(),
-                    location: Location {
-                        state: Some(index),
-                        field: Some(field.to_owned()),
-                        element,
-                        position: None,
-                    },
-                    message,
-                }
+                let location = Location {
+                    state: Some(index),
+                    field: Some(field.to_owned()),
+                    element,
+                    position: None,
+                };
+                StatesError::invalid(file, location, message)
             })
         })
         .collect()
@@ -202,7 +213,9 @@ impl<'de> Visitor<'de> for TopSeed<'_> {
         }
         *self.0.borrow_mut() = Location::default();
         if states.is_empty() {
-            return Err(de::Error::custom("the file holds no state (an empty array)"));
+            return Err(de::Error::custom(
+                "the file holds no state (an empty array)",
+            ));
         }
         Ok(states)
     }
@@ -349,7 +362,11 @@ fn validate(raw: RawState, model: &Model) -> Result<State, FieldError> {
     }
     let [q, qd, qdd, qd_r, qdd_r] = out;
     let required = |v: Option<Vec<f64>>, name: &'static str| {
-        v.ok_or((name, None, "the field is missing (q, qd and qdd are required)".to_owned()))
+        v.ok_or((
+            name,
+            None,
+            "the field is missing (q, qd and qdd are required)".to_owned(),
+        ))
     };
     let q = required(q, "q")?;
     let qd = required(qd, "qd")?;
@@ -363,7 +380,11 @@ fn validate(raw: RawState, model: &Model) -> Result<State, FieldError> {
     })
 }
 
-fn to_model_order(field: RawField, name: &'static str, model: &Model) -> Result<Vec<f64>, FieldError> {
+fn to_model_order(
+    field: RawField,
+    name: &'static str,
+    model: &Model,
+) -> Result<Vec<f64>, FieldError> {
     let n = model.nv();
     let values = match field {
         RawField::Array(values) => {
@@ -372,8 +393,10 @@ fn to_model_order(field: RawField, name: &'static str, model: &Model) -> Result<
                     name,
                     None,
                     format!(
-                        "has {} values, the model has {n} joints ({})",
+                        "has {} value{}, the model has {n} joint{} ({})",
                         values.len(),
+                        if values.len() == 1 { "" } else { "s" },
+                        if n == 1 { "" } else { "s" },
                         joint_list(model)
                     ),
                 ));
@@ -406,7 +429,11 @@ fn to_model_order(field: RawField, name: &'static str, model: &Model) -> Result<
             let mut values = vec![None; n];
             for (joint, v) in entries {
                 if !v.is_finite() {
-                    return Err((name, Some(Element::Joint(joint)), format!("{v} is not finite")));
+                    return Err((
+                        name,
+                        Some(Element::Joint(joint)),
+                        format!("{v} is not finite"),
+                    ));
                 }
                 if let Some(i) = model.joint_index(&joint) {
                     values[i] = Some(v);
@@ -469,13 +496,19 @@ mod tests {
         assert_eq!(states[0].qd_r, states[0].qd);
         assert_eq!(states[0].qdd_r, states[0].qdd);
         assert_eq!(states[1].qdd_r, vec![9.0, 1000.0]);
-        let one = parse_states_str(r#"{"q": [1, 2], "qd": [0, 0], "qdd": [0, 0]}"#, "s", &two_link());
+        let one = parse_states_str(
+            r#"{"q": [1, 2], "qd": [0, 0], "qdd": [0, 0]}"#,
+            "s",
+            &two_link(),
+        );
         assert_eq!(one.unwrap().len(), 1);
     }
 
     #[test]
     fn errors_name_state_and_field() {
-        let e = error(r#"[{"q": [0, 0], "qd": [0, 0], "qdd": [0, 0]}, {"q": [0], "qd": [0, 0], "qdd": [0, 0]}]"#);
+        let e = error(
+            r#"[{"q": [0, 0], "qd": [0, 0], "qdd": [0, 0]}, {"q": [0], "qd": [0, 0], "qdd": [0, 0]}]"#,
+        );
         assert!(e.contains("state 1") && e.contains("field 'q'"), "{e}");
         let e = error(r#"[{"q": {"shoulder": 0, "wrist": 1}, "qd": [0, 0], "qdd": [0, 0]}]"#);
         assert!(e.contains("state 0") && e.contains("'wrist'"), "{e}");

@@ -25,7 +25,14 @@ pub const BASE_PARAMETER_SAMPLES: usize = 30;
 pub const BASE_PARAMETER_SEED: u64 = 1;
 
 pub fn run(args: &InspectArgs) -> Result<(), Error> {
-    let robot = load(&args.urdf, args.motors.as_deref(), DriveRequirement::IfPresent)?;
+    let mut robot = load(
+        &args.urdf,
+        args.motors.as_deref(),
+        DriveRequirement::IfPresent,
+    )?;
+    if let Some(g) = args.gravity {
+        robot.model = robot.model.with_gravity(g);
+    }
     let report = Report::new(&robot);
     if args.json {
         write_json(&report)
@@ -46,7 +53,7 @@ struct Report {
     base: String,
     /// Links rigidly attached to the base (the root first); their mass is ignored.
     base_links: Vec<String>,
-    /// m/s², world (root link) coordinates.
+    /// m/s², world (root link) coordinates: mrimp's default or `--gravity`.
     gravity: [f64; 3],
     joints: Vec<JointInfo>,
     bodies: Vec<BodyInfo>,
@@ -186,11 +193,12 @@ fn body_name(model: &Model, body: Option<usize>) -> String {
     }
 }
 
-fn method_text() -> String {
+fn method_text(g: &Vector3<f64>) -> String {
     format!(
         "numerical rank of the regressor stacked at {BASE_PARAMETER_SAMPLES} random states \
          (seed {BASE_PARAMETER_SEED}), by column-pivoted QR with relative tolerance \
-         {RANK_TOLERANCE:e}"
+         {RANK_TOLERANCE:e}, with gravity {} m/s²",
+        triple(&vec3(g))
     )
 }
 
@@ -276,7 +284,7 @@ impl Report {
                 .then(|| voltage_parameter_names(model).len()),
             base_voltage: voltage.as_ref().map(BaseParameters::rank),
             base_voltage_names: voltage.map(|v| v.names),
-            method: method_text(),
+            method: method_text(&model.gravity()),
             samples: BASE_PARAMETER_SAMPLES,
             seed: BASE_PARAMETER_SEED,
             rank_tolerance: RANK_TOLERANCE,
@@ -362,8 +370,12 @@ fn opt(x: Option<f64>) -> String {
     x.map_or_else(|| "-".to_owned(), num)
 }
 
+/// Three numbers; rounding noise below 1e-12 (e.g. cos(π/2)) shows as 0.
 fn triple(v: &[f64; 3]) -> String {
-    v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(" ")
+    v.iter()
+        .map(|&x| num(if x.abs() < 1e-12 { 0.0 } else { x }))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Left-aligned columns separated by two spaces, indented by two.
@@ -404,7 +416,9 @@ impl Report {
         out += &format!("robot '{}' from {}\n", self.robot, self.urdf);
         out += &match &self.motors {
             Some(m) => format!("motors: {m}\n"),
-            None => "motors: none (no sidecar; pass --motors FILE or add NAME.motors.yaml)\n".into(),
+            None => {
+                "motors: none (no sidecar; pass --motors FILE or add NAME.motors.yaml)\n".into()
+            }
         };
         out += &format!(
             "base: {} (fixed; links {}; their mass is ignored)\n",
@@ -412,7 +426,7 @@ impl Report {
             list(&self.base_links)
         );
         out += &format!(
-            "gravity: {} m/s² (mrimp's default; `dynamics --gravity` sets another)\n",
+            "gravity: {} m/s² (world; --gravity X,Y,Z)\n",
             triple(&self.gravity)
         );
 
@@ -438,8 +452,17 @@ impl Report {
             .collect();
         out += &table(
             &[
-                "#", "name", "type", "axis", "parent body", "lower", "upper", "velocity",
-                "effort", "damping", "friction",
+                "#",
+                "name",
+                "type",
+                "axis",
+                "parent body",
+                "lower",
+                "upper",
+                "velocity",
+                "effort",
+                "damping",
+                "friction",
             ],
             &body,
         );
@@ -490,7 +513,10 @@ impl Report {
                 ]
             })
             .collect();
-        out += &table(&["frame", "body", "xyz in body [m]", "rpy in body [rad]"], &body);
+        out += &table(
+            &["frame", "body", "xyz in body [m]", "rpy in body [rad]"],
+            &body,
+        );
 
         let p = &self.parameters;
         out += "\nparameters\n";
@@ -571,7 +597,7 @@ mod tests {
         assert_eq!(num(0.0), "0");
         assert_eq!(num(15.0), "15");
         assert_eq!(num(0.0002), "0.0002");
-        assert_eq!(num(3.14159265), "3.14159");
+        assert_eq!(num(1.23456789), "1.23457");
         assert_eq!(num(-9.81), "-9.81");
         assert_eq!(num(325.0), "325");
         assert_eq!(num(1e-7), "1e-7");

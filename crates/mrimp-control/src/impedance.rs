@@ -135,6 +135,7 @@ struct SignalIndex {
     mu_hat: usize,
     eta_hat: usize,
     psi_norm: usize,
+    psi: usize,
     p_hat: usize,
     v1: usize,
     qd_r: usize,
@@ -342,6 +343,13 @@ impl ImpedanceController {
             mu_hat: signals.add_vector("mu_hat", n, "V"),
             eta_hat: signals.add("eta_hat", "1"),
             psi_norm: signals.add_vector("psi_norm", n, "V"),
+            psi: {
+                let first = signals.len();
+                for i in 0..n {
+                    signals.add_vector(&format!("psi_{i}"), RULES, "V");
+                }
+                first
+            },
             p_hat: signals.add_vector("P_hat", p, "1"),
             v1: signals.add_vector("v1", n, "V"),
             qd_r: signals.add_vector("qd_r", n, "rad/s"),
@@ -641,6 +649,9 @@ impl Controller for ImpedanceController {
         for i in 0..n {
             self.signals.set(idx.mu_hat + i, self.mu_hat[i]);
             self.signals.set(idx.psi_norm + i, self.psi.row(i).norm());
+            for l in 0..RULES {
+                self.signals.set(idx.psi + RULES * i + l, self.psi[(i, l)]);
+            }
             self.signals.set(idx.v1 + i, self.v1[i]);
             self.signals.set(idx.qd_r + i, self.qd_r[i]);
         }

@@ -17,26 +17,27 @@ pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d nalg
 ///
 /// Works in world coordinates (as Pinocchio does): each body inertia is moved to the world
 /// once, composites are plain sums, and `D_ij = S_jᵀ (I_i^c S_i)` needs no transform per pair.
+/// One backward sweep: when body i is reached all its descendants have been added into its
+/// composite, so its column is final and the composite can be passed on to the parent.
 pub fn mass_matrix_from_kinematics(model: &Model, data: &mut Data) {
     let n = model.nv();
-    // Entries between bodies on different branches stay zero.
-    data.mass_matrix.fill(0.0);
     for i in 0..n {
         data.composite[i] = data.world_x_body[i].act_inertia(model.inertia(i));
         data.world_subspace[i] = data.world_x_body[i].act_motion(&model.joint(i).motion_subspace());
     }
+    let d = data.mass_matrix.as_mut_slice();
+    // Entries between bodies on different branches stay zero.
+    d.fill(0.0);
     for i in (0..n).rev() {
-        if let Some(p) = model.joint(i).parent {
-            let child = data.composite[i];
-            data.composite[p] += child;
-        }
-    }
-    for i in 0..n {
-        let f = data.composite[i].mul_motion(&data.world_subspace[i]);
+        let composite = data.composite[i];
+        let f = composite.mul_motion(&data.world_subspace[i]);
         for &j in model.ancestors(i) {
             let dij = data.world_subspace[j].dot(&f);
-            data.mass_matrix[(i, j)] = dij;
-            data.mass_matrix[(j, i)] = dij;
+            d[j * n + i] = dij;
+            d[i * n + j] = dij;
+        }
+        if let Some(p) = model.joint(i).parent {
+            data.composite[p] += composite;
         }
     }
 }

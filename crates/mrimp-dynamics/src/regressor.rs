@@ -8,13 +8,16 @@
 //! π stacks 10 parameters per body in the order of [`crate::spatial::Inertia`]:
 //! `[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`, inertia about the body frame origin.
 
+mod body;
+
 use nalgebra::DVector;
 
 use crate::data::Data;
+use crate::kinematics::forward_kinematics;
 use crate::model::Model;
-use crate::rnea::{base_acceleration, body_velocities};
+use crate::rnea::base_acceleration;
 use crate::spatial::{Inertia, Motion, PARAMS_PER_BODY};
-
+use body::BodyRegressor;
 
 /// Classical regressor into `data.regressor` (n × 10n): `Y·π = τ` of [`crate::rnea::rnea`].
 pub fn regressor<'d>(
@@ -24,10 +27,10 @@ pub fn regressor<'d>(
     qd: &[f64],
     qdd: &[f64],
 ) -> &'d nalgebra::DMatrix<f64> {
+    assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
     assert_eq!(qdd.len(), model.nv(), "qdd has the wrong length");
-    body_velocities(model, data, q, qd);
-    reference_motion(model, data, |i| qd[i], |i| qdd[i]);
-    assemble(model, data, true);
+    forward_kinematics(model, data, q);
+    assemble(model, data, qd, None, qdd);
     &data.regressor
 }
 
@@ -41,88 +44,59 @@ pub fn slotine_li_regressor<'d>(
     qd_r: &[f64],
     qdd_r: &[f64],
 ) -> &'d nalgebra::DMatrix<f64> {
+    assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
     assert_eq!(qd_r.len(), model.nv(), "qd_r has the wrong length");
     assert_eq!(qdd_r.len(), model.nv(), "qdd_r has the wrong length");
-    body_velocities(model, data, q, qd);
-    reference_motion(model, data, |i| qd_r[i], |i| qdd_r[i]);
-    assemble(model, data, false);
+    forward_kinematics(model, data, q);
+    assemble(model, data, qd, Some(qd_r), qdd_r);
     &data.regressor
 }
 
-/// Forward pass: body velocities are in `data.v`; reference velocities and accelerations
-/// `v_r,i`, `a_r,i` of the Slotine-Li recursion go to `data.v_r`, `data.a` (body coordinates).
-fn reference_motion(model: &Model, data: &mut Data, qd_r: impl Fn(usize) -> f64, qdd_r: impl Fn(usize) -> f64) {
+/// One forward sweep on kinematics already at q: the Slotine-Li recursion
+/// `v_i = iXλ v_λ + S_i q̇_i`, `v_r,i = iXλ v_r,λ + S_i q̇_r,i`,
+/// `a_r,i = iXλ a_r,λ + S_i q̈_r,i + v_i × S_i q̇_r,i` (`qd_r = None`: the classical case,
+/// v_r = v), then body i's block `A_i` and its rows `u_jᵀ A_i` for every ancestor j, with
+/// u_j = S_j in body-i coordinates. Writes `data.v`, `data.v_r`, `data.a`, `data.world_subspace`.
+///
+/// Block i of Y (columns 10i..10i+10) is contiguous in the column-major matrix; it is zeroed
+/// and filled while it sits in L1, and entries of non-ancestor rows stay zero.
+fn assemble(model: &Model, data: &mut Data, qd: &[f64], qd_r: Option<&[f64]>, qdd_r: &[f64]) {
+    let n = model.nv();
     let a0 = base_acceleration(model, true);
+    let y = data.regressor.as_mut_slice();
     for (i, joint) in model.joints().iter().enumerate() {
         let s = joint.motion_subspace();
-        let (vr_parent, ar_parent) = match joint.parent {
-            Some(p) => (data.v_r[p], data.a[p]),
-            None => (Motion::ZERO, a0),
-        };
         let x = &data.parent_x_body[i];
-        let vrj = s.scale(qd_r(i));
-        data.v_r[i] = x.inv_act_motion(&vr_parent) + vrj;
-        data.a[i] = x.inv_act_motion(&ar_parent) + s.scale(qdd_r(i)) + data.v[i].cross_motion(&vrj);
-    }
-}
-
-/// `φ(u, x)` with `u·(I x) = φ(u, x)·π` for the 10 parameters of one body: the row a joint
-/// with motion subspace u (in the body's coordinates) sees of `I x`.
-#[inline]
-fn phi(u: &Motion, x: &Motion) -> [f64; PARAMS_PER_BODY] {
-    let (ua, ul) = (&u.ang, &u.lin);
-    let (w, v) = (&x.ang, &x.lin);
-    // u_a·(h × v) + u_l·(ω × h) = h·(v × u_a + u_l × ω)
-    let h = v.cross(ua) + ul.cross(w);
-    [
-        ul.dot(v),
-        h.x,
-        h.y,
-        h.z,
-        ua.x * w.x,
-        ua.x * w.y + ua.y * w.x,
-        ua.y * w.y,
-        ua.x * w.z + ua.z * w.x,
-        ua.y * w.z + ua.z * w.y,
-        ua.z * w.z,
-    ]
-}
-
-/// Row j, block i of Y for every ancestor j of body i (zero elsewhere), from the motions in
-/// `data.v`, `data.v_r`, `data.a`.
-///
-/// With u = S_j in body-i coordinates and `u·(v ×* f) = −(v × u)·f`, the Slotine-Li body force
-/// `I a_r + ½[v ×* I v_r + v_r ×* I v − I (v × v_r)]` contributes
-/// `φ(u, a_r − ½ v × v_r) − ½[φ(v × u, v_r) + φ(v_r × u, v)]`; the classical one (v_r = v)
-/// `φ(u, a) − φ(v × u, v)`. Each pair costs one motion transform and a few dot products.
-fn assemble(model: &Model, data: &mut Data, classical: bool) {
-    data.regressor.fill(0.0);
-    for i in 0..model.nv() {
-        let s = model.joint(i).motion_subspace();
-        data.world_subspace[i] = data.world_x_body[i].act_motion(&s);
-    }
-    for i in 0..model.nv() {
-        let (v, v_r, a) = (data.v[i], data.v_r[i], data.a[i]);
-        let a_eff = if classical { a } else { a - v.cross_motion(&v_r).scale(0.5) };
+        let (v_p, vr_p, a_p) = match joint.parent {
+            Some(p) => (data.v[p], data.v_r[p], data.a[p]),
+            None => (Motion::ZERO, Motion::ZERO, a0),
+        };
+        let v = x.inv_act_motion(&v_p) + s.scale(qd[i]);
+        let (v_r, vrj) = match qd_r {
+            Some(qd_r) => {
+                let vrj = s.scale(qd_r[i]);
+                (x.inv_act_motion(&vr_p) + vrj, vrj)
+            }
+            None => (v, s.scale(qd[i])),
+        };
+        let a_r = x.inv_act_motion(&a_p) + s.scale(qdd_r[i]) + v.cross_motion(&vrj);
+        data.v[i] = v;
+        data.v_r[i] = v_r;
+        data.a[i] = a_r;
         let world_x_i = data.world_x_body[i];
+        data.world_subspace[i] = world_x_i.act_motion(&s);
+
+        let block = BodyRegressor::new(&v, &v_r, &a_r);
+        let cols = &mut y[PARAMS_PER_BODY * n * i..PARAMS_PER_BODY * n * (i + 1)];
+        cols.fill(0.0);
         for &j in model.ancestors(i) {
             let u = if j == i {
-                model.joint(i).motion_subspace()
+                s
             } else {
                 world_x_i.inv_act_motion(&data.world_subspace[j])
             };
-            let row = if classical {
-                let p1 = phi(&u, &a_eff);
-                let p2 = phi(&v.cross_motion(&u), &v);
-                std::array::from_fn::<f64, PARAMS_PER_BODY, _>(|k| p1[k] - p2[k])
-            } else {
-                let p1 = phi(&u, &a_eff);
-                let p2 = phi(&v.cross_motion(&u), &v_r);
-                let p3 = phi(&v_r.cross_motion(&u), &v);
-                std::array::from_fn::<f64, PARAMS_PER_BODY, _>(|k| p1[k] - 0.5 * (p2[k] + p3[k]))
-            };
-            for (k, value) in row.iter().enumerate() {
-                data.regressor[(j, PARAMS_PER_BODY * i + k)] = *value;
+            for (k, value) in block.row(&u).into_iter().enumerate() {
+                cols[k * n + j] = value;
             }
         }
     }
@@ -244,16 +218,23 @@ pub fn voltage_regressor<'d>(
     slotine_li_regressor(model, data, q, qd, qd_r, qdd_r);
     let layout = &data.voltage_layout;
     let n = model.nv();
-    let body_cols = PARAMS_PER_BODY * n;
-    data.voltage_regressor.fill(0.0);
-    for i in 0..n {
-        let scale = layout.row_scale[i];
-        for c in 0..body_cols {
-            data.voltage_regressor[(i, c)] = scale * data.regressor[(i, c)];
+    let body = PARAMS_PER_BODY * n * n;
+    // column-major: scale every column of the body part row-wise, contiguously
+    let (yv_body, yv_drive) = data.voltage_regressor.as_mut_slice().split_at_mut(body);
+    for (out, col) in yv_body
+        .chunks_exact_mut(n)
+        .zip(data.regressor.as_slice().chunks_exact(n))
+    {
+        for ((o, y), s) in out.iter_mut().zip(col).zip(&layout.row_scale) {
+            *o = s * y;
         }
+    }
+    yv_drive.fill(0.0);
+    for i in 0..n {
         let g = layout.group_of_joint[i];
-        data.voltage_regressor[(i, layout.inertia_column(g))] = qdd_r[i];
-        data.voltage_regressor[(i, layout.damping_column(g))] = qd_r[i];
+        let base = PARAMS_PER_BODY * n;
+        yv_drive[(layout.inertia_column(g) - base) * n + i] = qdd_r[i];
+        yv_drive[(layout.damping_column(g) - base) * n + i] = qd_r[i];
     }
     &data.voltage_regressor
 }

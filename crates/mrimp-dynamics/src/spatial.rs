@@ -252,23 +252,34 @@ impl Transform {
     }
 
     /// Spatial inertia given in b-coordinates → a-coordinates.
+    ///
+    /// `I' = R I Rᵀ − ([Rh]×[p]× + [p]×[Rh]×) − m [p]×²`; with `[a]×[b]× = b aᵀ − (a·b) 1` and
+    /// `g = Rh + ½ m p` the shift is `2 (p·g) 1 − (p gᵀ + g pᵀ)`. Only the six distinct entries
+    /// of the symmetric results are computed (this runs once per body in CRBA).
+    #[inline]
     pub fn act_inertia(&self, inertia: &Inertia) -> Inertia {
-        // I' = R I Rᵀ − ([Rh]×[p]× + [p]×[Rh]×) − m [p]×², expanded with
-        // [a]×[b]× = b aᵀ − (a·b) 1 so that only outer products remain.
-        let rh = self.rot * inertia.first_moment;
-        let p = &self.trans;
+        let r = &self.rot;
+        let i = &inertia.rot_inertia;
         let m = inertia.mass;
-        let rotated = self.rot * inertia.rot_inertia * self.rot.transpose();
-        let cross_terms = p * rh.transpose() + rh * p.transpose() + p * p.transpose() * m;
-        let diag = 2.0 * p.dot(&rh) + m * p.norm_squared();
-        let mut rot_inertia = rotated - cross_terms;
-        rot_inertia[(0, 0)] += diag;
-        rot_inertia[(1, 1)] += diag;
-        rot_inertia[(2, 2)] += diag;
+        let p = &self.trans;
+        let rh = r * inertia.first_moment;
+        // A = R I (full), then (A Rᵀ)_ab = A_a · R_b for a ≤ b.
+        let a = r * i;
+        let dot = |x: usize, y: usize| {
+            a[(x, 0)] * r[(y, 0)] + a[(x, 1)] * r[(y, 1)] + a[(x, 2)] * r[(y, 2)]
+        };
+        let g = rh + p * (0.5 * m);
+        let d = 2.0 * p.dot(&g);
+        let xx = dot(0, 0) + d - 2.0 * p.x * g.x;
+        let yy = dot(1, 1) + d - 2.0 * p.y * g.y;
+        let zz = dot(2, 2) + d - 2.0 * p.z * g.z;
+        let xy = dot(0, 1) - (p.x * g.y + g.x * p.y);
+        let xz = dot(0, 2) - (p.x * g.z + g.x * p.z);
+        let yz = dot(1, 2) - (p.y * g.z + g.y * p.z);
         Inertia {
             mass: m,
             first_moment: rh + p * m,
-            rot_inertia,
+            rot_inertia: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
         }
     }
 }

@@ -5,9 +5,12 @@
 //! at the onset). The paper's Simulation 1 applies a step at `t = 1.5 s` of about 10 % of
 //! `u_max = 40 V`.
 //!
-//! A disturbance is evaluated at every Runge–Kutta stage time, so a step that switches inside
-//! a substep is seen by the stages at or after its onset (a local error in that one substep;
-//! place `start` on a substep boundary, e.g. a multiple of the control period, to avoid it).
+//! A disturbance is evaluated at every Runge–Kutta stage time. Within a substep `[t, t + h)`
+//! the last stage (at `t + h`) takes the left limit [`Disturbance::value_before`], so a step
+//! whose `start` lies on a substep boundary (e.g. a multiple of the control period) is
+//! integrated exactly: the substep ending at `start` sees 0, the one starting there sees the
+//! full step. A step that switches strictly inside a substep is seen by the stages after its
+//! onset (a local error in that one substep).
 
 use std::f64::consts::TAU;
 
@@ -62,6 +65,16 @@ impl Disturbance {
                     0.0
                 }
             }
+        }
+    }
+
+    /// The left limit φ(t⁻) (V): as [`Disturbance::value`] except that at `t = start` it is
+    /// still the value before the onset (0).
+    #[inline]
+    pub fn value_before(&self, t: f64) -> f64 {
+        match *self {
+            Disturbance::Step { start, .. } | Disturbance::Sine { start, .. } if t <= start => 0.0,
+            _ => self.value(t),
         }
     }
 

@@ -12,7 +12,8 @@
 //! convergence) and otherwise raises λ (towards a short gradient step). Joint limits are
 //! respected by projection: `q ← clamp(q + Δq)`, and a joint at a bound whose step points
 //! outward is frozen for that iteration (its Jacobian column removed) so that the other joints
-//! take up the motion. The seed picks the branch: for the two-link elbow arm a seed with
+//! take up the motion. Steps are capped at 0.5 (rad or m) per joint. Unlimited revolute joints
+//! are returned as the equivalent angle nearest to the seed. The seed picks the branch: for the two-link elbow arm a seed with
 //! `q₂ > 0` converges to the elbow-up solution of eqs. (78)–(79), `q₂ < 0` to the other one.
 //!
 //! Fails with [`SimError::IkNotConverged`] (naming the frame and the target) when the residual
@@ -21,7 +22,7 @@
 
 use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
 use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
-use mrimp_dynamics::{Data, Model};
+use mrimp_dynamics::{Data, JointKind, Model};
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::SimError;
@@ -72,6 +73,8 @@ impl IkOptions {
 }
 
 const MIN_DAMPING: f64 = 1e-12;
+/// Largest joint change per iteration (rad or m).
+const MAX_STEP: f64 = 0.5;
 const MAX_DAMPING: f64 = 1e6;
 
 /// Joint positions that put the point `options.point` of frame `frame` at `target` (world, m)
@@ -132,6 +135,7 @@ pub fn solve_position(
     let mut iterations = 0;
     while iterations < options.max_iterations {
         if e.norm() <= options.tolerance {
+            wrap_to_seed(model, seed, &mut q);
             return Ok(q);
         }
         iterations += 1;
@@ -184,8 +188,10 @@ pub fn solve_position(
         let Some(dq) = dq else {
             break;
         };
+        // Trust region: near a singularity the damped step can still be large.
+        let scale = (MAX_STEP / dq.amax()).min(1.0);
         for c in 0..n {
-            q_try[c] = q[c] + dq[c];
+            q_try[c] = q[c] + scale * dq[c];
         }
         clamp(&mut q_try);
         let e_try = residual(&mut data, &q_try);
@@ -201,13 +207,37 @@ pub fn solve_position(
         }
     }
     if e.norm() <= options.tolerance {
+        wrap_to_seed(model, seed, &mut q);
         return Ok(q);
     }
-    Err(SimError::IkNotConverged {
+    Err(not_converged(model, frame, target, options, e.norm(), iterations))
+}
+
+/// Unlimited revolute joints: the equivalent angle nearest to the seed.
+fn wrap_to_seed(model: &Model, seed: &[f64], q: &mut [f64]) {
+    use std::f64::consts::{PI, TAU};
+    for ((qi, &s), j) in q.iter_mut().zip(seed).zip(model.joints()) {
+        let unlimited = j.limits.lower == f64::NEG_INFINITY && j.limits.upper == f64::INFINITY;
+        if unlimited && j.kind == JointKind::Revolute {
+            let d = *qi - s;
+            *qi = s + (d - TAU * ((d + PI) / TAU).floor());
+        }
+    }
+}
+
+fn not_converged(
+    model: &Model,
+    frame: usize,
+    target: Vector3<f64>,
+    options: &IkOptions,
+    residual: f64,
+    iterations: usize,
+) -> SimError {
+    SimError::IkNotConverged {
         frame: model.frame(frame).name.clone(),
         target: target.into(),
         coordinates: options.coordinates,
-        residual: e.norm(),
+        residual,
         iterations,
-    })
+    }
 }

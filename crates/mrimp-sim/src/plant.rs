@@ -318,7 +318,9 @@ impl Plant {
     }
 
     /// `dz = f(z) + b(v − φ(t))` for the flat state `z = [q, q̇, I_a]` (length 3n) and the
-    /// **applied** (already clipped) voltages. Does not allocate. A non-finite `z` gives a NaN
+    /// **applied** (already clipped) voltages, φ taken as [`Disturbance::value`] (the right
+    /// limit at a step; the simulator uses the left limit at the last RK stage). Does not
+    /// allocate. A non-finite `z` gives a NaN
     /// `dz` (no contact query), so that the caller's finiteness check names the quantity.
     pub fn derivative_into(
         &self,
@@ -334,7 +336,7 @@ impl Plant {
         }
         let n = self.num_joints();
         self.contact_stage(ws, &z[..n], &z[n..2 * n], false)?;
-        self.dynamics(ws, t, z, applied_voltage, dz);
+        self.dynamics(ws, t, false, z, applied_voltage, dz);
         Ok(())
     }
 
@@ -415,11 +417,13 @@ impl Plant {
     }
 
     /// The rest of the derivative, with `Jᵀ w_tool` already in the workspace for this `z`.
+    /// `left_limit`: evaluate φ as its left limit φ(t⁻) (the last RK stage of a substep).
     #[inline]
     pub(crate) fn dynamics(
         &self,
         ws: &mut Workspace,
         t: f64,
+        left_limit: bool,
         z: &[f64],
         applied_voltage: &[f64],
         dz: &mut [f64],
@@ -443,7 +447,11 @@ impl Plant {
         dqd.copy_from_slice(qdd.as_slice());
         for i in 0..n {
             let d = &self.terms[i];
-            let phi = self.disturbances[i].value(t);
+            let phi = if left_limit {
+                self.disturbances[i].value_before(t)
+            } else {
+                self.disturbances[i].value(t)
+            };
             dcurrent[i] = (applied_voltage[i]
                 - phi
                 - d.resistance * current[i]

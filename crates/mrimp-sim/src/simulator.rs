@@ -508,7 +508,8 @@ impl Simulator {
                     start_contact = Some((s.count > 0, s.wrench.force.norm()));
                 }
             }
-            plant.dynamics(ws, t, z, applied, dz);
+            // The last stage belongs to [t_s, t_s + h): φ's left limit there.
+            plant.dynamics(ws, t, stage == 3, z, applied, dz);
             Ok(())
         });
         let t_end = t_s + h;

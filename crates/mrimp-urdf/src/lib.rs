@@ -82,7 +82,7 @@ mod inertia;
 mod motors;
 mod tree;
 mod urdf;
-mod yaml;
+pub mod yaml;
 
 use std::path::{Path, PathBuf};
 

@@ -1,4 +1,5 @@
-//! The YAML reader, kept behind this one module so that it can be swapped.
+//! The YAML reader of the whole project (sidecars here, scenarios in the `mrimp` package), kept
+//! behind this one module so that it can be swapped.
 //!
 //! Everything else in the crate sees only [`from_str`] (serde deserialisation of one document),
 //! [`YamlError`] (a rendered message with line, column and snippet) and [`Located`] (a value with
@@ -10,12 +11,12 @@ use crate::error::TextPos;
 
 /// A rendered YAML error: the message with line/column, followed by a source snippet.
 #[derive(Debug, Clone)]
-pub(crate) struct YamlError {
+pub struct YamlError {
     pub message: String,
 }
 
 /// Deserialises one YAML document. `source` names the file in the snippet header.
-pub(crate) fn from_str<T>(text: &str, source: &str) -> Result<T, YamlError>
+pub fn from_str<T>(text: &str, source: &str) -> Result<T, YamlError>
 where
     T: for<'de> Deserialize<'de>,
 {

@@ -1,0 +1,217 @@
+//! One simulation run: plant + controller from a scenario, the recorded time series and the
+//! summary figures.
+
+use std::time::Instant;
+
+use mrimp_control::{Controller, ImpedanceController};
+use mrimp_dynamics::Model;
+use mrimp_sim::{Plant, PlantState, Simulator, TickRecord};
+use serde::Serialize;
+
+use crate::record::Record;
+use crate::scenario::ScenarioFile;
+use crate::setup::{self, RunSetup, SetupError};
+
+/// Why a run did not produce a complete result.
+#[derive(Debug)]
+pub enum RunError {
+    /// The scenario does not fit the robot.
+    Setup(SetupError),
+    /// The plant or controller could not be built.
+    Build(String),
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunError::Setup(e) => write!(f, "{e}"),
+            RunError::Build(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+/// How a run ended.
+#[derive(Clone, Debug, Serialize)]
+pub struct Status {
+    /// True when the whole duration was simulated.
+    pub finished: bool,
+    /// The error that stopped the run early, naming the time and the quantity.
+    pub stopped_because: Option<String>,
+    /// Time of the last good state (s).
+    pub last_good_time_s: f64,
+}
+
+/// The summary figures (`summary.json`), names with units as in the paper's discussion.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub robot: String,
+    pub joints: Vec<String>,
+    pub task_axes: Vec<String>,
+    pub status: Status,
+    pub contact_onset_s: Option<f64>,
+    pub peak_contact_force_n: f64,
+    pub peak_contact_time_s: Option<f64>,
+    /// ‖F_e‖ at the end of the run.
+    pub final_contact_force_n: f64,
+    /// max |e| per task axis over t ≥ 1 s (eq. 34).
+    pub reference_error_max_abs_m: Vec<f64>,
+    /// x_d − x_m per task axis at the end (the reference model's deviation, Fig. 8).
+    pub final_xd_minus_xm_m: Vec<f64>,
+    pub max_abs_voltage_v: Vec<f64>,
+    pub time_at_voltage_limit_s: Vec<f64>,
+    pub max_abs_current_a: Vec<f64>,
+    pub contact_events: Vec<(String, f64)>,
+    pub adapted_parameters: Vec<String>,
+    pub initial_parameter_estimates: Vec<f64>,
+    pub final_parameter_estimates: Vec<f64>,
+    pub final_eta_hat: f64,
+    pub sim_time_s: f64,
+    pub steps: u64,
+    pub ticks: u64,
+    pub control_period_s: f64,
+    pub substep_s: f64,
+    pub wall_time_s: f64,
+    pub warnings: Vec<String>,
+}
+
+/// Everything a run produced (complete or up to the failure).
+pub struct RunResult {
+    pub summary: Summary,
+    pub record: Record,
+    /// The plant model used (for plots: link lengths, frames).
+    pub model: Model,
+    pub tool_frame: usize,
+}
+
+fn columns(model: &Model, signals: &mrimp_control::Signals) -> Vec<(String, String)> {
+    let n = model.nv();
+    let mut cols = vec![("t".to_string(), "s".to_string())];
+    let joint_unit = |i: usize, rot: &str, lin: &str| {
+        if model.joint(i).kind == mrimp_dynamics::JointKind::Revolute { rot.to_string() } else { lin.to_string() }
+    };
+    for i in 0..n {
+        cols.push((format!("q[{i}]"), joint_unit(i, "rad", "m")));
+    }
+    for i in 0..n {
+        cols.push((format!("qd[{i}]"), joint_unit(i, "rad/s", "m/s")));
+    }
+    for (name, unit) in [("current", "A"), ("v_cmd", "V"), ("v", "V"), ("phi", "V")] {
+        for i in 0..n {
+            cols.push((format!("{name}[{i}]"), unit.to_string()));
+        }
+    }
+    for (name, unit) in [("tool", "m"), ("F_e", "N")] {
+        for a in ["x", "y", "z"] {
+            cols.push((format!("{name}_{a}"), unit.to_string()));
+        }
+    }
+    cols.push(("in_contact".into(), String::new()));
+    cols.push(("depth".into(), "m".into()));
+    for (name, unit) in signals.names().iter().zip(signals.units()) {
+        cols.push((name.clone(), unit.to_string()));
+    }
+    cols
+}
+
+/// Runs `scenario` on `robot` (which must carry drives). `progress` is called now and then with
+/// the fraction done. Setup problems are errors; a run that fails midway returns its partial
+/// result with `status.finished == false`.
+pub fn execute(scenario: &ScenarioFile, robot: &Model, mut progress: impl FnMut(f64)) -> Result<RunResult, RunError> {
+    let started = Instant::now();
+    let RunSetup { model, environment, tool_frame, tool, disturbances, q0, controller } =
+        setup::build(scenario, robot).map_err(RunError::Setup)?;
+    let n = model.nv();
+    let mut ctrl = ImpedanceController::new(model.clone(), controller).map_err(|e| RunError::Build(format!("controller: {e}")))?;
+    let initial_estimates = ctrl.parameter_estimates().as_slice().to_vec();
+    let plant = Plant::new(model.clone(), environment, tool_frame, tool, disturbances)
+        .map_err(|e| RunError::Build(e.to_string()))?;
+    let initial = PlantState { q: q0, qd: vec![0.0; n], current: vec![0.0; n] };
+    let mut sim = Simulator::new(plant, initial, scenario.substeps).map_err(|e| RunError::Build(e.to_string()))?;
+
+    let period = scenario.control_period;
+    let decimation = (scenario.record_period / period).round().max(1.0) as u64;
+    let total_ticks = (scenario.duration / period - 1e-9).ceil().max(0.0) as u64;
+    let rows = (total_ticks / decimation + 2) as usize;
+    let mut record = Record::new(columns(&model, ctrl.signals()), rows);
+    let m = scenario.task.axes.len();
+    let e_index = ctrl.signals().index("e[0]");
+    let mut error_max = vec![0.0f64; m];
+    let report_every = (total_ticks / 100).max(1);
+
+    let outcome = sim.run(&mut ctrl, scenario.duration, |r: &TickRecord<'_>| {
+        if let Some(e0) = e_index {
+            if r.time >= 1.0 {
+                for (k, em) in error_max.iter_mut().enumerate() {
+                    *em = em.max(r.signals[e0 + k].abs());
+                }
+            }
+        }
+        if r.tick % decimation == 0 {
+            let d = &mut record.data;
+            d.push(r.time);
+            d.extend_from_slice(r.q);
+            d.extend_from_slice(r.qd);
+            d.extend_from_slice(r.current);
+            d.extend_from_slice(r.commanded_voltage);
+            d.extend_from_slice(r.applied_voltage);
+            d.extend_from_slice(r.disturbance);
+            d.extend_from_slice(&r.tool_position);
+            d.extend_from_slice(&r.contact_force);
+            d.push(if r.in_contact { 1.0 } else { 0.0 });
+            d.push(r.max_depth);
+            d.extend_from_slice(r.signals);
+        }
+        if r.tick % report_every == 0 {
+            progress(r.tick as f64 / total_ticks.max(1) as f64);
+        }
+    });
+    progress(1.0);
+    let s = sim.summary();
+    let status = match &outcome {
+        Ok(_) => Status { finished: true, stopped_because: None, last_good_time_s: s.simulated_time },
+        Err(e) => Status {
+            finished: false,
+            stopped_because: Some(e.to_string()),
+            last_good_time_s: e.last_good_time().unwrap_or(s.simulated_time),
+        },
+    };
+    let xm0 = ctrl.signals().index("x_m[0]");
+    let xd0 = ctrl.signals().index("x_d[0]");
+    let final_dev = match (xm0, xd0) {
+        (Some(xm), Some(xd)) => (0..m).map(|k| ctrl.signals().values()[xd + k] - ctrl.signals().values()[xm + k]).collect(),
+        _ => vec![],
+    };
+    let final_force = s.final_contact_force.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let summary = Summary {
+        scenario: scenario.name.clone(),
+        robot: model.name().to_string(),
+        joints: model.joint_names().map(str::to_string).collect(),
+        task_axes: scenario.task.axes.iter().map(|a| format!("{a:?}").to_lowercase()).collect(),
+        status,
+        contact_onset_s: s.contact_onset_time,
+        peak_contact_force_n: s.peak_contact_force,
+        peak_contact_time_s: s.peak_contact_force_time,
+        final_contact_force_n: final_force,
+        reference_error_max_abs_m: error_max,
+        final_xd_minus_xm_m: final_dev,
+        max_abs_voltage_v: s.max_abs_applied_voltage.clone(),
+        time_at_voltage_limit_s: s.time_at_voltage_limit.clone(),
+        max_abs_current_a: s.min_current.iter().zip(&s.max_current).map(|(a, b)| a.abs().max(b.abs())).collect(),
+        contact_events: s.contact_events.iter().map(|e| (format!("{:?}", e.kind).to_lowercase(), e.time)).collect(),
+        adapted_parameters: ctrl.parameter_names().to_vec(),
+        initial_parameter_estimates: initial_estimates,
+        final_parameter_estimates: ctrl.parameter_estimates().as_slice().to_vec(),
+        final_eta_hat: ctrl.eta_estimate(),
+        sim_time_s: s.simulated_time,
+        steps: s.steps,
+        ticks: s.ticks,
+        control_period_s: s.period,
+        substep_s: s.substep,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        warnings: s.warnings.iter().map(|w| w.to_string()).collect(),
+    };
+    Ok(RunResult { summary, record, model, tool_frame })
+}

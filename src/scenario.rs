@@ -1,0 +1,622 @@
+//! Scenario files: the typed schema (`deny_unknown_fields` everywhere) and its validation.
+//!
+//! Every field is documented in `docs/scenario.md`; a validation error names the file and the
+//! field path (`controller.k1: 3 entries for 2 task coordinates`).
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+/// A scenario error: file, field path, what is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioError {
+    pub file: PathBuf,
+    pub field: String,
+    pub message: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "{}: {}", self.file.display(), self.message)
+        } else {
+            write!(f, "{}: {}: {}", self.file.display(), self.field, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// A task-space coordinate of the tool frame's world position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+}
+
+/// The root of a scenario file.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Name of the run; the default output directory is `out/<name>/`.
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Controller period T (s).
+    pub control_period: f64,
+    /// Plant integration substeps per control period (≥ 1).
+    #[serde(default = "one")]
+    pub substeps: usize,
+    /// Period of the recorded time series (s), a multiple of the control period.
+    pub record_period: f64,
+    /// World gravity vector (m/s²); default (0, 0, −9.81).
+    #[serde(default)]
+    pub gravity: Option<[f64; 3]>,
+    pub task: TaskFile,
+    pub initial: InitialFile,
+    /// x_d, one entry per task axis.
+    pub trajectory: Vec<TrajectoryFile>,
+    #[serde(default)]
+    pub environment: Vec<ShapeFile>,
+    #[serde(default)]
+    pub tool: ToolFile,
+    /// φ(t) per joint (empty: none).
+    #[serde(default)]
+    pub disturbance: Vec<DisturbanceFile>,
+    pub controller: ControllerFile,
+    #[serde(default)]
+    pub sweep: Option<SweepFile>,
+}
+
+fn one() -> usize {
+    1
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskFile {
+    /// Tool frame name (a URDF link).
+    pub frame: String,
+    /// Controlled world position coordinates, e.g. `[x, y]` for a planar arm.
+    pub axes: Vec<Axis>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialFile {
+    /// q(0) in model order (rad, m). Exclusive with `tool_position`.
+    #[serde(default)]
+    pub joint_positions: Option<Vec<f64>>,
+    /// Initial task coordinates of the tool (m), solved by inverse kinematics.
+    #[serde(default)]
+    pub tool_position: Option<Vec<f64>>,
+    /// Start of the inverse-kinematics iteration (selects the branch); default: zeros.
+    #[serde(default)]
+    pub ik_seed: Option<Vec<f64>>,
+}
+
+/// One axis of x_d(t).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum TrajectoryFile {
+    Constant { value: f64 },
+    CosineBlend { from: f64, to: f64, start: f64, duration: f64 },
+    Linear { knots: Vec<[f64; 2]> },
+    Sine {
+        #[serde(default)]
+        offset: f64,
+        amplitude: f64,
+        frequency_hz: f64,
+        #[serde(default)]
+        phase: f64,
+    },
+}
+
+/// An environment shape with its contact law (eq. 21 with M_e = 0).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeFile {
+    /// The solid is on the side opposite to `normal`; `normal` points into free space.
+    HalfSpace {
+        point: [f64; 3],
+        normal: [f64; 3],
+        stiffness: f64,
+        #[serde(default)]
+        damping: f64,
+    },
+    Box {
+        center: [f64; 3],
+        half_extents: [f64; 3],
+        #[serde(default)]
+        rpy: [f64; 3],
+        stiffness: f64,
+        #[serde(default)]
+        damping: f64,
+    },
+    Ball {
+        center: [f64; 3],
+        radius: f64,
+        stiffness: f64,
+        #[serde(default)]
+        damping: f64,
+    },
+    /// Axis along the capsule's local z, from −half_height to +half_height.
+    Capsule {
+        center: [f64; 3],
+        #[serde(default)]
+        rpy: [f64; 3],
+        half_height: f64,
+        radius: f64,
+        stiffness: f64,
+        #[serde(default)]
+        damping: f64,
+    },
+}
+
+/// The tool shape on the task frame.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ToolFile {
+    #[default]
+    Point,
+    Ball { radius: f64 },
+}
+
+/// φ(t) of one joint (V), entering eq. (3) with its printed sign.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum DisturbanceFile {
+    None,
+    Step { amplitude: f64, start: f64 },
+    Sine {
+        amplitude: f64,
+        frequency_hz: f64,
+        #[serde(default)]
+        phase: f64,
+        #[serde(default)]
+        start: f64,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VariantFile {
+    Paper,
+    Consistent,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImpedanceFile {
+    /// M_R per task axis (N·s²/m).
+    pub mass: Vec<f64>,
+    /// B_R per task axis (N·s/m).
+    pub damping: Vec<f64>,
+    /// K_R per task axis (N/m).
+    pub stiffness: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LeakageFile {
+    #[serde(default)]
+    pub parameters: f64,
+    #[serde(default)]
+    pub fuzzy: f64,
+    #[serde(default)]
+    pub eta: f64,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProjectionFile {
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// Which parameters the controller adapts.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParametersFile {
+    /// Drop base parameters that are zero in the nominal model (default true).
+    #[serde(default = "yes")]
+    pub drop_nominal_zeros: bool,
+    /// Random regressor samples used to find the base parameters.
+    #[serde(default = "default_samples")]
+    pub samples: usize,
+    #[serde(default)]
+    pub seed: u64,
+}
+
+impl Default for ParametersFile {
+    fn default() -> Self {
+        Self {
+            drop_nominal_zeros: true,
+            samples: default_samples(),
+            seed: 0,
+        }
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_samples() -> usize {
+    40
+}
+
+/// The paper's controller (Section 5) and its options.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerFile {
+    pub variant: VariantFile,
+    pub impedance: ImpedanceFile,
+    pub k1: Vec<f64>,
+    pub k2: Vec<f64>,
+    /// Γ diagonal, one entry per adapted parameter (`mrimp inspect` lists them).
+    pub gamma: Vec<f64>,
+    pub gamma_eta: f64,
+    pub sigma: f64,
+    pub delta: f64,
+    /// ε (s), a multiple of the control period.
+    pub epsilon: f64,
+    pub gamma_f: f64,
+    pub sigma_f: f64,
+    /// P̂(0) = scale · P.
+    pub initial_parameter_scale: f64,
+    #[serde(default)]
+    pub parameters: ParametersFile,
+    #[serde(default)]
+    pub jacobian_damping: f64,
+    /// Clip commands to ±u_max (default true).
+    #[serde(default = "yes")]
+    pub saturate: bool,
+    #[serde(default = "yes")]
+    pub fuzzy: bool,
+    #[serde(default = "yes")]
+    pub adaptation: bool,
+    #[serde(default = "yes")]
+    pub robust: bool,
+    #[serde(default)]
+    pub leakage: LeakageFile,
+    #[serde(default)]
+    pub projection: Option<ProjectionFile>,
+}
+
+/// A one-parameter sweep: the scenario is run once per value with the field at `parameter`
+/// (a dotted path with `[k]` indices, e.g. `environment[0].half_space.stiffness`) replaced.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    pub parameter: String,
+    pub values: Vec<f64>,
+}
+
+/// Reads and validates a scenario file.
+pub fn load(path: &Path) -> Result<ScenarioFile, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        file: path.to_path_buf(),
+        field: String::new(),
+        message: format!("cannot read: {e}"),
+    })?;
+    parse(&text, path)
+}
+
+/// Parses and validates scenario text; `path` names it in errors.
+pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile, ScenarioError> {
+    let file: ScenarioFile =
+        mrimp_urdf::yaml::from_str(text, &path.display().to_string()).map_err(|e| ScenarioError {
+            file: path.to_path_buf(),
+            field: String::new(),
+            message: e.message,
+        })?;
+    validate(&file).map_err(|(field, message)| ScenarioError {
+        file: path.to_path_buf(),
+        field,
+        message,
+    })?;
+    Ok(file)
+}
+
+/// A copy of `base` with the number at `parameter` (a dotted path with `[k]` indices into the
+/// scenario's fields, e.g. `environment[0].half_space.stiffness`) set to `value` and the sweep
+/// block removed, validated again.
+pub fn with_sweep_value(base: &ScenarioFile, path: &Path, parameter: &str, value: f64) -> Result<ScenarioFile, ScenarioError> {
+    let err = |field: &str, message: String| ScenarioError {
+        file: path.to_path_buf(),
+        field: field.to_string(),
+        message,
+    };
+    let mut tree = serde_json::to_value(base).map_err(|e| err("", e.to_string()))?;
+    if let Some(obj) = tree.as_object_mut() {
+        obj.remove("sweep");
+    }
+    let slot = lookup_mut(&mut tree, parameter)
+        .ok_or_else(|| err("sweep.parameter", format!("'{parameter}' is not a field of this scenario")))?;
+    if !slot.is_number() {
+        return Err(err("sweep.parameter", format!("'{parameter}' is not a number")));
+    }
+    *slot = serde_json::json!(value);
+    let file: ScenarioFile = serde_json::from_value(tree).map_err(|e| err("sweep.parameter", e.to_string()))?;
+    validate(&file).map_err(|(f, m)| err(&f, m))?;
+    Ok(file)
+}
+
+/// Follows `a.b[2].c` into a JSON tree.
+fn lookup_mut<'a>(tree: &'a mut serde_json::Value, path: &str) -> Option<&'a mut serde_json::Value> {
+    let mut node = tree;
+    for part in path.split('.') {
+        let (key, indices) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        if !key.is_empty() {
+            node = node.get_mut(key)?;
+        }
+        for idx in indices.split('[').filter(|s| !s.is_empty()) {
+            let k: usize = idx.strip_suffix(']')?.parse().ok()?;
+            node = node.get_mut(k)?;
+        }
+    }
+    Some(node)
+}
+
+type Invalid = (String, String);
+
+fn check(ok: bool, field: &str, message: impl Into<String>) -> Result<(), Invalid> {
+    if ok {
+        Ok(())
+    } else {
+        Err((field.to_string(), message.into()))
+    }
+}
+
+fn positive(field: &str, x: f64) -> Result<(), Invalid> {
+    check(x.is_finite() && x > 0.0, field, format!("must be positive and finite, got {x}"))
+}
+
+fn non_negative(field: &str, x: f64) -> Result<(), Invalid> {
+    check(x.is_finite() && x >= 0.0, field, format!("must be ≥ 0 and finite, got {x}"))
+}
+
+fn finite(field: &str, xs: &[f64]) -> Result<(), Invalid> {
+    for (k, x) in xs.iter().enumerate() {
+        check(x.is_finite(), &format!("{field}[{k}]"), format!("must be finite, got {x}"))?;
+    }
+    Ok(())
+}
+
+fn multiple_of(a: f64, b: f64) -> bool {
+    let r = a / b;
+    (r - r.round()).abs() < 1e-9 * r.max(1.0) && r.round() >= 1.0
+}
+
+/// Checks everything that does not need the robot (joint counts are checked when the robot
+/// is known, in [`crate::setup`]).
+pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
+    check(!f.name.trim().is_empty(), "name", "must not be empty")?;
+    check(
+        f.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)),
+        "name",
+        "may contain only letters, digits, '-', '_' and '.' (it names the output directory)",
+    )?;
+    positive("duration", f.duration)?;
+    positive("control_period", f.control_period)?;
+    check(f.substeps >= 1, "substeps", "must be ≥ 1")?;
+    positive("record_period", f.record_period)?;
+    check(
+        multiple_of(f.record_period, f.control_period),
+        "record_period",
+        format!("{} s is not a multiple of control_period {} s", f.record_period, f.control_period),
+    )?;
+    check(
+        f.duration / f.control_period <= 1e9,
+        "duration",
+        "more than 10⁹ control ticks",
+    )?;
+    if let Some(g) = &f.gravity {
+        finite("gravity", g)?;
+    }
+    let m = f.task.axes.len();
+    check(m >= 1, "task.axes", "needs at least one axis")?;
+    for (i, a) in f.task.axes.iter().enumerate() {
+        check(!f.task.axes[..i].contains(a), &format!("task.axes[{i}]"), "is repeated")?;
+    }
+    check(
+        f.trajectory.len() == m,
+        "trajectory",
+        format!("has {} entries for {m} task axes", f.trajectory.len()),
+    )?;
+    match (&f.initial.joint_positions, &f.initial.tool_position) {
+        (Some(q), None) => finite("initial.joint_positions", q)?,
+        (None, Some(x)) => {
+            finite("initial.tool_position", x)?;
+            check(x.len() == m, "initial.tool_position", format!("has {} entries for {m} task axes", x.len()))?;
+        }
+        (Some(_), Some(_)) => return Err(("initial".into(), "give joint_positions or tool_position, not both".into())),
+        (None, None) => return Err(("initial".into(), "needs joint_positions or tool_position".into())),
+    }
+    if let Some(seed) = &f.initial.ik_seed {
+        finite("initial.ik_seed", seed)?;
+    }
+    for (k, t) in f.trajectory.iter().enumerate() {
+        let field = format!("trajectory[{k}]");
+        crate::setup::trajectory(t).validate().map_err(|e| (field.clone(), e))?;
+    }
+    for (k, s) in f.environment.iter().enumerate() {
+        let field = format!("environment[{k}]");
+        let (stiffness, damping) = match s {
+            ShapeFile::HalfSpace { point, normal, stiffness, damping } => {
+                finite(&format!("{field}.half_space.point"), point)?;
+                finite(&format!("{field}.half_space.normal"), normal)?;
+                let norm = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
+                check(norm > 1e-12, &format!("{field}.half_space.normal"), "must not be zero")?;
+                (*stiffness, *damping)
+            }
+            ShapeFile::Box { center, half_extents, rpy, stiffness, damping } => {
+                finite(&format!("{field}.box.center"), center)?;
+                finite(&format!("{field}.box.rpy"), rpy)?;
+                for (i, h) in half_extents.iter().enumerate() {
+                    positive(&format!("{field}.box.half_extents[{i}]"), *h)?;
+                }
+                (*stiffness, *damping)
+            }
+            ShapeFile::Ball { center, radius, stiffness, damping } => {
+                finite(&format!("{field}.ball.center"), center)?;
+                positive(&format!("{field}.ball.radius"), *radius)?;
+                (*stiffness, *damping)
+            }
+            ShapeFile::Capsule { center, rpy, half_height, radius, stiffness, damping } => {
+                finite(&format!("{field}.capsule.center"), center)?;
+                finite(&format!("{field}.capsule.rpy"), rpy)?;
+                non_negative(&format!("{field}.capsule.half_height"), *half_height)?;
+                positive(&format!("{field}.capsule.radius"), *radius)?;
+                (*stiffness, *damping)
+            }
+        };
+        non_negative(&format!("{field}.stiffness"), stiffness)?;
+        non_negative(&format!("{field}.damping"), damping)?;
+    }
+    if let ToolFile::Ball { radius } = f.tool {
+        non_negative("tool.ball.radius", radius)?;
+    }
+    for (k, d) in f.disturbance.iter().enumerate() {
+        let field = format!("disturbance[{k}]");
+        match d {
+            DisturbanceFile::None => {}
+            DisturbanceFile::Step { amplitude, start } => {
+                finite(&field, &[*amplitude, *start])?;
+            }
+            DisturbanceFile::Sine { amplitude, frequency_hz, phase, start } => {
+                finite(&field, &[*amplitude, *phase, *start])?;
+                non_negative(&format!("{field}.sine.frequency_hz"), *frequency_hz)?;
+            }
+        }
+    }
+    let c = &f.controller;
+    for (name, v) in [("mass", &c.impedance.mass), ("damping", &c.impedance.damping), ("stiffness", &c.impedance.stiffness)] {
+        check(v.len() == m, &format!("controller.impedance.{name}"), format!("has {} entries for {m} task axes", v.len()))?;
+    }
+    for (k, x) in c.impedance.mass.iter().enumerate() {
+        positive(&format!("controller.impedance.mass[{k}]"), *x)?;
+    }
+    for (k, x) in c.impedance.damping.iter().enumerate() {
+        non_negative(&format!("controller.impedance.damping[{k}]"), *x)?;
+    }
+    for (k, x) in c.impedance.stiffness.iter().enumerate() {
+        non_negative(&format!("controller.impedance.stiffness[{k}]"), *x)?;
+    }
+    for (name, v) in [("k1", &c.k1), ("k2", &c.k2)] {
+        check(v.len() == m, &format!("controller.{name}"), format!("has {} entries for {m} task axes", v.len()))?;
+        for (k, x) in v.iter().enumerate() {
+            positive(&format!("controller.{name}[{k}]"), *x)?;
+        }
+    }
+    for (k, x) in c.gamma.iter().enumerate() {
+        non_negative(&format!("controller.gamma[{k}]"), *x)?;
+    }
+    non_negative("controller.gamma_eta", c.gamma_eta)?;
+    non_negative("controller.sigma", c.sigma)?;
+    positive("controller.delta", c.delta)?;
+    positive("controller.epsilon", c.epsilon)?;
+    check(
+        multiple_of(c.epsilon, f.control_period),
+        "controller.epsilon",
+        format!("{} s is not a multiple of control_period {} s", c.epsilon, f.control_period),
+    )?;
+    non_negative("controller.gamma_f", c.gamma_f)?;
+    positive("controller.sigma_f", c.sigma_f)?;
+    positive("controller.initial_parameter_scale", c.initial_parameter_scale)?;
+    check(c.parameters.samples >= 4, "controller.parameters.samples", "must be ≥ 4")?;
+    non_negative("controller.jacobian_damping", c.jacobian_damping)?;
+    non_negative("controller.leakage.parameters", c.leakage.parameters)?;
+    non_negative("controller.leakage.fuzzy", c.leakage.fuzzy)?;
+    non_negative("controller.leakage.eta", c.leakage.eta)?;
+    if let Some(p) = c.projection {
+        check(
+            p.lower.is_finite() && p.upper.is_finite() && 0.0 <= p.lower && p.lower < p.upper,
+            "controller.projection",
+            format!("needs 0 ≤ lower < upper, got {} and {}", p.lower, p.upper),
+        )?;
+    }
+    if let Some(s) = &f.sweep {
+        check(!s.values.is_empty(), "sweep.values", "must not be empty")?;
+        finite("sweep.values", &s.values)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wall_text() -> String {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/wall.yaml");
+        std::fs::read_to_string(path).unwrap_or_default()
+    }
+
+    #[test]
+    fn the_wall_scenario_parses() {
+        let f = parse(&wall_text(), Path::new("wall.yaml"));
+        assert!(f.is_ok(), "{f:?}");
+    }
+
+    #[test]
+    fn unknown_fields_are_errors_naming_the_field() {
+        let text = wall_text().replace("gamma_eta: 0.1", "gamma_eta: 0.1\n  gamma_etta: 0.1");
+        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains("gamma_etta"), "{e}");
+    }
+
+    #[test]
+    fn wrong_sizes_name_the_field() {
+        let text = wall_text().replace("k1: [125.0, 125.0]", "k1: [125.0, 125.0, 1.0]");
+        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains("controller.k1") && e.contains("3 entries"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_values_name_the_field() {
+        let text = wall_text().replace("sigma_f: 0.55", "sigma_f: -0.55");
+        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains("controller.sigma_f"), "{e}");
+        let text = wall_text().replace("epsilon: 1.0e-3", "epsilon: 1.5e-4");
+        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains("controller.epsilon") && e.contains("multiple"), "{e}");
+    }
+
+    #[test]
+    fn missing_fields_are_errors() {
+        let text = wall_text().replace("  gamma_f: 0.8\n", "");
+        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains("gamma_f"), "{e}");
+    }
+
+    #[test]
+    fn sweep_values_replace_the_field() {
+        let base = parse(&wall_text(), Path::new("wall.yaml")).expect("wall parses");
+        let f = with_sweep_value(&base, Path::new("wall.yaml"), "environment[0].half_space.stiffness", 2.0e4);
+        match f.map(|f| f.environment[0].clone()) {
+            Ok(ShapeFile::HalfSpace { stiffness, .. }) => assert_eq!(stiffness, 2.0e4),
+            other => panic!("{other:?}"),
+        }
+        let bad = with_sweep_value(&base, Path::new("wall.yaml"), "environment[3].stiffness", 1.0);
+        assert!(bad.err().map(|e| e.field) == Some("sweep.parameter".into()));
+    }
+}

@@ -1,0 +1,260 @@
+//! From a validated scenario and a loaded robot to the typed pieces of a run: plant model,
+//! environment, tool, disturbances, initial state and controller configuration.
+
+use mrimp_contact::{ContactLaw, EnvShape, Environment, ToolShape};
+use mrimp_control::{
+    AxisTrajectory, ImpedanceConfig, ImpedanceGains, Leakage, Projection, TaskSpace, Variant,
+};
+use mrimp_dynamics::base_parameters::BaseParameters;
+use mrimp_dynamics::regressor::voltage_parameters;
+use mrimp_dynamics::spatial::rotation_rpy;
+use mrimp_dynamics::Model;
+use mrimp_sim::ik::{solve_position, IkOptions};
+use mrimp_sim::Disturbance;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+use crate::scenario::{
+    DisturbanceFile, ScenarioFile, ShapeFile, ToolFile, TrajectoryFile, VariantFile,
+};
+
+/// A setup error: the scenario field it concerns and what is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetupError {
+    pub field: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for SetupError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+impl std::error::Error for SetupError {}
+
+fn err(field: &str, message: impl Into<String>) -> SetupError {
+    SetupError {
+        field: field.to_string(),
+        message: message.into(),
+    }
+}
+
+/// Everything a run needs, built from a scenario and a robot.
+pub struct RunSetup {
+    /// The plant's model (true parameters, the scenario's gravity).
+    pub model: Model,
+    pub environment: Environment,
+    pub tool_frame: usize,
+    pub tool: ToolShape,
+    pub disturbances: Vec<Disturbance>,
+    pub q0: Vec<f64>,
+    pub controller: ImpedanceConfig,
+}
+
+/// The control crate's trajectory for one scenario entry.
+pub fn trajectory(t: &TrajectoryFile) -> AxisTrajectory {
+    match t {
+        TrajectoryFile::Constant { value } => AxisTrajectory::Constant { value: *value },
+        TrajectoryFile::CosineBlend { from, to, start, duration } => AxisTrajectory::CosineBlend {
+            from: *from,
+            to: *to,
+            start: *start,
+            duration: *duration,
+        },
+        TrajectoryFile::Linear { knots } => AxisTrajectory::Linear {
+            knots: knots.iter().map(|k| (k[0], k[1])).collect(),
+        },
+        TrajectoryFile::Sine { offset, amplitude, frequency_hz, phase } => AxisTrajectory::Sine {
+            offset: *offset,
+            amplitude: *amplitude,
+            frequency_hz: *frequency_hz,
+            phase: *phase,
+        },
+    }
+}
+
+fn pose(center: &[f64; 3], rpy: &[f64; 3]) -> Isometry3<f64> {
+    let rot = nalgebra::Rotation3::from_matrix_unchecked(rotation_rpy(*rpy));
+    Isometry3::from_parts(
+        Translation3::new(center[0], center[1], center[2]),
+        UnitQuaternion::from_rotation_matrix(&rot),
+    )
+}
+
+/// The environment of the scenario.
+pub fn environment(f: &ScenarioFile) -> Result<Environment, SetupError> {
+    let mut env = Environment::with_capacity(f.environment.len());
+    for (k, s) in f.environment.iter().enumerate() {
+        let field = format!("environment[{k}]");
+        let (shape, stiffness, damping) = match s {
+            ShapeFile::HalfSpace { point, normal, stiffness, damping } => (
+                EnvShape::half_space(Point3::from(*point), Vector3::from(*normal)),
+                *stiffness,
+                *damping,
+            ),
+            ShapeFile::Box { center, half_extents, rpy, stiffness, damping } => (
+                EnvShape::cuboid(Vector3::from(*half_extents), pose(center, rpy)),
+                *stiffness,
+                *damping,
+            ),
+            ShapeFile::Ball { center, radius, stiffness, damping } => {
+                (EnvShape::ball(*radius, Point3::from(*center)), *stiffness, *damping)
+            }
+            ShapeFile::Capsule { center, rpy, half_height, radius, stiffness, damping } => (
+                EnvShape::capsule(*half_height, *radius, pose(center, rpy)),
+                *stiffness,
+                *damping,
+            ),
+        };
+        let shape = shape.map_err(|e| err(&field, e.to_string()))?;
+        let law = ContactLaw::new(stiffness, damping).map_err(|e| err(&field, e.to_string()))?;
+        env.push(shape, law);
+    }
+    Ok(env)
+}
+
+/// Builds every piece of a run. `robot` must carry drives.
+pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
+    let n = robot.nv();
+    let gravity = f.gravity.map(Vector3::from).unwrap_or(Vector3::new(0.0, 0.0, -9.81));
+    let model = robot.clone().with_gravity(gravity);
+    if !model.has_drives() {
+        return Err(err("", "the robot has no motor sidecar: a run needs drive data"));
+    }
+    let tool_frame = model.frame_index(&f.task.frame).ok_or_else(|| {
+        let names: Vec<&str> = model.frames().iter().map(|fr| fr.name.as_str()).collect();
+        err("task.frame", format!("'{}' is not a frame of the robot (frames: {})", f.task.frame, names.join(", ")))
+    })?;
+    let axes: Vec<usize> = f.task.axes.iter().map(|a| a.index()).collect();
+    let m = axes.len();
+    if m > n {
+        return Err(err("task.axes", format!("{m} task axes for a {n}-joint arm")));
+    }
+    let tool = match f.tool {
+        ToolFile::Point => ToolShape::point(),
+        ToolFile::Ball { radius } => ToolShape::ball(radius, Isometry3::identity()).map_err(|e| err("tool", e.to_string()))?,
+    };
+    let disturbances = if f.disturbance.is_empty() {
+        vec![Disturbance::None; n]
+    } else if f.disturbance.len() == n {
+        f.disturbance
+            .iter()
+            .map(|d| match d {
+                DisturbanceFile::None => Disturbance::None,
+                DisturbanceFile::Step { amplitude, start } => Disturbance::Step { amplitude: *amplitude, start: *start },
+                DisturbanceFile::Sine { amplitude, frequency_hz, phase, start } => Disturbance::Sine {
+                    amplitude: *amplitude,
+                    frequency_hz: *frequency_hz,
+                    phase: *phase,
+                    start: *start,
+                },
+            })
+            .collect()
+    } else {
+        return Err(err("disturbance", format!("has {} entries for {n} joints", f.disturbance.len())));
+    };
+    let q0 = initial_positions(f, &model, tool_frame, &axes)?;
+    let environment = environment(f)?;
+    let controller = controller_config(f, &model, tool_frame, axes)?;
+    Ok(RunSetup {
+        model,
+        environment,
+        tool_frame,
+        tool,
+        disturbances,
+        q0,
+        controller,
+    })
+}
+
+fn initial_positions(f: &ScenarioFile, model: &Model, frame: usize, axes: &[usize]) -> Result<Vec<f64>, SetupError> {
+    let n = model.nv();
+    if let Some(q) = &f.initial.joint_positions {
+        if q.len() != n {
+            return Err(err("initial.joint_positions", format!("has {} entries for {n} joints", q.len())));
+        }
+        return Ok(q.clone());
+    }
+    let Some(x0) = &f.initial.tool_position else {
+        return Err(err("initial", "needs joint_positions or tool_position"));
+    };
+    let seed = f.initial.ik_seed.clone().unwrap_or_else(|| vec![0.0; n]);
+    if seed.len() != n {
+        return Err(err("initial.ik_seed", format!("has {} entries for {n} joints", seed.len())));
+    }
+    let mut target = [0.0; 3];
+    let mut coordinates = [false; 3];
+    for (k, &a) in axes.iter().enumerate() {
+        target[a] = x0[k];
+        coordinates[a] = true;
+    }
+    solve_position(model, frame, target, &seed, &IkOptions::with_coordinates(coordinates))
+        .map_err(|e| err("initial.tool_position", e.to_string()))
+}
+
+/// The adapted parameters: regrouped voltage-level base parameters of the nominal model
+/// (`docs/regressor.md` §5), optionally without those that are zero in it.
+pub fn adapted_parameters(f: &ScenarioFile, model: &Model) -> BaseParameters {
+    let p = &f.controller.parameters;
+    let base = BaseParameters::voltage_regrouped(model, p.samples, p.seed);
+    if p.drop_nominal_zeros {
+        base.retain_nonzero(&voltage_parameters(model), 1e-9)
+    } else {
+        base
+    }
+}
+
+fn controller_config(f: &ScenarioFile, model: &Model, frame: usize, axes: Vec<usize>) -> Result<ImpedanceConfig, SetupError> {
+    let c = &f.controller;
+    let parameters = adapted_parameters(f, model);
+    if c.gamma.len() != parameters.rank() {
+        return Err(err(
+            "controller.gamma",
+            format!(
+                "has {} entries, but {} parameters are adapted: {}",
+                c.gamma.len(),
+                parameters.rank(),
+                parameters.names.join("; ")
+            ),
+        ));
+    }
+    let impedance = (0..axes.len())
+        .map(|k| ImpedanceGains {
+            mass: c.impedance.mass[k],
+            damping: c.impedance.damping[k],
+            stiffness: c.impedance.stiffness[k],
+        })
+        .collect();
+    Ok(ImpedanceConfig {
+        variant: match c.variant {
+            VariantFile::Paper => Variant::Paper,
+            VariantFile::Consistent => Variant::Consistent,
+        },
+        period: f.control_period,
+        task: TaskSpace { frame, axes },
+        trajectory: f.trajectory.iter().map(trajectory).collect(),
+        impedance,
+        k1: c.k1.clone(),
+        k2: c.k2.clone(),
+        gamma: c.gamma.clone(),
+        gamma_eta: c.gamma_eta,
+        sigma: c.sigma,
+        delta: c.delta,
+        epsilon: c.epsilon,
+        gamma_f: c.gamma_f,
+        sigma_f: c.sigma_f,
+        initial_parameter_scale: c.initial_parameter_scale,
+        parameters,
+        jacobian_damping: c.jacobian_damping,
+        saturate: c.saturate,
+        fuzzy_enabled: c.fuzzy,
+        adaptation_enabled: c.adaptation,
+        robust_enabled: c.robust,
+        leakage: Leakage {
+            parameters: c.leakage.parameters,
+            fuzzy: c.leakage.fuzzy,
+            eta: c.leakage.eta,
+        },
+        projection: c.projection.map(|p| Projection { lower: p.lower, upper: p.upper }),
+    })
+}
