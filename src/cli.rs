@@ -22,9 +22,7 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// The subcommands. `run` (the closed-loop simulation) is to be added here as
-/// `Run(RunArgs)`, with its code in `src/commands/run.rs` and a match arm in
-/// `commands::dispatch`.
+/// The subcommands; the code of each is in `src/commands/<name>.rs`.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Print the model of a robot: joints, bodies, frames, parameter counts, drives, warnings.
@@ -33,6 +31,50 @@ pub enum Command {
     /// Evaluate the rigid-body dynamics at given states and print them as JSON.
     #[command(after_help = DYNAMICS_AFTER_HELP)]
     Dynamics(DynamicsArgs),
+    /// Simulate a scenario: the electrically driven arm under the impedance controller.
+    #[command(after_help = RUN_AFTER_HELP)]
+    Run(RunArgs),
+}
+
+const RUN_AFTER_HELP: &str = "\
+Writes into the output directory: timeseries.csv (one row per record_period, header
+`name [unit]`), summary.json (contact onset, peak and final contact force, reference errors,
+voltages, final estimates, status) and figures/*.png like the paper's Figs. 4–11. A scenario
+with a `sweep:` block runs once per value into sub-directories and adds
+sweep_summary.json and the overlays of Figs. 12–13. Every scenario field is documented in
+docs/scenario.md.
+
+Exit codes: 0 ok, 1 internal failure, 2 usage error, 3 input error (bad URDF, motor sidecar or
+scenario, or a scenario that does not fit the robot), 4 the simulation stopped early (the
+record up to then is written, and summary.json says why).";
+
+/// `mrimp run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The robot's URDF file (its motor sidecar NAME.motors.yaml is required).
+    #[arg(value_name = "ROBOT.urdf")]
+    pub urdf: PathBuf,
+
+    /// The scenario (YAML, docs/scenario.md).
+    #[arg(value_name = "SCENARIO.yaml")]
+    pub scenario: PathBuf,
+
+    /// Output directory. Default: out/<scenario name>/, or out/<name>-2/, -3/, … when that
+    /// exists already (an earlier run is never overwritten unless named here).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+
+    /// Motor sidecar; default ROBOT.motors.yaml next to the URDF.
+    #[arg(long, value_name = "FILE")]
+    pub motors: Option<PathBuf>,
+
+    /// Do not draw the figures.
+    #[arg(long)]
+    pub no_plots: bool,
+
+    /// No progress bar and no terminal summary.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// `mrimp inspect`.

@@ -7,7 +7,8 @@
 //! | 0 ([`EXIT_OK`]) | success (also `--help` and `--version`) |
 //! | 1 ([`EXIT_INTERNAL`]) | internal failure: the output cannot be written, a computation produced a non-finite number from finite input, or a bug (a panic) |
 //! | 2 ([`EXIT_USAGE`]) | usage error: clap's parse errors (unknown option, missing argument, malformed `--gravity`), and an argument that does not fit the robot (`--frame` naming no frame of the model) |
-//! | 3 ([`EXIT_INPUT`]) | input error: a URDF, motor sidecar or states file that cannot be read or is invalid |
+//! | 3 ([`EXIT_INPUT`]) | input error: a URDF, motor sidecar, scenario or states file that cannot be read or is invalid, or a scenario that does not fit the robot |
+//! | 4 ([`EXIT_DIVERGED`]) | `run`: the simulation stopped early (non-finite or runaway state, controller failure); what was recorded up to then is written and `summary.json` says why |
 //!
 //! Every error except clap's own is printed on stderr as `mrimp: error: <message>`; the message
 //! names the file and the element (joint, link, field, state index) concerned. Clap prints its
@@ -23,8 +24,10 @@ pub const EXIT_OK: u8 = 0;
 pub const EXIT_INTERNAL: u8 = 1;
 /// Usage error: the command line is wrong (clap's default code for its own errors).
 pub const EXIT_USAGE: u8 = 2;
-/// Input error: a URDF, motor sidecar or states file is unreadable or invalid.
+/// Input error: a URDF, motor sidecar, scenario or states file is unreadable or invalid.
 pub const EXIT_INPUT: u8 = 3;
+/// The simulation stopped early; partial results were written.
+pub const EXIT_DIVERGED: u8 = 4;
 
 /// Everything a subcommand can fail with.
 #[derive(Debug, thiserror::Error)]
@@ -35,6 +38,18 @@ pub enum Error {
     /// The states file of `mrimp dynamics`.
     #[error(transparent)]
     States(#[from] StatesError),
+    /// A scenario file that cannot be read or is invalid.
+    #[error(transparent)]
+    Scenario(#[from] mrimp::scenario::ScenarioError),
+    /// A scenario that does not fit the robot.
+    #[error("{file}: {source}")]
+    Setup {
+        file: String,
+        source: mrimp::run::RunError,
+    },
+    /// The simulation stopped early; the message names the time and the quantity.
+    #[error("{0}")]
+    Diverged(String),
     /// A command-line value that does not fit the robot, e.g. an unknown `--frame`.
     #[error("{0}")]
     Usage(String),
@@ -50,7 +65,10 @@ impl Error {
     /// The process exit code for this error (see the module documentation).
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::Load(_) | Error::States(_) => EXIT_INPUT,
+            Error::Load(_) | Error::States(_) | Error::Scenario(_) | Error::Setup { .. } => {
+                EXIT_INPUT
+            }
+            Error::Diverged(_) => EXIT_DIVERGED,
             Error::Usage(_) => EXIT_USAGE,
             Error::Output(_) | Error::Internal(_) => EXIT_INTERNAL,
         }

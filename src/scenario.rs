@@ -352,7 +352,12 @@ pub fn with_sweep_value(base: &ScenarioFile, path: &Path, parameter: &str, value
     if !slot.is_number() {
         return Err(err("sweep.parameter", format!("'{parameter}' is not a number")));
     }
-    *slot = serde_json::json!(value);
+    // integer fields (substeps, seeds) take integral values as integers
+    *slot = if (slot.is_u64() || slot.is_i64()) && value.fract() == 0.0 && value.abs() < 9.0e15 {
+        serde_json::json!(value as i64)
+    } else {
+        serde_json::json!(value)
+    };
     let file: ScenarioFile = serde_json::from_value(tree).map_err(|e| err("sweep.parameter", e.to_string()))?;
     validate(&file).map_err(|(f, m)| err(&f, m))?;
     Ok(file)

@@ -3,6 +3,7 @@
 
 pub mod dynamics;
 pub mod inspect;
+pub mod run;
 
 use std::io::Write;
 use std::path::Path;
@@ -19,6 +20,7 @@ pub fn dispatch(command: Command) -> Result<(), Error> {
     match command {
         Command::Inspect(args) => inspect::run(&args),
         Command::Dynamics(args) => dynamics::run(&args),
+        Command::Run(args) => run::run(&args),
     }
 }
 

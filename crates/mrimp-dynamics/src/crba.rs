@@ -23,7 +23,7 @@ pub fn mass_matrix_from_kinematics(model: &Model, data: &mut Data) {
     let n = model.nv();
     for i in 0..n {
         data.composite[i] = data.world_x_body[i].act_inertia(model.inertia(i));
-        data.world_subspace[i] = data.world_x_body[i].act_motion(&model.joint(i).motion_subspace());
+        data.world_subspace[i] = model.subspace_in(i, &data.world_x_body[i]);
     }
     let d = data.mass_matrix.as_mut_slice();
     // Entries between bodies on different branches stay zero.

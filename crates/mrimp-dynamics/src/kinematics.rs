@@ -10,12 +10,24 @@ use crate::spatial::{Motion, Transform};
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
     assert_eq!(q.len(), model.nv(), "q has the wrong length");
     for (i, joint) in model.joints().iter().enumerate() {
-        let local = model.joint_transform(i, q[i]);
-        data.parent_x_body[i] = local;
-        data.world_x_body[i] = match joint.parent {
-            Some(p) => data.world_x_body[p].compose(&local),
-            None => local,
+        let rot = model.joint_rotation(i, q[i]);
+        let trans = model.joint_translation(i, q[i]);
+        // Field-wise stores: building a `Transform` temporary and copying it made the copy's
+        // 16-byte loads straddle the temporary's 8-byte stores (a store-forwarding stall that
+        // cost a third of forward kinematics).
+        let (world_rot, world_trans) = match joint.parent {
+            Some(p) => {
+                let parent = &data.world_x_body[p];
+                (parent.rot * rot, parent.rot * trans + parent.trans)
+            }
+            None => (rot, trans),
         };
+        let local = &mut data.parent_x_body[i];
+        local.rot = rot;
+        local.trans = trans;
+        let world = &mut data.world_x_body[i];
+        world.rot = world_rot;
+        world.trans = world_trans;
     }
 }
 

@@ -20,6 +20,7 @@ pub mod model;
 pub mod regressor;
 pub mod rnea;
 pub mod spatial;
+mod trig;
 
 pub mod random;
 

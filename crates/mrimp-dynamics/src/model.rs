@@ -302,6 +302,7 @@ impl ModelBuilder {
             ancestors.push(chain);
         }
         let rotation_terms = joints.iter().map(RotationTerms::new).collect();
+        let axis_kinds = joints.iter().map(|j| AxisKind::of(&j.axis)).collect();
         Ok(Model {
             name: self.name,
             base_name: self.base_name,
@@ -312,6 +313,7 @@ impl ModelBuilder {
             children,
             ancestors,
             rotation_terms,
+            axis_kinds,
             drives: Vec::new(),
             armature: vec![0.0; n],
             rotor_damping: vec![0.0; n],
@@ -333,11 +335,32 @@ pub struct Model {
     ancestors: Vec<Vec<usize>>,
     /// Precomputed factors of each joint's rotation.
     rotation_terms: Vec<RotationTerms>,
+    axis_kinds: Vec<AxisKind>,
     drives: Vec<Drive>,
     /// Reflected rotor inertia J_m / r² per joint (eq. 7), zero without drives.
     armature: Vec<f64>,
     /// Reflected rotor damping B_m / r² per joint (eq. 7), zero without drives.
     rotor_damping: Vec<f64>,
+}
+
+/// A joint axis ±e_k (exactly, after normalisation) or any other direction. Most URDF axes are
+/// coordinate axes, for which the joint rotation and the subspace need no general products.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum AxisKind {
+    Coordinate { k: usize, sign: f64 },
+    General,
+}
+
+impl AxisKind {
+    fn of(axis: &Vector3<f64>) -> Self {
+        for k in 0..3 {
+            let others_zero = (0..3).all(|m| m == k || axis[m] == 0.0);
+            if others_zero && axis[k].abs() == 1.0 {
+                return AxisKind::Coordinate { k, sign: axis[k] };
+            }
+        }
+        AxisKind::General
+    }
 }
 
 /// `P·Rot(axis, q) = P + sin q·(P K) + (1 − cos q)·(P K²)` with K = [axis]×, so that a joint
@@ -361,17 +384,62 @@ impl Model {
     /// `parent_X_body` of joint `i` at position `q` (same as [`Joint::transform`], faster).
     #[inline]
     pub fn joint_transform(&self, i: usize, q: f64) -> Transform {
+        Transform {
+            rot: self.joint_rotation(i, q),
+            trans: self.joint_translation(i, q),
+        }
+    }
+
+    /// Rotation part of [`Model::joint_transform`]: `P·Rot(axis, q)`. About a coordinate axis
+    /// e_k this mixes two columns of P (12 products); otherwise Rodrigues' terms (18 + 18).
+    #[inline]
+    pub(crate) fn joint_rotation(&self, i: usize, q: f64) -> Matrix3<f64> {
         let joint = &self.joints[i];
-        match joint.kind {
-            JointKind::Revolute => {
-                let t = &self.rotation_terms[i];
-                let (s, c) = q.sin_cos();
-                Transform {
-                    rot: joint.placement.rot + t.pk * s + t.pk2 * (1.0 - c),
-                    trans: joint.placement.trans,
+        if joint.kind == JointKind::Prismatic {
+            return joint.placement.rot;
+        }
+        let (s, c) = crate::trig::sin_cos(q);
+        let p = &joint.placement.rot;
+        let col = |k: usize| p.fixed_view::<3, 1>(0, k).into_owned();
+        match self.axis_kinds[i] {
+            AxisKind::Coordinate { k, sign } => {
+                let s = sign * s;
+                let (c0, c1, c2) = (col(0), col(1), col(2));
+                match k {
+                    0 => Matrix3::from_columns(&[c0, c1 * c + c2 * s, c2 * c - c1 * s]),
+                    1 => Matrix3::from_columns(&[c0 * c - c2 * s, c1, c2 * c + c0 * s]),
+                    _ => Matrix3::from_columns(&[c0 * c + c1 * s, c1 * c - c0 * s, c2]),
                 }
             }
-            JointKind::Prismatic => joint.transform(q),
+            AxisKind::General => {
+                let t = &self.rotation_terms[i];
+                p + t.pk * s + t.pk2 * (1.0 - c)
+            }
+        }
+    }
+
+    /// Motion subspace of joint `i` in the coordinates of a frame `x = frame_X_body`
+    /// (e.g. the world): `x · S_i`, without the products by the zero half of S.
+    #[inline]
+    pub(crate) fn subspace_in(&self, i: usize, x: &Transform) -> Motion {
+        let joint = &self.joints[i];
+        let axis = match self.axis_kinds[i] {
+            AxisKind::Coordinate { k, sign } => x.rot.fixed_view::<3, 1>(0, k) * sign,
+            AxisKind::General => x.rot * joint.axis,
+        };
+        match joint.kind {
+            JointKind::Revolute => Motion::new(axis, x.trans.cross(&axis)),
+            JointKind::Prismatic => Motion::new(Vector3::zeros(), axis),
+        }
+    }
+
+    /// Translation part of [`Model::joint_transform`].
+    #[inline]
+    pub(crate) fn joint_translation(&self, i: usize, q: f64) -> Vector3<f64> {
+        let joint = &self.joints[i];
+        match joint.kind {
+            JointKind::Revolute => joint.placement.trans,
+            JointKind::Prismatic => joint.placement.trans + joint.placement.rot * (joint.axis * q),
         }
     }
 

@@ -84,7 +84,7 @@ fn assemble(model: &Model, data: &mut Data, qd: &[f64], qd_r: Option<&[f64]>, qd
         data.v_r[i] = v_r;
         data.a[i] = a_r;
         let world_x_i = data.world_x_body[i];
-        data.world_subspace[i] = world_x_i.act_motion(&s);
+        data.world_subspace[i] = model.subspace_in(i, &world_x_i);
 
         let block = BodyRegressor::new(&v, &v_r, &a_r);
         let cols = &mut y[PARAMS_PER_BODY * n * i..PARAMS_PER_BODY * n * (i + 1)];

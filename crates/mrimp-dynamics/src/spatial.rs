@@ -255,8 +255,9 @@ impl Transform {
     ///
     /// `I' = R I Rᵀ − ([Rh]×[p]× + [p]×[Rh]×) − m [p]×²`; with `[a]×[b]× = b aᵀ − (a·b) 1` and
     /// `g = Rh + ½ m p` the shift is `2 (p·g) 1 − (p gᵀ + g pᵀ)`. Only the six distinct entries
-    /// of the symmetric results are computed (this runs once per body in CRBA).
-    #[inline]
+    /// of the symmetric results are computed (this runs once per body in CRBA). Always inlined:
+    /// returned through memory, the result was copied with loads that stall on its stores.
+    #[inline(always)]
     pub fn act_inertia(&self, inertia: &Inertia) -> Inertia {
         let r = &self.rot;
         let i = &inertia.rot_inertia;

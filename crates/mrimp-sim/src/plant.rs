@@ -15,17 +15,33 @@
 //! term: `w_tool = [torque; force]` is the wrench the environment exerts **on** the tool, torque
 //! about the tool frame's origin, and `J` the tool frame's world-aligned Jacobian (rows angular
 //! then linear), so `Jᵀ w_tool = −Jᵀ F_e` with eq. (1)'s `F_e` the force on the environment.
-//! `D, C, G` and the reflected rotor inertia come from [`mrimp_dynamics::aba::forward_dynamics`].
+//!
+//! # Evaluation
+//!
+//! One derivative evaluation is: one recursive Newton–Euler pass at `q̈ = 0`, which computes the
+//! kinematics and the bias `C q̇ + G` ([`mrimp_dynamics::rnea::rnea`]); the contact query at the
+//! tool pose from those kinematics (plus the tool Jacobian when in contact, or always when a
+//! contact law has damping and the tool velocity is needed); the joint-space inertia `D(q)` from
+//! the same kinematics ([`mrimp_dynamics::crba`]) plus `diag(J_m/r²)`; and an in-place Cholesky
+//! solve for q̈. For small arms this is cheaper than the articulated-body algorithm of
+//! [`mrimp_dynamics::aba`] (it shares one forward-kinematics pass with the contact query and
+//! avoids dense 6×6 products; measured ≈ 2× on the two-link arm) and gives the same q̈ to
+//! rounding.
 //!
 //! `v_applied` is the commanded voltage clipped to `±u_max` ([`Plant::clip_voltages`]).
 
-use mrimp_contact::{ContactError, ContactSummary, Environment, ToolShape, Wrench};
-use mrimp_dynamics::aba::forward_dynamics;
+use mrimp_contact::{
+    ContactError, ContactSummary, EnvGeometry, EnvShape, Environment, ToolShape, Wrench,
+};
+use mrimp_dynamics::crba::mass_matrix_from_kinematics;
 use mrimp_dynamics::energy::mechanical_energy;
 use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
 use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
+use mrimp_dynamics::rnea::rnea;
 use mrimp_dynamics::{Data, Model, Transform};
-use nalgebra::{Isometry3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{
+    DMatrix, Isometry3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
 
 use crate::disturbance::Disturbance;
 use crate::error::SimError;
@@ -117,8 +133,10 @@ pub struct StateDerivative {
 #[derive(Clone, Debug)]
 pub struct Workspace {
     data: Data,
+    /// Total joint torque on the right-hand side, then q̈ after the solve.
     tau: Vec<f64>,
     tau_contact: Vec<f64>,
+    zeros: Vec<f64>,
     summary: ContactSummary,
     tool_point: Point3<f64>,
     tool_velocity: Vector3<f64>,
@@ -157,6 +175,78 @@ pub struct Plant {
     needs_velocity: bool,
     /// The tool point is the tool frame's origin, so the frame rotation is irrelevant.
     point_at_origin: bool,
+    /// Conservative world-frame bounds of the shapes, to skip the contact query when the tool
+    /// is certainly clear of every shape.
+    bounds: Vec<ShapeBound>,
+}
+
+/// A shape's conservative stand-in for a quick lower bound on its distance to a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum ShapeBound {
+    /// Half-space: signed distance `n·p − offset` (exact).
+    Plane { normal: Vector3<f64>, offset: f64 },
+    /// Ball, or the bounding ball of a box.
+    Sphere { center: Vector3<f64>, radius: f64 },
+    /// Capsule: a segment with a radius (exact).
+    Segment {
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        radius: f64,
+    },
+}
+
+/// Below this bound (m) the real query decides; covers rounding of the bound itself.
+const BOUND_MARGIN: f64 = 1e-9;
+
+impl ShapeBound {
+    fn new(shape: &EnvShape) -> Self {
+        let pose = shape.pose();
+        let origin = pose.translation.vector;
+        match *shape.geometry() {
+            EnvGeometry::HalfSpace { outward_normal } => {
+                let normal = pose.rotation * outward_normal.into_inner();
+                ShapeBound::Plane {
+                    normal,
+                    offset: normal.dot(&origin),
+                }
+            }
+            EnvGeometry::Ball { radius } => ShapeBound::Sphere {
+                center: origin,
+                radius,
+            },
+            EnvGeometry::Cuboid { half_extents } => ShapeBound::Sphere {
+                center: origin,
+                radius: half_extents.norm(),
+            },
+            EnvGeometry::Capsule {
+                half_height,
+                radius,
+            } => ShapeBound::Segment {
+                a: (pose * Point3::new(0.0, 0.0, -half_height)).coords,
+                b: (pose * Point3::new(0.0, 0.0, half_height)).coords,
+                radius,
+            },
+        }
+    }
+
+    /// A lower bound on the distance from `p` to the shape (negative inside).
+    #[inline]
+    fn distance_bound(&self, p: &Vector3<f64>) -> f64 {
+        match self {
+            ShapeBound::Plane { normal, offset } => normal.dot(p) - offset,
+            ShapeBound::Sphere { center, radius } => (p - center).norm() - radius,
+            ShapeBound::Segment { a, b, radius } => {
+                let ab = b - a;
+                let len2 = ab.norm_squared();
+                let t = if len2 > 0.0 {
+                    ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (p - (a + ab * t)).norm() - radius
+            }
+        }
+    }
 }
 
 impl Plant {
@@ -204,6 +294,10 @@ impl Plant {
             .filter_map(|id| environment.get(id))
             .any(|(_, law)| law.damping() > 0.0);
         let point_at_origin = tool.offset().translation.vector == Vector3::zeros();
+        let bounds = (0..environment.len())
+            .filter_map(|id| environment.get(id))
+            .map(|(shape, _)| ShapeBound::new(shape))
+            .collect();
         let options = PlantOptions::default();
         let terms = drive_terms(&model, &options);
         Ok(Self {
@@ -216,6 +310,7 @@ impl Plant {
             terms,
             needs_velocity,
             point_at_origin,
+            bounds,
         })
     }
 
@@ -267,6 +362,7 @@ impl Plant {
             data: Data::new(&self.model),
             tau: vec![0.0; n],
             tau_contact: vec![0.0; n],
+            zeros: vec![0.0; n],
             summary: ContactSummary {
                 wrench: Wrench::zero(Point3::origin()),
                 count: 0,
@@ -299,22 +395,17 @@ impl Plant {
         mechanical_energy(&self.model, &mut ws.data, q, qd)
     }
 
-    /// Tool pose, tool velocity and the contact wrench at (q, q̇); also leaves `Jᵀ w_tool` in
-    /// the workspace for the next derivative evaluation at the same state.
+    /// Tool pose, tool velocity and the contact wrench at (q, q̇) (also leaves `Jᵀ w_tool` in
+    /// the workspace, see [`Workspace::contact_torque`]).
     pub fn evaluate_contact(
         &self,
         ws: &mut Workspace,
         q: &[f64],
         qd: &[f64],
     ) -> Result<ContactSample, ContactError> {
-        self.contact_stage(ws, q, qd, true)?;
-        Ok(ContactSample {
-            tool_position: ws.tool_point.coords,
-            tool_velocity: ws.tool_velocity,
-            wrench_on_tool: ws.summary.wrench,
-            count: ws.summary.count,
-            max_depth: ws.summary.max_depth,
-        })
+        forward_kinematics(&self.model, &mut ws.data, q);
+        self.contact_from_kinematics(ws, qd, true)?;
+        Ok(self.sample_from_workspace(ws))
     }
 
     /// `dz = f(z) + b(v − φ(t))` for the flat state `z = [q, q̇, I_a]` (length 3n) and the
@@ -334,10 +425,7 @@ impl Plant {
             dz.fill(f64::NAN);
             return Ok(());
         }
-        let n = self.num_joints();
-        self.contact_stage(ws, &z[..n], &z[n..2 * n], false)?;
-        self.dynamics(ws, t, false, z, applied_voltage, dz);
-        Ok(())
+        self.stage(ws, t, false, z, applied_voltage, dz)
     }
 
     /// [`Plant::derivative_into`] on a [`PlantState`] (allocates the result; for tests and
@@ -361,39 +449,50 @@ impl Plant {
         })
     }
 
-    /// Contact at (q, q̇): writes the summary, the tool point (and its velocity when needed or
-    /// `full`) and `Jᵀ w_tool` into the workspace. Kinematics are left at q.
-    pub(crate) fn contact_stage(
+    /// Contact for the kinematics already in the workspace: writes the summary, the tool point
+    /// (and its velocity when a law needs it or `full`) and `Jᵀ w_tool` into the workspace.
+    fn contact_from_kinematics(
         &self,
         ws: &mut Workspace,
-        q: &[f64],
         qd: &[f64],
         full: bool,
     ) -> Result<(), ContactError> {
         let model = &self.model;
-        forward_kinematics(model, &mut ws.data, q);
         let frame_pose = frame_placement(model, &ws.data, self.tool_frame);
-        let iso = self.isometry(&frame_pose);
-        ws.tool_point = self.tool.center(&iso);
+        let offset = &self.tool.offset().translation.vector;
+        let center = if self.point_at_origin {
+            frame_pose.trans
+        } else {
+            frame_pose.trans + frame_pose.rot * offset
+        };
+        ws.tool_point = Point3::from(center);
+        // Quick exit when the tool ball is clear of every shape's conservative bound.
+        let radius = self.tool.radius();
+        let clear = self
+            .bounds
+            .iter()
+            .all(|b| b.distance_bound(&center) - radius > BOUND_MARGIN);
         ws.jacobian_valid = false;
-        if self.needs_velocity || full {
+        if full || (self.needs_velocity && !clear) {
             frame_jacobian_from_kinematics(model, &mut ws.data, self.tool_frame);
             ws.jacobian_valid = true;
-            let arm = ws.tool_point.coords - frame_pose.trans;
-            ws.tool_velocity = point_velocity(&ws.data.jacobian, qd, &arm);
+            ws.tool_velocity = point_velocity(&ws.data.jacobian, qd, &(center - frame_pose.trans));
         } else {
             ws.tool_velocity = Vector3::zeros();
         }
-        ws.summary = if self.environment.is_empty() {
-            ContactSummary {
+        if clear {
+            ws.summary = ContactSummary {
                 wrench: Wrench::zero(Point3::from(frame_pose.trans)),
                 count: 0,
                 max_depth: 0.0,
-            }
-        } else {
-            self.environment
-                .wrench(&self.tool, &iso, &ws.tool_velocity)?
-        };
+            };
+            ws.tau_contact.fill(0.0);
+            return Ok(());
+        }
+        let iso = self.isometry(&frame_pose);
+        ws.summary = self
+            .environment
+            .wrench(&self.tool, &iso, &ws.tool_velocity)?;
         if ws.summary.count == 0 {
             ws.tau_contact.fill(0.0);
             return Ok(());
@@ -416,10 +515,12 @@ impl Plant {
         Ok(())
     }
 
-    /// The rest of the derivative, with `Jᵀ w_tool` already in the workspace for this `z`.
-    /// `left_limit`: evaluate φ as its left limit φ(t⁻) (the last RK stage of a substep).
+    /// One derivative evaluation at a finite `z`: [`Plant::mechanics`] then
+    /// [`Plant::electrical`]. `left_limit`: evaluate φ as its left limit φ(t⁻) (the last RK
+    /// stage of a substep).
+    #[allow(clippy::too_many_arguments)]
     #[inline]
-    pub(crate) fn dynamics(
+    pub(crate) fn stage(
         &self,
         ws: &mut Workspace,
         t: f64,
@@ -427,26 +528,68 @@ impl Plant {
         z: &[f64],
         applied_voltage: &[f64],
         dz: &mut [f64],
-    ) {
+    ) -> Result<(), ContactError> {
+        self.mechanics(ws, z, false)?;
+        self.electrical(ws, t, left_limit, z, applied_voltage, dz);
+        Ok(())
+    }
+
+    /// The voltage-independent part of the derivative at a finite `z`: RNEA at `q̈ = 0` for the
+    /// bias `C q̇ + G` (it also computes the kinematics), the contact from those kinematics
+    /// (`full`: also the tool velocity and Jacobian, for measurements and records), D(q) from
+    /// the same kinematics plus `diag(J_m/r²)`, and a Cholesky solve. Leaves q̈ in the workspace
+    /// for [`Plant::electrical`].
+    #[inline]
+    pub(crate) fn mechanics(
+        &self,
+        ws: &mut Workspace,
+        z: &[f64],
+        full: bool,
+    ) -> Result<(), ContactError> {
         let n = self.num_joints();
         let (q, rest) = z.split_at(n);
         let (qd, current) = rest.split_at(n);
+        // C q̇ + G into data.tau; kinematics at q.
+        rnea(&self.model, &mut ws.data, q, qd, &ws.zeros);
+        self.contact_from_kinematics(ws, qd, full)?;
         let v_eps = self.options.friction_velocity;
-        for i in 0..n {
-            let d = &self.terms[i];
-            let mut tau = d.torque_per_amp * current[i] - d.damping * qd[i] + ws.tau_contact[i];
+        for (i, d) in self.terms.iter().enumerate() {
+            let mut tau = d.torque_per_amp * current[i] - d.damping * qd[i] + ws.tau_contact[i]
+                - ws.data.tau[i];
             if d.friction > 0.0 {
                 tau -= d.friction * (qd[i] / v_eps).tanh();
             }
             ws.tau[i] = tau;
         }
-        let qdd = forward_dynamics(&self.model, &mut ws.data, q, qd, &ws.tau);
+        // D(q) + diag(J_m/r²), factored in place (CRBA rewrites all of it next time).
+        mass_matrix_from_kinematics(&self.model, &mut ws.data);
+        let m = &mut ws.data.mass_matrix;
+        for (i, a) in self.model.armature().iter().enumerate() {
+            m[(i, i)] += a;
+        }
+        cholesky_solve(m, &mut ws.tau);
+        Ok(())
+    }
+
+    /// The rest of the derivative, with q̈ from [`Plant::mechanics`] at the same `z`:
+    /// `dz = (q̇, q̈, İ_a)` with eq. (3) for İ_a.
+    #[inline]
+    pub(crate) fn electrical(
+        &self,
+        ws: &Workspace,
+        t: f64,
+        left_limit: bool,
+        z: &[f64],
+        applied_voltage: &[f64],
+        dz: &mut [f64],
+    ) {
+        let n = self.num_joints();
+        let (qd, current) = z[n..].split_at(n);
         let (dq, rest) = dz.split_at_mut(n);
         let (dqd, dcurrent) = rest.split_at_mut(n);
         dq.copy_from_slice(qd);
-        dqd.copy_from_slice(qdd.as_slice());
-        for i in 0..n {
-            let d = &self.terms[i];
+        dqd.copy_from_slice(&ws.tau);
+        for (i, d) in self.terms.iter().enumerate() {
             let phi = if left_limit {
                 self.disturbances[i].value_before(t)
             } else {
@@ -457,6 +600,17 @@ impl Plant {
                 - d.resistance * current[i]
                 - d.emf_per_speed * qd[i])
                 * d.inv_inductance;
+        }
+    }
+
+    /// The contact sample left in the workspace by the last [`Plant::mechanics`] with `full`.
+    pub(crate) fn sample_from_workspace(&self, ws: &Workspace) -> ContactSample {
+        ContactSample {
+            tool_position: ws.tool_point.coords,
+            tool_velocity: ws.tool_velocity,
+            wrench_on_tool: ws.summary.wrench,
+            count: ws.summary.count,
+            max_depth: ws.summary.max_depth,
         }
     }
 
@@ -487,6 +641,50 @@ fn point_velocity(j: &Matrix6xX<f64>, qd: &[f64], arm: &Vector3<f64>) -> Vector3
         v += Vector3::new(col[3], col[4], col[5]) * rate;
     }
     v + w.cross(arm)
+}
+
+/// Solves `A x = b` for symmetric positive definite `A` in place: the lower triangle of `A` is
+/// overwritten by its Cholesky factor (with reciprocal pivots on the diagonal), `b` by `x`.
+/// A non-positive pivot (a singular inertia) gives NaN.
+#[inline]
+fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut [f64]) {
+    let n = b.len();
+    debug_assert_eq!(a.nrows(), n);
+    debug_assert_eq!(a.ncols(), n);
+    let a = a.as_mut_slice(); // column-major: (i, j) at i + j·n
+    for j in 0..n {
+        let mut d = a[j + j * n];
+        for k in 0..j {
+            d -= a[j + k * n] * a[j + k * n];
+        }
+        if !(d > 0.0) {
+            b.fill(f64::NAN);
+            return;
+        }
+        let inv = 1.0 / d.sqrt();
+        a[j + j * n] = inv;
+        for i in j + 1..n {
+            let mut s = a[i + j * n];
+            for k in 0..j {
+                s -= a[i + k * n] * a[j + k * n];
+            }
+            a[i + j * n] = s * inv;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i + k * n] * b[k];
+        }
+        b[i] = s * a[i + i * n];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k + i * n] * b[k];
+        }
+        b[i] = s * a[i + i * n];
+    }
 }
 
 fn drive_terms(model: &Model, options: &PlantOptions) -> Vec<DriveTerms> {

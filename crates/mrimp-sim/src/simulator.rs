@@ -10,9 +10,10 @@
 //! 4. integrate `k` RK4 substeps of `h = T/k` with the applied voltage held, checking after each
 //!    substep that the state is finite and below the [`RunawayBounds`].
 //!
-//! Nothing in a tick allocates: every buffer is made in [`Simulator::new`]. The first stage of
-//! the first substep reuses the contact evaluation of step 1, so a tick costs `4k` articulated
-//! body passes and `4k` contact queries.
+//! Nothing in a tick allocates: every buffer is made in [`Simulator::new`]. Step 1 is the
+//! voltage-independent part of the first RK stage (bias, contact, inertia, q̈), which the first
+//! substep reuses, so a tick costs `4k` derivative evaluations (see [`crate::plant`]) including
+//! `4k` contact queries.
 
 use mrimp_control::{Controller, Measurement};
 use mrimp_dynamics::Model;
@@ -413,8 +414,17 @@ impl Simulator {
         let t_k = self.ticks as f64 * period;
         self.time = t_k;
 
-        // 1. Contact and tool at z(t_k); leaves Jᵀw in the workspace for the first stage.
-        self.refresh_contact()?;
+        // 1. Contact, tool and q̈ at z(t_k): the voltage-independent part of the first RK stage.
+        self.plant
+            .mechanics(&mut self.ws, &self.z, true)
+            .map_err(|source| SimError::Contact {
+                time: t_k,
+                last_good_time: t_k,
+                source,
+            })?;
+        self.sample = self.plant.sample_from_workspace(&self.ws);
+        let (count, norm) = (self.sample.count, self.sample.wrench_on_tool.force.norm());
+        self.track_contact(t_k, count > 0, norm);
 
         // 2. Controller, supply limit.
         let f = self.sample.force_on_environment();
@@ -481,10 +491,9 @@ impl Simulator {
         Ok(())
     }
 
-    /// One RK4 substep from `t_s`; `reuse_contact` when the workspace already holds `Jᵀw` at
-    /// the current state.
+    /// One RK4 substep from `t_s`; `reuse_contact` when the workspace already holds q̈ (from
+    /// [`Plant::mechanics`]) at the current state, i.e. the first substep of a tick.
     fn substep(&mut self, reuse_contact: bool, t_s: f64, h: f64) -> Result<(), SimError> {
-        let n = self.plant.num_joints();
         self.z_good.copy_from_slice(&self.z);
         let plant = &self.plant;
         let ws = &mut self.ws;
@@ -495,21 +504,22 @@ impl Simulator {
                 dz.fill(f64::NAN);
                 return Ok(());
             }
-            if !(reuse_contact && stage == 0) {
+            let reuse = reuse_contact && stage == 0;
+            if !reuse {
                 plant
-                    .contact_stage(ws, &z[..n], &z[n..2 * n], false)
+                    .mechanics(ws, z, false)
                     .map_err(|source| SimError::Contact {
                         time: t,
                         last_good_time: t_s,
                         source,
                     })?;
-                if stage == 0 {
-                    let s = ws.contact_summary();
-                    start_contact = Some((s.count > 0, s.wrench.force.norm()));
-                }
             }
             // The last stage belongs to [t_s, t_s + h): φ's left limit there.
-            plant.dynamics(ws, t, stage == 3, z, applied, dz);
+            plant.electrical(ws, t, stage == 3, z, applied, dz);
+            if !reuse && stage == 0 {
+                let s = ws.contact_summary();
+                start_contact = Some((s.count > 0, s.wrench.force.norm()));
+            }
             Ok(())
         });
         let t_end = t_s + h;
@@ -523,6 +533,7 @@ impl Simulator {
         }
         self.steps += 1;
         self.time = t_end;
+        let n = self.plant.num_joints();
         self.stats.currents(&self.z[2 * n..]);
         Ok(())
     }

@@ -81,6 +81,17 @@ fn breakdown() {
     println!("aba: {:.0} ns", t.elapsed().as_secs_f64() * 1e9 / n as f64);
     let t = Instant::now();
     for _ in 0..n {
+        black_box(mrimp_dynamics::rnea::rnea(&model, &mut data, black_box(&q), &qd, &[0.0, 0.0]));
+    }
+    println!("rnea: {:.0} ns", t.elapsed().as_secs_f64() * 1e9 / n as f64);
+    let t = Instant::now();
+    for _ in 0..n {
+        mrimp_dynamics::crba::mass_matrix_from_kinematics(&model, &mut data);
+        black_box(&data.mass_matrix);
+    }
+    println!("crba from kinematics: {:.0} ns", t.elapsed().as_secs_f64() * 1e9 / n as f64);
+    let t = Instant::now();
+    for _ in 0..n {
         forward_kinematics(&model, &mut data, black_box(&q));
         black_box(frame_placement(&model, &data, ee));
     }

@@ -1,0 +1,95 @@
+//! `sin_cos` for joint angles: one range reduction and two short polynomials.
+//!
+//! Every revolute joint needs `sin q, cos q` on every call of every algorithm; libm's `sincos`
+//! took 9–15 ns (more for |q| beyond π, e.g. UR5's ±2π joints), a third of forward kinematics.
+//! This version reduces by π/2 in two exact-ish steps (Cody-Waite, valid for |x| < 2²⁰·π/2) and
+//! evaluates the fdlibm kernels `__kernel_sin`/`__kernel_cos` (same coefficients, < 1 ulp on
+//! [−π/4, π/4]); outside that range, or for non-finite input, it defers to the standard library.
+//! Agreement with `f64::sin_cos` is checked to 2 ulp of 1 below.
+
+/// π/2 = PIO2_HI + PIO2_LO; PIO2_HI has 33 significant bits, so `k·PIO2_HI` is exact for
+/// |k| < 2²⁰ and `x − k·PIO2_HI` is exact by Sterbenz's lemma (fdlibm's `pio2_1`, `pio2_1t`).
+const PIO2_HI: f64 = 1.570_796_326_734_125_6;
+const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
+const TWO_OVER_PI: f64 = 0.636_619_772_367_581_4;
+/// Largest |x| reduced here: |k| stays below 2²⁰.
+const LIMIT: f64 = 1.5e6;
+/// 1.5·2⁵²: adding and subtracting it rounds to the nearest integer (`f64::round` is a libm
+/// call on baseline x86-64).
+const TO_INT: f64 = 6_755_399_441_055_744.0;
+
+const S1: f64 = -1.666_666_666_666_663_2e-1;
+const S2: f64 = 8.333_333_333_322_49e-3;
+const S3: f64 = -1.984_126_982_985_795e-4;
+const S4: f64 = 2.755_731_370_707_006_8e-6;
+const S5: f64 = -2.505_076_025_340_686_3e-8;
+const S6: f64 = 1.589_690_995_211_55e-10;
+
+const C1: f64 = 4.166_666_666_666_66e-2;
+const C2: f64 = -1.388_888_888_887_411e-3;
+const C3: f64 = 2.480_158_728_947_673e-5;
+const C4: f64 = -2.755_731_435_139_066_3e-7;
+const C5: f64 = 2.087_572_321_298_175e-9;
+const C6: f64 = -1.135_964_755_778_819_5e-11;
+
+/// `(sin x, cos x)`.
+#[inline]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    // also false for NaN
+    if !(x.abs() < LIMIT) {
+        return x.sin_cos();
+    }
+    let k = (x * TWO_OVER_PI + TO_INT) - TO_INT;
+    let r = (x - k * PIO2_HI) - k * PIO2_LO;
+    let z = r * r;
+    let w = z * z;
+    let sr = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let s = r + z * r * (S1 + z * sr);
+    let cr = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let one_minus = 1.0 - hz;
+    let c = one_minus + (((1.0 - one_minus) - hz) + z * cr);
+    // quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s)
+    let quadrant = (k as i64) & 3;
+    let (s, c) = if quadrant & 1 == 0 { (s, c) } else { (c, -s) };
+    if quadrant & 2 == 0 {
+        (s, c)
+    } else {
+        (-s, -c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sin_cos;
+
+    fn ulps(a: f64, b: f64) -> f64 {
+        // distance in units of the larger value's last place, floored at ulp(1)/2 so that
+        // results near zero are judged absolutely
+        let scale = a.abs().max(b.abs()).max(0.5);
+        (a - b).abs() / (scale * f64::EPSILON)
+    }
+
+    #[test]
+    fn agrees_with_libm() {
+        let mut x = -40.0;
+        let mut worst: f64 = 0.0;
+        while x < 40.0 {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max(ulps(s, s0)).max(ulps(c, c0));
+            x += 0.000_731;
+        }
+        for &x in &[0.0, -0.0, 1e-300, 1e-8, std::f64::consts::FRAC_PI_2, std::f64::consts::PI] {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max(ulps(s, s0)).max(ulps(c, c0));
+        }
+        assert!(worst <= 2.0, "worst error {worst} ulp");
+        for x in [1e7, -3e9, f64::INFINITY, f64::NAN] {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!(s.to_bits() == s0.to_bits() && c.to_bits() == c0.to_bits());
+        }
+    }
+}
