@@ -14,6 +14,7 @@ fn main() {
         s.status.finished, s.status.stopped_because, s.contact_onset_s, s.peak_contact_force_n, s.peak_contact_time_s, s.final_contact_force_n,
         s.reference_error_max_abs_m, s.final_xd_minus_xm_m, s.max_abs_voltage_v, s.max_abs_current_a, s.wall_time_s);
     println!("P final {:?}", s.final_parameter_estimates);
+    println!("events {:?} eta {}", s.contact_events, s.final_eta_hat);
     let t = r.record.column("t").unwrap();
     let cols = ["e[0]", "e[1]", "F_e_x", "v[0]", "v[1]", "mu_hat[0]", "mu_hat[1]", "eta_hat", "x_m[0]", "current[0]", "current[1]"];
     let data: Vec<Vec<f64>> = cols.iter().map(|c| r.record.column(c).unwrap()).collect();

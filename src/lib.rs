@@ -1,6 +1,7 @@
 //! The `mrimp` package: scenario files, run orchestration, output files and plots. Physics and
 //! control live in the crates under `crates/`; this package only wires them together.
 
+pub mod plots;
 pub mod record;
 pub mod run;
 pub mod scenario;

@@ -9,10 +9,12 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::text::TextBackend;
+
 /// The family name the embedded font is registered under.
 pub(crate) const FONT: &str = "sans-serif";
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+type Area<'a> = DrawingArea<TextBackend<'a>, Shift>;
 
 /// Tableau-10, the usual qualitative palette.
 pub(crate) const PALETTE: [RGBColor; 10] = [
@@ -514,6 +516,20 @@ fn draw_marker(area: &Area<'_>, at: (i32, i32), color: RGBColor, shape: Shape, s
     }
 }
 
+/// The sample of a legend entry from x0 to x1 on the row centred at cy.
+fn draw_sample(area: &Area<'_>, sample: &Sample, x0: i32, x1: i32, cy: i32) -> Result<(), String> {
+    match *sample {
+        Sample::Line(c, w, s) => draw_stroke(area, &[(x0, cy), (x1, cy)], c, w.max(2), s),
+        Sample::Marker(c, s) => draw_marker(area, ((x0 + x1) / 2, cy), c, s, 5),
+        Sample::Wall(c) => {
+            area.draw(&Rectangle::new([(x0, cy - 7), (x1, cy + 7)], lighten(c, 0.75).filled()))
+                .map_err(err)?;
+            area.draw(&PathElement::new(vec![(x0, cy - 7), (x1, cy - 7)], c.stroke_width(3)))
+                .map_err(err)
+        }
+    }
+}
+
 fn draw_legend(area: &Area<'_>, origin: (i32, i32), size: (i32, i32), entries: &[LegendEntry]) -> Result<(), String> {
     let (x, y) = origin;
     area.draw(&Rectangle::new([(x, y), (x + size.0, y + size.1)], WHITE.mix(0.92).filled()))
@@ -525,16 +541,7 @@ fn draw_legend(area: &Area<'_>, origin: (i32, i32), size: (i32, i32), entries: &
         let cy = y + LEGEND_PAD + LEGEND_ROW * k as i32 + LEGEND_ROW / 2 - 2;
         let x0 = x + LEGEND_PAD;
         let x1 = x0 + LEGEND_SAMPLE;
-        match e.sample {
-            Sample::Line(c, w, s) => draw_stroke(area, &[(x0, cy), (x1, cy)], c, w.max(2), s)?,
-            Sample::Marker(c, s) => draw_marker(area, ((x0 + x1) / 2, cy), c, s, 5)?,
-            Sample::Wall(c) => {
-                area.draw(&Rectangle::new([(x0, cy - 7), (x1, cy + 7)], lighten(c, 0.75).filled()))
-                    .map_err(err)?;
-                area.draw(&PathElement::new(vec![(x0, cy - 7), (x1, cy - 7)], c.stroke_width(3)))
-                    .map_err(err)?;
-            }
-        }
+        draw_sample(area, &e.sample, x0, x1, cy)?;
         area.draw(&Text::new(e.label.clone(), (x1 + 8, cy), style.clone()))
             .map_err(err)?;
     }
@@ -631,8 +638,8 @@ fn slots(w: f64, h: f64, lw: f64, lh: f64) -> Vec<[f64; 4]> {
 }
 
 /// Renders `fig` to the PNG at `path`.
-pub(crate) fn render(fig: &Figure, path: &std::path::Path) -> Result<(), String> {
-    let root = BitMapBackend::new(path, fig.size).into_drawing_area();
+pub(crate) fn render(fig: &Figure, path: &std::path::Path, face: ab_glyph::FontRef<'static>) -> Result<(), String> {
+    let root = TextBackend::new(BitMapBackend::new(path, fig.size), face).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let body = root.titled(&fig.title, font(24.0)).map_err(err)?;
     let cols = fig.cols.max(1);
@@ -660,6 +667,66 @@ fn y_label_width(area: &Area<'_>, y: (f64, f64)) -> Result<u32, String> {
     Ok(w + 42)
 }
 
+/// Where a panel's legend goes.
+enum Placement {
+    None,
+    /// Top-left corner inside the plotting area (pixels).
+    Inside(i32, i32),
+    /// Column right of the plot.
+    Outside,
+    /// Rows above the plot.
+    Above,
+}
+
+/// Width of each legend entry laid out in a row.
+fn entry_widths(area: &Area<'_>, entries: &[LegendEntry]) -> Result<Vec<i32>, String> {
+    let style = font(LEGEND_FONT);
+    entries
+        .iter()
+        .map(|e| {
+            let (tw, _) = area.estimate_text_size(&e.label, &style).map_err(err)?;
+            Ok(LEGEND_SAMPLE + 8 + tw as i32 + 22)
+        })
+        .collect()
+}
+
+/// Rows of entry indices for a legend `width` px wide.
+fn flow(widths: &[i32], width: i32) -> Vec<Vec<usize>> {
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    let mut used = 0;
+    for (k, &w) in widths.iter().enumerate() {
+        match rows.last_mut() {
+            Some(row) if used + w <= width => {
+                row.push(k);
+                used += w;
+            }
+            _ => {
+                rows.push(vec![k]);
+                used = w;
+            }
+        }
+    }
+    rows
+}
+
+fn draw_legend_rows(area: &Area<'_>, entries: &[LegendEntry], widths: &[i32], rows: &[Vec<usize>]) -> Result<(), String> {
+    let (aw, _) = area.dim_in_pixel();
+    let style = font(LEGEND_FONT).pos(Pos::new(HPos::Left, VPos::Center));
+    for (r, row) in rows.iter().enumerate() {
+        let total: i32 = row.iter().map(|&k| widths[k]).sum::<i32>() - 22;
+        let mut x = ((aw as i32 - total) / 2).max(0);
+        let cy = 4 + LEGEND_ROW * r as i32 + LEGEND_ROW / 2;
+        for &k in row {
+            let e = &entries[k];
+            draw_sample(area, &e.sample, x, x + LEGEND_SAMPLE, cy)?;
+            area.draw(&Text::new(e.label.clone(), (x + LEGEND_SAMPLE + 8, cy), style.clone()))
+                .map_err(err)?;
+            x += widths[k];
+        }
+    }
+    Ok(())
+}
+
 fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
     let area = match &p.title {
         Some(t) => area.titled(t, font(18.0)).map_err(err)?,
@@ -671,7 +738,7 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
 
     // Ranges from the data.
     let ext = p.extent();
-    let x = match (p.x_range, ext) {
+    let mut x = match (p.x_range, ext) {
         (Some(r), _) => r,
         (None, Some(b)) => padded(b[0], b[1], p.x_margin),
         (None, None) => (0.0, 1.0),
@@ -680,20 +747,13 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
         Some(b) => padded(b[2], b[3], p.y_margin),
         None => (0.0, 1.0),
     };
-    let mut x = x;
 
-    // Layout: where the plot and the legend go.
-    let outside = p.legend == LegendMode::Outside && !entries.is_empty();
-    let plot_area = if outside {
-        area.split_horizontally((aw as i32 - lw - 24).max(aw as i32 / 2)).0
-    } else {
-        area.clone()
-    };
+    // Size of the plotting area inside `plot_area` for the y range `y`.
     let x_label_h = 52;
     let margin_top = 12;
     let margin_right = 24;
-    let build_dims = |y: (f64, f64)| -> Result<(u32, f64, f64), String> {
-        let ylw = y_label_width(&plot_area, y)?;
+    let dims = |plot_area: &Area<'_>, y: (f64, f64)| -> Result<(u32, f64, f64), String> {
+        let ylw = y_label_width(plot_area, y)?;
         let (pw, ph) = plot_area.dim_in_pixel();
         Ok((
             ylw,
@@ -701,60 +761,69 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
             ph as f64 - x_label_h as f64 - margin_top as f64,
         ))
     };
-    let (_, mut w, h) = build_dims(y)?;
+
+    let mut placement = if entries.is_empty() {
+        Placement::None
+    } else if p.legend == LegendMode::Outside {
+        Placement::Outside
+    } else {
+        Placement::Above
+    };
+    let mut plot_area = match placement {
+        Placement::Outside => area.split_horizontally((aw as i32 - lw - 24).max(aw as i32 / 2)).0,
+        _ => area.clone(),
+    };
 
     if p.equal_aspect {
-        let sx = (x.1 - x.0) / w.max(1.0);
-        let sy = (y.1 - y.0) / h.max(1.0);
-        let s = sx.max(sy);
+        let (_, w, h) = dims(&plot_area, y)?;
+        let s = ((x.1 - x.0) / w.max(1.0)).max((y.1 - y.0) / h.max(1.0));
         let (cx, cy) = (0.5 * (x.0 + x.1), 0.5 * (y.0 + y.1));
-        // The y-label width depends on the range: iterate once more with the final range.
         y = (cy - 0.5 * s * h, cy + 0.5 * s * h);
-        let (_, w2, _) = build_dims(y)?;
-        w = w2;
+        // The y-label width depends on the range: once more with the final range.
+        let (_, w, h) = dims(&plot_area, y)?;
         let s = ((x.1 - x.0) / w.max(1.0)).max((y.1 - y.0) / h.max(1.0));
         x = (cx - 0.5 * s * w, cx + 0.5 * s * w);
         y = (cy - 0.5 * s * h, cy + 0.5 * s * h);
     }
 
-    // Inside legend: pick the slot covering the least data, or make headroom above the data.
-    let mut legend_at: Option<(i32, i32)> = None;
-    if !outside && !entries.is_empty() {
+    // Inside legend: the slot covering no data, or headroom above the data when that costs
+    // little of the range; otherwise the legend goes in rows above the plot.
+    if matches!(placement, Placement::Above) {
         let (lwf, lhf) = (lw as f64, lh as f64);
+        let (_, w, h) = dims(&plot_area, y)?;
         let map = Map { x, y, w, h };
-        let candidates = slots(w, h, lwf, lhf);
-        let scored: Vec<(usize, [f64; 4])> = candidates.iter().map(|r| (coverage(p, &map, *r), *r)).collect();
-        let best = scored.iter().min_by_key(|(n, _)| *n).copied();
-        match best {
-            Some((0, r)) => legend_at = Some((r[0] as i32, r[2] as i32)),
-            _ => {
-                // Extend the y range upwards so the data stays below the legend band.
-                let band = (lhf + 24.0) / h.max(1.0);
-                if band < 0.6 && !p.equal_aspect {
-                    let top = ext.map_or(y.1, |b| b[3]);
-                    let frac_top = (top - y.0) / (y.1 - y.0);
-                    let need = 1.0 - band;
-                    if frac_top > need {
-                        y.1 = y.0 + (top - y.0) / need;
-                    }
-                    let (_, w2, _) = build_dims(y)?;
-                    w = w2;
-                    let map = Map { x, y, w, h };
-                    let top_slots: Vec<[f64; 4]> = slots(w, h, lwf, lhf).into_iter().take(3).collect();
-                    let r = top_slots
-                        .iter()
-                        .min_by_key(|r| coverage(p, &map, **r))
-                        .copied()
-                        .unwrap_or(top_slots[0]);
-                    legend_at = Some((r[0] as i32, r[2] as i32));
-                } else if let Some((_, r)) = best {
-                    legend_at = Some((r[0] as i32, r[2] as i32));
+        let free = slots(w, h, lwf, lhf).into_iter().find(|r| coverage(p, &map, *r) == 0);
+        if let Some(r) = free {
+            placement = Placement::Inside(r[0] as i32, r[2] as i32);
+        } else if !p.equal_aspect {
+            let band = (lhf + 24.0) / h.max(1.0);
+            let top = ext.map_or(y.1, |b| b[3]);
+            let frac_top = (top - y.0) / (y.1 - y.0);
+            let need = 1.0 - band;
+            let grown = if frac_top > need { (top - y.0) / need } else { y.1 - y.0 };
+            if need > 0.0 && grown <= 1.3 * (y.1 - y.0) && lwf < 0.6 * w {
+                let y2 = (y.0, y.0 + grown);
+                let (_, w2, _) = dims(&plot_area, y2)?;
+                let map = Map { x, y: y2, w: w2, h };
+                let top_slots: Vec<[f64; 4]> = slots(w2, h, lwf, lhf).into_iter().take(3).collect();
+                if let Some(r) = top_slots.into_iter().find(|r| coverage(p, &map, *r) == 0) {
+                    y = y2;
+                    placement = Placement::Inside(r[0] as i32, r[2] as i32);
                 }
             }
         }
     }
+    let mut above: Option<(Area<'_>, Vec<i32>, Vec<Vec<usize>>)> = None;
+    if matches!(placement, Placement::Above) {
+        let widths = entry_widths(&area, &entries)?;
+        let rows = flow(&widths, aw as i32 - 40);
+        let band = 8 + LEGEND_ROW * rows.len() as i32;
+        let (top, rest) = area.split_vertically(band.min(ah as i32 / 2));
+        plot_area = rest;
+        above = Some((top, widths, rows));
+    }
 
-    let (ylw, _, _) = build_dims(y)?;
+    let (ylw, _, _) = dims(&plot_area, y)?;
     let mut chart = ChartBuilder::on(&plot_area)
         .margin_top(margin_top)
         .margin_right(margin_right)
@@ -800,8 +869,7 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
     }
     for l in &p.lines {
         for run in l.runs() {
-            let pts: Vec<(i32, i32)> = run.iter().map(|&q| map.px(q)).collect();
-            let mut pts = pts;
+            let mut pts: Vec<(i32, i32)> = run.iter().map(|&q| map.px(q)).collect();
             pts.dedup();
             if pts.len() == 1 {
                 plot.draw(&Circle::new(pts[0], l.width.max(2), l.color.filled()))
@@ -814,15 +882,21 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
     for m in &p.markers {
         draw_marker(&plot, map.px(m.at), m.color, m.shape, m.size)?;
     }
-    if let Some(at) = legend_at {
-        draw_legend(&plot, at, (lw, lh), &entries)?;
-    }
-    if outside {
-        // Align with the top of the plotting area, in the column right of the plot.
-        let top = plot.get_base_pixel().1 - area.get_base_pixel().1;
-        let left = (plot_area.dim_in_pixel().0 as i32 + 4).min(aw as i32 - lw - 2).max(0);
-        let top = top.min(ah as i32 - lh).max(0);
-        draw_legend(&area, (left, top), (lw, lh), &entries)?;
+    match placement {
+        Placement::Inside(lx, ly) => draw_legend(&plot, (lx, ly), (lw, lh), &entries)?,
+        Placement::Outside => {
+            // In the column right of the plot, level with the top of the plotting area.
+            let top = plot.get_base_pixel().1 - area.get_base_pixel().1;
+            let left = (plot_area.dim_in_pixel().0 as i32 + 4).min(aw as i32 - lw - 2).max(0);
+            let top = top.min(ah as i32 - lh).max(0);
+            draw_legend(&area, (left, top), (lw, lh), &entries)?;
+        }
+        Placement::Above => {
+            if let Some((band, widths, rows)) = &above {
+                draw_legend_rows(band, &entries, widths, rows)?;
+            }
+        }
+        Placement::None => {}
     }
     Ok(())
 }

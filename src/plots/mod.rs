@@ -9,12 +9,14 @@
 //! render on a machine without fonts or font libraries.
 
 mod canvas;
+mod text;
 mod trajectory;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use ab_glyph::FontRef;
 use canvas::{palette, Figure, Line, Marker, Panel, Shape, Stroke, GREY, LIMIT_RED};
 use plotters::prelude::RGBColor;
 
@@ -43,15 +45,17 @@ static FONT_DATA: &[u8] = include_bytes!(concat!(
     "/assets/fonts/DejaVuSans.ttf"
 ));
 
-/// Registers the embedded font with plotters, once per process.
-fn ensure_font() -> Result<(), String> {
+/// The embedded font, registered with plotters (once per process) for its own text layout.
+fn ensure_font() -> Result<FontRef<'static>, String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    let bad = "the embedded font DejaVuSans.ttf could not be parsed";
     REGISTERED
         .get_or_init(|| {
             plotters::style::register_font(canvas::FONT, plotters::style::FontStyle::Normal, FONT_DATA)
-                .map_err(|_| "the embedded font DejaVuSans.ttf could not be parsed".to_string())
+                .map_err(|_| bad.to_string())
         })
-        .clone()
+        .clone()?;
+    FontRef::try_from_slice(FONT_DATA).map_err(|_| bad.to_string())
 }
 
 /// Renders `fig` to `dir/name` (via a temporary file renamed into place).
@@ -61,9 +65,9 @@ fn write_figure(fig: &Figure, dir: &Path, name: &str) -> Result<PathBuf, PlotErr
         file: path.clone(),
         message,
     };
-    ensure_font().map_err(&fail)?;
+    let font = ensure_font().map_err(&fail)?;
     let tmp = dir.join(format!(".{name}.partial.png"));
-    if let Err(e) = canvas::render(fig, &tmp) {
+    if let Err(e) = canvas::render(fig, &tmp, font) {
         let _ = std::fs::remove_file(&tmp);
         return Err(fail(e));
     }
@@ -307,7 +311,7 @@ fn voltages(run: &Run<'_>) -> Option<Figure> {
                 p.vmarks.push(canvas::VMark {
                     label: Some(format!("disturbance φ on (t = {td:.2} s)")),
                     x: td,
-                    color: RGBColor(150, 100, 40),
+                    color: RGBColor(148, 103, 189),
                 });
             }
             p
@@ -421,7 +425,7 @@ fn fuzzy_parameters(run: &Run<'_>) -> Option<Figure> {
         for (l, name) in names.iter().enumerate() {
             let y = run.col(name)?;
             let s = if rules > 1 { l as f64 / (rules - 1) as f64 } else { 0.0 };
-            let mut line = Line::xy(&run.t, &y, canvas::sequential(s)).width(1);
+            let mut line = Line::xy(&run.t, &y, canvas::sequential(s)).width(2);
             if l == 0 || l + 1 == rules || l == rules / 2 {
                 line = line.label(format!("rule {}", l + 1));
             }
@@ -624,6 +628,6 @@ mod tests {
 
     #[test]
     fn the_embedded_font_registers() {
-        assert_eq!(ensure_font(), Ok(()));
+        assert!(ensure_font().is_ok());
     }
 }

@@ -45,7 +45,7 @@ pub(crate) fn figure(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
                 format!("through ({}, {}) m", point[a], point[b])
             };
             p.half_planes.push(HalfPlane {
-                label: Some(format!("wall {along}, K_e = {stiffness:.3e} N/m (hatched: solid)")),
+                label: Some(format!("wall {along}, K_e = {stiffness} N/m (hatched: solid)")),
                 point: (point[a], point[b]),
                 normal: (n2.0 / norm, n2.1 / norm),
                 color: if k == 0 { RGBColor(90, 90, 90) } else { lighten(palette(k + 4), 0.1) },

@@ -392,7 +392,7 @@ impl Model {
 
     /// Rotation part of [`Model::joint_transform`]: `P·Rot(axis, q)`. About a coordinate axis
     /// e_k this mixes two columns of P (12 products); otherwise Rodrigues' terms (18 + 18).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn joint_rotation(&self, i: usize, q: f64) -> Matrix3<f64> {
         let joint = &self.joints[i];
         if joint.kind == JointKind::Prismatic {
@@ -420,7 +420,7 @@ impl Model {
 
     /// Motion subspace of joint `i` in the coordinates of a frame `x = frame_X_body`
     /// (e.g. the world): `x · S_i`, without the products by the zero half of S.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn subspace_in(&self, i: usize, x: &Transform) -> Motion {
         let joint = &self.joints[i];
         let axis = match self.axis_kinds[i] {
@@ -434,7 +434,7 @@ impl Model {
     }
 
     /// Translation part of [`Model::joint_transform`].
-    #[inline]
+    #[inline(always)]
     pub(crate) fn joint_translation(&self, i: usize, q: f64) -> Vector3<f64> {
         let joint = &self.joints[i];
         match joint.kind {

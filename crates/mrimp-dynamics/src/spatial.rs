@@ -30,13 +30,13 @@ impl Motion {
         lin: Vector3::new(0.0, 0.0, 0.0),
     };
 
-    #[inline]
+    #[inline(always)]
     pub fn new(ang: Vector3<f64>, lin: Vector3<f64>) -> Self {
         Self { ang, lin }
     }
 
     /// Motion cross product `self × m` (Featherstone's crm).
-    #[inline]
+    #[inline(always)]
     pub fn cross_motion(&self, m: &Motion) -> Motion {
         Motion {
             ang: self.ang.cross(&m.ang),
@@ -45,7 +45,7 @@ impl Motion {
     }
 
     /// Force cross product `self ×* f` (Featherstone's crf).
-    #[inline]
+    #[inline(always)]
     pub fn cross_force(&self, f: &Force) -> Force {
         Force {
             ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
@@ -54,12 +54,12 @@ impl Motion {
     }
 
     /// Power pairing `self · f`.
-    #[inline]
+    #[inline(always)]
     pub fn dot(&self, f: &Force) -> f64 {
         self.ang.dot(&f.ang) + self.lin.dot(&f.lin)
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn scale(&self, s: f64) -> Motion {
         Motion {
             ang: self.ang * s,
@@ -70,7 +70,7 @@ impl Motion {
 
 impl std::ops::Add for Motion {
     type Output = Motion;
-    #[inline]
+    #[inline(always)]
     fn add(self, o: Motion) -> Motion {
         Motion {
             ang: self.ang + o.ang,
@@ -81,7 +81,7 @@ impl std::ops::Add for Motion {
 
 impl std::ops::Sub for Motion {
     type Output = Motion;
-    #[inline]
+    #[inline(always)]
     fn sub(self, o: Motion) -> Motion {
         Motion {
             ang: self.ang - o.ang,
@@ -96,12 +96,12 @@ impl Force {
         lin: Vector3::new(0.0, 0.0, 0.0),
     };
 
-    #[inline]
+    #[inline(always)]
     pub fn new(ang: Vector3<f64>, lin: Vector3<f64>) -> Self {
         Self { ang, lin }
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn scale(&self, s: f64) -> Force {
         Force {
             ang: self.ang * s,
@@ -112,7 +112,7 @@ impl Force {
 
 impl std::ops::Add for Force {
     type Output = Force;
-    #[inline]
+    #[inline(always)]
     fn add(self, o: Force) -> Force {
         Force {
             ang: self.ang + o.ang,
@@ -123,7 +123,7 @@ impl std::ops::Add for Force {
 
 impl std::ops::Sub for Force {
     type Output = Force;
-    #[inline]
+    #[inline(always)]
     fn sub(self, o: Force) -> Force {
         Force {
             ang: self.ang - o.ang,
@@ -133,7 +133,7 @@ impl std::ops::Sub for Force {
 }
 
 impl std::ops::AddAssign for Force {
-    #[inline]
+    #[inline(always)]
     fn add_assign(&mut self, o: Force) {
         self.ang += o.ang;
         self.lin += o.lin;
@@ -166,7 +166,7 @@ impl Transform {
         trans: Vector3::new(0.0, 0.0, 0.0),
     };
 
-    #[inline]
+    #[inline(always)]
     pub fn new(rot: Matrix3<f64>, trans: Vector3<f64>) -> Self {
         Self { rot, trans }
     }
@@ -187,7 +187,7 @@ impl Transform {
     }
 
     /// `a_X_b · b_X_c = a_X_c`.
-    #[inline]
+    #[inline(always)]
     pub fn compose(&self, b_x_c: &Transform) -> Transform {
         Transform {
             rot: self.rot * b_x_c.rot,
@@ -196,7 +196,7 @@ impl Transform {
     }
 
     /// `b_X_a` from `a_X_b`.
-    #[inline]
+    #[inline(always)]
     pub fn inverse(&self) -> Transform {
         let rt = self.rot.transpose();
         Transform {
@@ -206,13 +206,13 @@ impl Transform {
     }
 
     /// Maps a point given in b-coordinates to a-coordinates.
-    #[inline]
+    #[inline(always)]
     pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
         self.rot * p + self.trans
     }
 
     /// Motion in b-coordinates → a-coordinates.
-    #[inline]
+    #[inline(always)]
     pub fn act_motion(&self, m: &Motion) -> Motion {
         let ang = self.rot * m.ang;
         Motion {
@@ -222,7 +222,7 @@ impl Transform {
     }
 
     /// Motion in a-coordinates → b-coordinates.
-    #[inline]
+    #[inline(always)]
     pub fn inv_act_motion(&self, m: &Motion) -> Motion {
         let rt = self.rot.transpose();
         Motion {
@@ -232,7 +232,7 @@ impl Transform {
     }
 
     /// Force in b-coordinates → a-coordinates.
-    #[inline]
+    #[inline(always)]
     pub fn act_force(&self, f: &Force) -> Force {
         let lin = self.rot * f.lin;
         Force {
@@ -242,7 +242,7 @@ impl Transform {
     }
 
     /// Force in a-coordinates → b-coordinates.
-    #[inline]
+    #[inline(always)]
     pub fn inv_act_force(&self, f: &Force) -> Force {
         let rt = self.rot.transpose();
         Force {
@@ -370,7 +370,7 @@ impl Inertia {
     }
 
     /// `I·m` as a force.
-    #[inline]
+    #[inline(always)]
     pub fn mul_motion(&self, m: &Motion) -> Force {
         Force {
             ang: self.rot_inertia * m.ang + self.first_moment.cross(&m.lin),

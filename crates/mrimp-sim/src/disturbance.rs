@@ -91,7 +91,7 @@ impl Disturbance {
                 phase,
                 start,
             } => {
-                if !(*frequency_hz >= 0.0) {
+                if frequency_hz.is_nan() || *frequency_hz < 0.0 {
                     return Err(format!("frequency_hz = {frequency_hz} must be >= 0"));
                 }
                 &[
@@ -106,5 +106,44 @@ impl Disturbance {
             Some((name, v)) => Err(format!("{name} = {v} is not finite")),
             None => Ok(()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_and_sine_values_and_left_limits() {
+        let step = Disturbance::Step {
+            amplitude: 4.0,
+            start: 1.5,
+        };
+        assert_eq!(step.value(1.4999), 0.0);
+        assert_eq!(step.value(1.5), 4.0);
+        assert_eq!(step.value_before(1.5), 0.0);
+        assert_eq!(step.value_before(1.5001), 4.0);
+        let sine = Disturbance::Sine {
+            amplitude: 2.0,
+            frequency_hz: 5.0,
+            phase: 0.5,
+            start: 1.0,
+        };
+        assert_eq!(sine.value(0.99), 0.0);
+        assert!((sine.value(1.0) - 2.0 * 0.5f64.sin()).abs() < 1e-15);
+        assert_eq!(sine.value_before(1.0), 0.0);
+        // A quarter period after the start: 2 sin(π/2 + 0.5).
+        let v = sine.value(1.05);
+        assert!((v - 2.0 * (std::f64::consts::FRAC_PI_2 + 0.5).sin()).abs() < 1e-12);
+        assert_eq!(Disturbance::None.value(10.0), 0.0);
+        assert!(Disturbance::Sine {
+            amplitude: 1.0,
+            frequency_hz: -1.0,
+            phase: 0.0,
+            start: 0.0
+        }
+        .validate()
+        .is_err());
+        assert!(step.validate().is_ok());
     }
 }

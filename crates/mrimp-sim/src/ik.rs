@@ -102,7 +102,11 @@ pub fn solve_position(
     if !options.coordinates.iter().any(|&c| c) {
         return Err(SimError::setup("IK: no coordinate selected"));
     }
-    let finite = target.iter().chain(seed).chain(&options.point).all(|x| x.is_finite());
+    let finite = target
+        .iter()
+        .chain(seed)
+        .chain(&options.point)
+        .all(|x| x.is_finite());
     if !finite {
         return Err(SimError::setup("IK: target, seed or point is not finite"));
     }
@@ -210,7 +214,14 @@ pub fn solve_position(
         wrap_to_seed(model, seed, &mut q);
         return Ok(q);
     }
-    Err(not_converged(model, frame, target, options, e.norm(), iterations))
+    Err(not_converged(
+        model,
+        frame,
+        target,
+        options,
+        e.norm(),
+        iterations,
+    ))
 }
 
 /// Unlimited revolute joints: the equivalent angle nearest to the seed.

@@ -6,8 +6,8 @@
 //! The plant is smooth between contact events, the control voltage is constant within a tick
 //! (zero-order hold), and the controller runs at a high rate (the paper's scenario: 10 kHz).
 //! Classical RK4 is fourth-order accurate, needs four evaluations of the derivative per substep
-//! (each one contact query plus one articulated-body pass), no Jacobian of the dynamics and no
-//! linear solve, and it allocates nothing. Its weakness is stiffness: the substep must resolve
+//! (each one contact query and one rigid-body dynamics evaluation, see [`crate::plant`]), no
+//! Jacobian of the dynamics and no nonlinear solve, and it allocates nothing. Its weakness is stiffness: the substep must resolve
 //! the fastest mode of the linearised plant.
 //!
 //! # Stability limit
@@ -15,29 +15,32 @@
 //! For `ż = λ z`, RK4 multiplies the state per step by
 //! `R(hλ) = 1 + hλ + (hλ)²/2 + (hλ)³/6 + (hλ)⁴/24`. `|R| ≤ 1` holds on the negative real axis for
 //! `h|λ| ≤ 2.785` ([`RK4_REAL_AXIS_LIMIT`]) and on the imaginary axis for `h|λ| ≤ 2√2 ≈ 2.828`
-//! ([`RK4_IMAGINARY_AXIS_LIMIT`]). Accuracy is lost well before that: at `h|λ| = 0.5` a decaying
-//! mode is off by 4·10⁻⁴ (relative) per step and an undamped oscillation loses 10⁻⁴ of its amplitude per
-//! step (≈ 0.13 % per period); [`ACCURACY_LIMIT`] = 0.5 is where the pre-run check of
-//! [`crate::stability`] starts to warn.
+//! ([`RK4_IMAGINARY_AXIS_LIMIT`]). Accuracy is lost well before that: at `h|λ| = 0.5` a
+//! decaying mode is off by 4·10⁻⁴ (relative) per step and an undamped oscillation loses 10⁻⁴
+//! of its amplitude per step (≈ 0.13 % per period); [`ACCURACY_LIMIT`] = 0.5 is where the
+//! pre-run check of [`crate::stability`] starts to warn.
 //!
 //! The fast modes of the electrically driven arm:
 //!
 //! * **Armature circuit.** Per joint, eq. (3) with the link side of eq. (7) linearised at rest,
 //!   `(L s + R)(m s + c) + K_m K_b / r² = 0` with `m` the joint's effective inertia (including
 //!   `J_m/r²`) and `c = B_m/r²` (+ URDF damping). Its fast root is ≈ `−R/L`: for Table 2,
-//!   `L/R = 1 mH / 1.6 Ω = 0.625 ms`, `|λ| = 1600 s⁻¹`. RK4 is stable for
+//!   `L/R = 1 mH / 1.6 Ω = 0.625 ms`, `|λ| ≈ R/L = 1600 s⁻¹` (1559–1593 s⁻¹ on the two-link
+//!   arm, lowered slightly by the back-EMF coupling). RK4 is stable for
 //!   `h < 2.785·L/R = 1.74 ms` and accurate (`h|λ| ≤ 0.5`) for `h ≤ 0.31 ms`. The slow root is
-//!   the back-EMF braking `≈ (K_m K_b/(R r²) + B_m/r²)/m = (105.6 + 2.5) N·m·s / m`, i.e. tens
-//!   of s⁻¹ for the two-link arm.
+//!   the back-EMF braking `≈ (K_m K_b/(R r²) + B_m/r²)/m = (105.6 + 2.5) N·m·s / m`, i.e.
+//!   7–40 s⁻¹ for the two-link arm (m = 2.7–15.7 kg·m² including J_m/r² = 0.5 kg·m²).
 //! * **Contact.** A spring `K_e` on the tool point against the arm's effective mass at the tool.
 //!   The fastest contact mode is `ω = √(K_e · λ_max(J M⁻¹ Jᵀ))` (J the tool point's linear
 //!   Jacobian, M = D + diag(J_m/r²)), i.e. `√(K_e/m_min)` with `m_min` the smallest effective
-//!   mass over all directions; a damper `B_e` adds a rate `B_e/m_min`. For the paper's wall,
-//!   `K_e = 10⁵ N/m` against ~10 kg gives `ω ≈ 100 rad/s` (16 Hz); even `m = 1 kg` gives
-//!   316 rad/s. RK4 stays stable up to `h = 2.83/ω ≈ 9–28 ms`.
+//!   mass over all directions; a damper `B_e` adds a rate `B_e/m_min`. For the paper's arm
+//!   `m_min ≈ 3.9–4.0 kg` over the workspace of Simulation 1, so the paper's wall
+//!   (`K_e = 10⁵ N/m`) gives `ω ≈ 160 rad/s` (25 Hz), and RK4 stays stable up to
+//!   `h = 2.83/ω ≈ 18 ms` (accurate to `h ≈ 3 ms`). Only a wall stiffer than ~10¹⁰ N/m would
+//!   make the contact the limiting mode at 10 kHz.
 //!
 //! So at the paper's 10 kHz control rate a single RK4 substep per tick (`h = 0.1 ms`) gives
-//! `h R/L = 0.16` and `h ω ≈ 0.01–0.03`: neither mode is stiff for RK4 and no implicit method is
+//! `h R/L = 0.16` and `h ω ≈ 0.016`: neither mode is stiff for RK4 and no implicit method is
 //! needed. A coarser control rate (1 kHz → `h R/L = 1.6`) is still stable but the current
 //! transient is inaccurate; use `k > 1` substeps per tick. The check is
 //! [`crate::stability::check_substep`], which evaluates both rates at the initial configuration
@@ -46,7 +49,7 @@
 /// `|R(hλ)| ≤ 1` on the negative real axis for `h|λ|` up to this value.
 pub const RK4_REAL_AXIS_LIMIT: f64 = 2.785_293_563_405_282;
 /// `|R(hλ)| ≤ 1` on the imaginary axis for `h|λ|` up to `2√2`.
-pub const RK4_IMAGINARY_AXIS_LIMIT: f64 = 2.828_427_124_746_190;
+pub const RK4_IMAGINARY_AXIS_LIMIT: f64 = 2.0 * std::f64::consts::SQRT_2;
 /// `h|λ|` above which the pre-run check warns that a mode is resolved inaccurately.
 pub const ACCURACY_LIMIT: f64 = 0.5;
 
@@ -137,7 +140,8 @@ mod tests {
         assert!(r(-RK4_REAL_AXIS_LIMIT + 1e-9).abs() < 1.0);
         assert!(r(-RK4_REAL_AXIS_LIMIT - 1e-6).abs() > 1.0);
         // Imaginary axis: |R(iy)|² = (1 − y²/2 + y⁴/24)² + (y − y³/6)².
-        let r2 = |y: f64| (1.0 - y * y / 2.0 + y.powi(4) / 24.0).powi(2) + (y - y.powi(3) / 6.0).powi(2);
+        let r2 =
+            |y: f64| (1.0 - y * y / 2.0 + y.powi(4) / 24.0).powi(2) + (y - y.powi(3) / 6.0).powi(2);
         assert!(r2(RK4_IMAGINARY_AXIS_LIMIT - 1e-6) <= 1.0);
         assert!(r2(RK4_IMAGINARY_AXIS_LIMIT + 1e-6) > 1.0);
     }

@@ -56,5 +56,5 @@ pub use plant::{ContactSample, Plant, PlantOptions, StateDerivative, Workspace};
 pub use record::{ContactEvent, ContactEventKind, TickRecord};
 pub use simulator::{substeps_for, RunawayBounds, Simulator, DEFAULT_EVENT_CAPACITY};
 pub use stability::StepWarning;
-pub use state::PlantState;
+pub use state::{InitialCondition, PlantState};
 pub use summary::RunSummary;

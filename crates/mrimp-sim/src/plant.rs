@@ -19,14 +19,19 @@
 //! # Evaluation
 //!
 //! One derivative evaluation is: one recursive Newton–Euler pass at `q̈ = 0`, which computes the
-//! kinematics and the bias `C q̇ + G` ([`mrimp_dynamics::rnea::rnea`]); the contact query at the
-//! tool pose from those kinematics (plus the tool Jacobian when in contact, or always when a
-//! contact law has damping and the tool velocity is needed); the joint-space inertia `D(q)` from
-//! the same kinematics ([`mrimp_dynamics::crba`]) plus `diag(J_m/r²)`; and an in-place Cholesky
-//! solve for q̈. For small arms this is cheaper than the articulated-body algorithm of
-//! [`mrimp_dynamics::aba`] (it shares one forward-kinematics pass with the contact query and
-//! avoids dense 6×6 products; measured ≈ 2× on the two-link arm) and gives the same q̈ to
-//! rounding.
+//! kinematics and the bias `C q̇ + G` ([`mrimp_dynamics::rnea::rnea`]); the contact at the tool
+//! pose from those kinematics; the joint-space inertia `D(q)` from the same kinematics
+//! ([`mrimp_dynamics::crba`]) plus `diag(J_m/r²)`; and an in-place Cholesky solve for q̈. On the
+//! two-link arm this is cheaper than the articulated-body algorithm of [`mrimp_dynamics::aba`]
+//! (one forward-kinematics pass shared with the contact query, no dense 6×6 products; RNEA +
+//! CRBA measured at about half of ABA's time) and gives the same q̈ to rounding (tested on
+//! random trees against ABA).
+//!
+//! The contact query ([`Environment::wrench`]) runs only when the tool ball may touch a shape:
+//! each shape has a conservative distance bound precomputed in world coordinates (exact for a
+//! half-space and a capsule, the bounding ball for a box), and when every bound exceeds the
+//! tool radius by 1 nm the contact is zero without a query. The tool Jacobian is computed only
+//! in contact (for `Jᵀ w_tool`), or whenever a law has damping (for the tool velocity).
 //!
 //! `v_applied` is the commanded voltage clipped to `±u_max` ([`Plant::clip_voltages`]).
 
@@ -411,8 +416,8 @@ impl Plant {
     /// `dz = f(z) + b(v − φ(t))` for the flat state `z = [q, q̇, I_a]` (length 3n) and the
     /// **applied** (already clipped) voltages, φ taken as [`Disturbance::value`] (the right
     /// limit at a step; the simulator uses the left limit at the last RK stage). Does not
-    /// allocate. A non-finite `z` gives a NaN
-    /// `dz` (no contact query), so that the caller's finiteness check names the quantity.
+    /// allocate. A non-finite `z` gives a NaN `dz` (no contact query), so that the caller's
+    /// finiteness check names the quantity.
     pub fn derivative_into(
         &self,
         ws: &mut Workspace,
@@ -595,11 +600,9 @@ impl Plant {
             } else {
                 self.disturbances[i].value(t)
             };
-            dcurrent[i] = (applied_voltage[i]
-                - phi
-                - d.resistance * current[i]
-                - d.emf_per_speed * qd[i])
-                * d.inv_inductance;
+            dcurrent[i] =
+                (applied_voltage[i] - phi - d.resistance * current[i] - d.emf_per_speed * qd[i])
+                    * d.inv_inductance;
         }
     }
 
@@ -625,7 +628,10 @@ impl Plant {
         let rotation =
             UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(x.rot));
         // Re-normalise: rounding in long kinematic chains must not trip the unit check.
-        Isometry3::from_parts(translation, UnitQuaternion::new_normalize(*rotation.quaternion()))
+        Isometry3::from_parts(
+            translation,
+            UnitQuaternion::new_normalize(*rotation.quaternion()),
+        )
     }
 }
 
@@ -657,7 +663,7 @@ fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut [f64]) {
         for k in 0..j {
             d -= a[j + k * n] * a[j + k * n];
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             b.fill(f64::NAN);
             return;
         }
@@ -693,7 +699,11 @@ fn drive_terms(model: &Model, options: &PlantOptions) -> Vec<DriveTerms> {
         .iter()
         .zip(model.joints())
         .map(|(d, j)| {
-            let urdf_damping = if options.joint_damping { j.damping } else { 0.0 };
+            let urdf_damping = if options.joint_damping {
+                j.damping
+            } else {
+                0.0
+            };
             DriveTerms {
                 inv_inductance: 1.0 / d.inductance,
                 resistance: d.resistance,

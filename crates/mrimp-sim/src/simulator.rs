@@ -186,7 +186,12 @@ impl Simulator {
                 "runaway bounds need {n} entries per quantity"
             )));
         }
-        if bounds.current.iter().chain(&bounds.velocity).any(|b| !(*b > 0.0)) {
+        if bounds
+            .current
+            .iter()
+            .chain(&bounds.velocity)
+            .any(|b| b.is_nan() || *b <= 0.0)
+        {
             return Err(SimError::setup("runaway bounds must be > 0"));
         }
         self.bounds = bounds;

@@ -137,7 +137,11 @@ pub fn fast_modes(plant: &Plant, q: &[f64]) -> FastModes {
             c += d.friction / options.friction_velocity;
         }
         let k2 = d.torque_per_amp * d.emf_per_speed;
-        drive_rates.push(fastest_root(d.inductance * m_i, d.resistance * m_i + d.inductance * c, d.resistance * c + k2));
+        drive_rates.push(fastest_root(
+            d.inductance * m_i,
+            d.resistance * m_i + d.inductance * c,
+            d.resistance * c + k2,
+        ));
         effective_inertias.push(m_i);
     }
     // Tool point Jacobian (3×n) and J M⁻¹ Jᵀ.

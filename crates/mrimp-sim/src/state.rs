@@ -5,6 +5,8 @@
 //! [`PlantState`] is its owned, named form.
 
 use crate::error::SimError;
+use crate::ik::{solve_position, IkOptions};
+use crate::plant::Plant;
 
 /// Joint positions, joint velocities and armature currents of an n-joint arm.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,5 +72,43 @@ impl PlantState {
             }
         }
         Ok(())
+    }
+}
+
+/// How the initial configuration is given; q̇(0) = 0 and I_a(0) = 0 either way.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InitialCondition {
+    /// q(0) directly.
+    Joints(Vec<f64>),
+    /// q(0) by inverse kinematics ([`crate::ik::solve_position`]) of the plant's tool point
+    /// (its tool frame, and the tool shape's offset, which overrides `options.point`) to
+    /// `target` (world, m) in `options.coordinates`, starting from `seed`.
+    ToolPosition {
+        target: [f64; 3],
+        seed: Vec<f64>,
+        options: IkOptions,
+    },
+}
+
+impl InitialCondition {
+    /// The initial state at rest for `plant`.
+    pub fn resolve(&self, plant: &Plant) -> Result<PlantState, SimError> {
+        let state = match self {
+            InitialCondition::Joints(q) => PlantState::at_rest(q.clone()),
+            InitialCondition::ToolPosition {
+                target,
+                seed,
+                options,
+            } => {
+                let options = IkOptions {
+                    point: plant.tool().offset().translation.vector.into(),
+                    ..*options
+                };
+                let q = solve_position(plant.model(), plant.tool_frame(), *target, seed, &options)?;
+                PlantState::at_rest(q)
+            }
+        };
+        state.validate(plant.num_joints())?;
+        Ok(state)
     }
 }

@@ -28,10 +28,16 @@ fn nan_controller_output_stops_the_run() {
     let mut sim = two_link_sim(2);
     let mut controller = FnController::new(2, 1e-3, |m: &Measurement<'_>, v: &mut [f64]| {
         v[0] = 1.0;
-        v[1] = if m.time >= 0.05 - 1e-12 { f64::NAN } else { 1.0 };
+        v[1] = if m.time >= 0.05 - 1e-12 {
+            f64::NAN
+        } else {
+            1.0
+        };
     });
     let mut delivered = 0;
-    let err = sim.run(&mut controller, 1.0, |_| delivered += 1).unwrap_err();
+    let err = sim
+        .run(&mut controller, 1.0, |_| delivered += 1)
+        .unwrap_err();
     match err {
         SimError::NonFinite {
             time,
@@ -91,8 +97,14 @@ fn non_finite_state_names_time_and_quantity() {
     assert!((time - 2.5e-4).abs() < 1e-15, "{time}");
     assert_eq!(last_good_time, 0.0);
     let text = err.to_string();
-    assert!(text.starts_with("t = 0.000250 s: joint velocity qd["), "{text}");
-    assert!(text.ends_with("is NaN (last good state at t = 0.000000 s)"), "{text}");
+    assert!(
+        text.starts_with("t = 0.000250 s: joint velocity qd["),
+        "{text}"
+    );
+    assert!(
+        text.ends_with("is NaN (last good state at t = 0.000000 s)"),
+        "{text}"
+    );
     assert_eq!(sim.state(), initial);
     assert_eq!(sim.time(), 0.0);
 }
@@ -105,8 +117,14 @@ fn non_finite_state_names_time_and_quantity() {
 #[test]
 fn current_runaway_is_detected() {
     let model = one_link(table2_drive(), 0.2);
-    let plant = Plant::new(model.clone(), Environment::new(), 0, ToolShape::point(), vec![])
-        .unwrap();
+    let plant = Plant::new(
+        model.clone(),
+        Environment::new(),
+        0,
+        ToolShape::point(),
+        vec![],
+    )
+    .unwrap();
     let mut sim = Simulator::new(plant, PlantState::at_rest(vec![0.0]), 4)
         .unwrap()
         .with_runaway_bounds(RunawayBounds::scaled(&model, 1.5, 10.0))
@@ -117,7 +135,9 @@ fn current_runaway_is_detected() {
     });
     let mut worst: f64 = 0.0;
     let err = sim
-        .run(&mut controller, 2.0, |r| worst = worst.max(r.current[0].abs()))
+        .run(&mut controller, 2.0, |r| {
+            worst = worst.max(r.current[0].abs())
+        })
         .unwrap_err();
     let SimError::CurrentRunaway {
         time,
@@ -149,7 +169,10 @@ fn velocity_runaway_is_detected() {
         ..table2_drive()
     };
     let model = one_link(drive, 1.0);
-    assert_eq!(RunawayBounds::for_model(&model).velocity, vec![f64::INFINITY]);
+    assert_eq!(
+        RunawayBounds::for_model(&model).velocity,
+        vec![f64::INFINITY]
+    );
     let plant = Plant::new(model, Environment::new(), 0, ToolShape::point(), vec![]).unwrap();
     let bounds = RunawayBounds {
         current: vec![250.0],
@@ -206,7 +229,10 @@ fn controller_error_is_passed_through() {
         ticks: 0,
     };
     let err = sim.run(&mut controller, 1.0, |_| {}).unwrap_err();
-    let SimError::Controller { time, ref source, .. } = err else {
+    let SimError::Controller {
+        time, ref source, ..
+    } = err
+    else {
         panic!("unexpected {err}");
     };
     assert!((time - 0.003).abs() < 1e-15);
@@ -230,8 +256,14 @@ fn setup_errors() {
         start: 1.0,
     };
     assert!(msg(plant(vec![bad, Disturbance::None])).contains("joint 'shoulder'"));
-    assert!(msg(Plant::new(model.clone(), Environment::new(), 7, ToolShape::point(), vec![]))
-        .contains("tool frame index 7"));
+    assert!(msg(Plant::new(
+        model.clone(),
+        Environment::new(),
+        7,
+        ToolShape::point(),
+        vec![]
+    ))
+    .contains("tool frame index 7"));
     // A model without drives.
     let no_drives = {
         let mut b = ModelBuilder::new("bare", "base");
@@ -249,10 +281,17 @@ fn setup_errors() {
     let mut sim = two_link_sim(1);
     let mut one = constant(vec![0.0], 1e-3);
     let err = sim.run(&mut one, 0.1, |_| {}).unwrap_err();
-    assert!(err.to_string().contains("controller drives 1 joints, the plant has 2"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("controller drives 1 joints, the plant has 2"),
+        "{err}"
+    );
     assert_eq!(substeps_for(1e-3, 1e-4).unwrap(), 10);
     assert_eq!(substeps_for(1e-4, 1e-4).unwrap(), 1);
-    assert!(substeps_for(1e-3, 3e-4).unwrap_err().to_string().contains("not an integer multiple"));
+    assert!(substeps_for(1e-3, 3e-4)
+        .unwrap_err()
+        .to_string()
+        .contains("not an integer multiple"));
     assert!(substeps_for(1e-4, 1e-3).is_err());
     let p = plant(vec![]).unwrap();
     assert!(Simulator::new(p.clone(), PlantState::at_rest(vec![0.0]), 1).is_err());

@@ -47,7 +47,10 @@ fn seed_selects_the_branch() {
     .unwrap();
     let closed = closed_form_ik(-0.059, 1.259, -1.0);
     assert!(q[1] < 0.0);
-    assert!((q[0] - closed[0]).abs() < 1e-10 && (q[1] - closed[1]).abs() < 1e-10, "{q:?} vs {closed:?}");
+    assert!(
+        (q[0] - closed[0]).abs() < 1e-10 && (q[1] - closed[1]).abs() < 1e-10,
+        "{q:?} vs {closed:?}"
+    );
 }
 
 /// Joint limits are respected: with the elbow limited to [0.1, 3] rad a seed on the q₂ < 0
@@ -71,7 +74,10 @@ fn joint_limits_are_respected() {
     let options = IkOptions::with_coordinates(XY);
     let q = solve_position(&model, ee, [-0.059, 1.259, 0.0], &[0.5, -1.0], &options).unwrap();
     let closed = closed_form_ik(-0.059, 1.259, 1.0);
-    assert!((q[0] - closed[0]).abs() < 1e-10 && (q[1] - closed[1]).abs() < 1e-10, "{q:?}");
+    assert!(
+        (q[0] - closed[0]).abs() < 1e-10 && (q[1] - closed[1]).abs() < 1e-10,
+        "{q:?}"
+    );
 
     let model = limited(-1.0, 1.0);
     let err = solve_position(&model, ee, [-0.059, 1.259, 0.0], &[0.5, 0.5], &options).unwrap_err();
@@ -106,7 +112,10 @@ fn unreachable_target_is_an_error_naming_it() {
         other => panic!("unexpected {other}"),
     }
     let text = err.to_string();
-    assert!(text.contains("'ee'") && text.contains("x = 3, y = 0"), "{text}");
+    assert!(
+        text.contains("'ee'") && text.contains("x = 3, y = 0"),
+        "{text}"
+    );
 }
 
 /// General 3-D use: on random 6-joint chains (revolute and prismatic, joint limits ±3) the
@@ -140,7 +149,57 @@ fn random_chains_reach_a_reachable_target_in_3d() {
             ..IkOptions::default()
         };
         let q = solve_position(&model, tool, target.into(), &seed_q, &options).unwrap();
-        assert!((position(&mut data, &q) - target).norm() < 1e-10, "seed {seed}");
+        assert!(
+            (position(&mut data, &q) - target).norm() < 1e-10,
+            "seed {seed}"
+        );
         assert!(q.iter().all(|q| (-3.0..=3.0).contains(q)));
     }
+}
+
+/// `InitialCondition` maps a scenario's initial tool position onto the plant's tool point, at
+/// rest; a joint vector is taken as is (and checked).
+#[test]
+fn initial_condition_from_tool_position() {
+    use mrimp_contact::{Environment, ToolShape};
+    use mrimp_sim::{InitialCondition, Plant};
+    let model = two_link();
+    let ee = model.frame_index("ee").unwrap();
+    let plant = Plant::new(model, Environment::new(), ee, ToolShape::point(), vec![]).unwrap();
+    let initial = InitialCondition::ToolPosition {
+        target: [-0.059, 1.259, 0.0],
+        seed: vec![0.5, 1.0],
+        options: IkOptions::with_coordinates(XY),
+    };
+    let state = initial.resolve(&plant).unwrap();
+    assert!((state.q[0] - 0.728627).abs() < 1e-6 && (state.q[1] - 1.777995).abs() < 1e-6);
+    assert_eq!(state.qd, vec![0.0, 0.0]);
+    assert_eq!(state.current, vec![0.0, 0.0]);
+    let direct = InitialCondition::Joints(vec![0.1, 0.2])
+        .resolve(&plant)
+        .unwrap();
+    assert_eq!(direct.q, vec![0.1, 0.2]);
+    assert!(InitialCondition::Joints(vec![0.1]).resolve(&plant).is_err());
+}
+
+/// From the singular stretched seed q = 0 (the scenario reader's default) the paper's target
+/// is reached on the elbow-up branch of eqs. (78)–(79): at q = 0 only the y row of J is
+/// non-zero, so the first damped step moves q₂ to positive values.
+#[test]
+fn singular_zero_seed_converges() {
+    let model = two_link();
+    let ee = model.frame_index("ee").unwrap();
+    let q = solve_position(
+        &model,
+        ee,
+        [-0.059, 1.259, 0.0],
+        &[0.0, 0.0],
+        &IkOptions::with_coordinates(XY),
+    )
+    .unwrap();
+    let up = closed_form_ik(-0.059, 1.259, 1.0);
+    assert!(
+        (q[0] - up[0]).abs() < 1e-10 && (q[1] - up[1]).abs() < 1e-10,
+        "{q:?}"
+    );
 }

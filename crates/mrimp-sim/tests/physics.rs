@@ -6,7 +6,7 @@ mod support;
 use mrimp_contact::{paper, Environment, ToolShape};
 use mrimp_dynamics::energy::mechanical_energy;
 use mrimp_dynamics::{Data, Drive, JointLimits};
-use mrimp_sim::{Disturbance, Plant, PlantState, Rk4, Simulator};
+use mrimp_sim::{Disturbance, Plant, PlantOptions, PlantState, Rk4, Simulator};
 use nalgebra::Vector3;
 use support::*;
 
@@ -25,8 +25,14 @@ fn mechanical_energy_is_conserved_without_drive_losses() {
     for gravity in [Vector3::zeros(), Vector3::new(0.0, -G, 0.0)] {
         let model = two_link_with(free, gravity, JointLimits::UNLIMITED);
         let ee = model.frame_index("ee").unwrap();
-        let plant = Plant::new(model.clone(), Environment::new(), ee, ToolShape::point(), vec![])
-            .unwrap();
+        let plant = Plant::new(
+            model.clone(),
+            Environment::new(),
+            ee,
+            ToolShape::point(),
+            vec![],
+        )
+        .unwrap();
         let initial = PlantState {
             q: vec![0.3, 1.2],
             qd: vec![1.5, -2.0],
@@ -45,7 +51,10 @@ fn mechanical_energy_is_conserved_without_drive_losses() {
         })
         .unwrap();
         assert_eq!(max_current, 0.0, "currents must stay exactly zero");
-        assert!(worst < 1e-9, "gravity {gravity:?}: relative energy drift {worst:e}");
+        assert!(
+            worst < 1e-9,
+            "gravity {gravity:?}: relative energy drift {worst:e}"
+        );
     }
 }
 
@@ -76,8 +85,14 @@ fn power_balance_between_eq2_and_eq3() {
             start: 0.5,
         },
     ];
-    let plant = Plant::new(model.clone(), paper_wall(), ee, ToolShape::point(), disturbances)
-        .unwrap();
+    let plant = Plant::new(
+        model.clone(),
+        paper_wall(),
+        ee,
+        ToolShape::point(),
+        disturbances,
+    )
+    .unwrap();
     let mut ws = plant.workspace();
     let n = 2;
     let q0 = closed_form_ik(-0.059, 1.259, 1.0);
@@ -85,7 +100,10 @@ fn power_balance_between_eq2_and_eq3() {
     let d = table2_drive();
     let storage = |ws: &mut mrimp_sim::Workspace, y: &[f64]| -> f64 {
         let sample = plant.evaluate_contact(ws, &y[..n], &y[n..2 * n]).unwrap();
-        let magnetic: f64 = y[2 * n..3 * n].iter().map(|i| 0.5 * d.inductance * i * i).sum();
+        let magnetic: f64 = y[2 * n..3 * n]
+            .iter()
+            .map(|i| 0.5 * d.inductance * i * i)
+            .sum();
         let wall = 0.5 * paper::STIFFNESS * sample.max_depth * sample.max_depth;
         magnetic + plant.mechanical_energy(ws, &y[..n], &y[n..2 * n]) + wall
     };
@@ -115,20 +133,23 @@ fn power_balance_between_eq2_and_eq3() {
                 let (qd, cur) = (&s[n..2 * n], &s[2 * n..3 * n]);
                 ds[3 * n] = (0..n).map(|i| (applied[i] - phi[i]) * cur[i]).sum();
                 ds[3 * n + 1] = (0..n).map(|i| d.resistance * cur[i] * cur[i]).sum();
-                ds[3 * n + 2] = (0..n)
-                    .map(|i| d.reflected_damping() * qd[i] * qd[i])
-                    .sum();
+                ds[3 * n + 2] = (0..n).map(|i| d.reflected_damping() * qd[i] * qd[i]).sum();
                 Ok::<(), mrimp_contact::ContactError>(())
             })
             .unwrap();
         }
-        let sample = plant.evaluate_contact(&mut ws, &y[..n], &y[n..2 * n]).unwrap();
+        let sample = plant
+            .evaluate_contact(&mut ws, &y[..n], &y[n..2 * n])
+            .unwrap();
         peak_depth = peak_depth.max(sample.max_depth);
         let residual = y[3 * n] - y[3 * n + 1] - y[3 * n + 2] - (storage(&mut ws, &y) - e_store0);
         worst = worst.max(residual.abs());
     }
     let e_in = y[3 * n];
-    assert!(peak_depth > 1e-4, "the tool must press into the wall, depth {peak_depth}");
+    assert!(
+        peak_depth > 1e-4,
+        "the tool must press into the wall, depth {peak_depth}"
+    );
     assert!(e_in > 100.0, "input energy {e_in} J");
     assert!(
         worst < 1e-8 * e_in,
@@ -159,11 +180,54 @@ fn constant_voltage_reaches_the_predicted_steady_speed_and_current() {
     let i_ss = d.rotor_damping * qd_ss / (r * d.torque_constant);
     assert!((qd_ss - 0.751445).abs() < 1e-6);
     let (qd, i) = (sim.qd()[0], sim.current()[0]);
-    assert!((qd - qd_ss).abs() < 1e-10 * qd_ss, "q̇ = {qd}, predicted {qd_ss}");
+    assert!(
+        (qd - qd_ss).abs() < 1e-10 * qd_ss,
+        "q̇ = {qd}, predicted {qd_ss}"
+    );
     assert!((i - i_ss).abs() < 1e-10 * i_ss, "I = {i}, predicted {i_ss}");
     // Same current from eq. (3) directly.
     let i_eq3 = (v - d.back_emf_constant / r * qd_ss) / d.resistance;
     assert!((i_eq3 - i_ss).abs() < 1e-12);
+}
+
+/// URDF joint damping b and Coulomb friction f_c enter only when enabled in `PlantOptions`:
+/// the steady state of the test above becomes K_m r⁻¹ V/R − f_c·tanh(q̇/v_ε) =
+/// (B_m r⁻² + K_m K_b r⁻²/R + b) q̇. With b = 5 N·m·s/rad, f_c = 2 N·m (tanh = 1 to 1e-300 at
+/// q̇ ≈ 0.7 rad/s, v_ε = 1e-3 rad/s): q̇_ss = (81.25 − 2)/(108.125 + 5) = 0.700552 rad/s, to
+/// 1e-10. Disabled (the default), the URDF values are ignored.
+#[test]
+fn urdf_damping_and_friction_enter_only_when_enabled() {
+    let d = table2_drive();
+    let model = one_link_with_joint(d, 1.0, 5.0, 2.0);
+    let run = |options: PlantOptions| {
+        let plant = Plant::new(
+            model.clone(),
+            Environment::new(),
+            0,
+            ToolShape::point(),
+            vec![],
+        )
+        .unwrap()
+        .with_options(options)
+        .unwrap();
+        let mut sim = Simulator::new(plant, PlantState::at_rest(vec![0.0]), 4).unwrap();
+        let mut controller = constant(vec![10.0], 1e-3);
+        let summary = sim.run(&mut controller, 1.0, |_| {}).unwrap();
+        assert!(summary.warnings.is_empty(), "{:?}", summary.warnings);
+        sim.qd()[0]
+    };
+    let off = run(PlantOptions::default());
+    assert!((off - 81.25 / 108.125).abs() < 1e-10 * off);
+    let on = run(PlantOptions {
+        joint_damping: true,
+        joint_friction: true,
+        ..PlantOptions::default()
+    });
+    let expected = (81.25 - 2.0) / (108.125 + 5.0);
+    assert!(
+        (on - expected).abs() < 1e-10 * expected,
+        "q̇ = {on}, expected {expected}"
+    );
 }
 
 /// Resting contact, evaluated by the plant: the two-link tool 1 mm inside the paper's wall at
@@ -180,18 +244,30 @@ fn resting_contact_force_is_stiffness_times_depth() {
     let sample = plant.evaluate_contact(&mut ws, &q, &[0.0, 0.0]).unwrap();
     assert!((sample.tool_position - Vector3::new(1.291, 1.0, 0.0)).norm() < 1e-12);
     assert_eq!(sample.count, 1);
-    assert!((sample.max_depth - 1e-3).abs() < 1e-12, "{}", sample.max_depth);
+    assert!(
+        (sample.max_depth - 1e-3).abs() < 1e-12,
+        "{}",
+        sample.max_depth
+    );
     let fe = sample.force_on_environment();
-    assert!((fe - Vector3::new(100.0, 0.0, 0.0)).norm() < 1e-7, "F_e = {fe}");
+    assert!(
+        (fe - Vector3::new(100.0, 0.0, 0.0)).norm() < 1e-7,
+        "F_e = {fe}"
+    );
     let (s1, s12) = (q[0].sin(), (q[0] + q[1]).sin());
     let jx = [-s1 - s12, -s12];
     for (i, &tau) in ws.contact_torque().iter().enumerate() {
         let expected = jx[i] * -100.0;
-        assert!((tau - expected).abs() < 1e-7, "τ[{i}] = {tau}, expected {expected}");
+        assert!(
+            (tau - expected).abs() < 1e-7,
+            "τ[{i}] = {tau}, expected {expected}"
+        );
     }
     // Out of contact: zero force and torque.
     let q_free = closed_form_ik(1.2, 1.0, 1.0);
-    let free = plant.evaluate_contact(&mut ws, &q_free, &[0.0, 0.0]).unwrap();
+    let free = plant
+        .evaluate_contact(&mut ws, &q_free, &[0.0, 0.0])
+        .unwrap();
     assert_eq!(free.count, 0);
     assert_eq!(free.force_on_environment(), Vector3::zeros());
     assert!(ws.contact_torque().iter().all(|&t| t == 0.0));
@@ -215,14 +291,20 @@ fn slider_pressed_into_the_wall_rests_at_the_predicted_force() {
     let force = d.torque_constant / d.gear_ratio * v / d.resistance;
     assert!((force - 16.25).abs() < 1e-12);
     let fe = summary.final_contact_force;
-    assert!((fe[0] - force).abs() < 1e-9 * force, "F_e = {fe:?}, predicted {force}");
+    assert!(
+        (fe[0] - force).abs() < 1e-9 * force,
+        "F_e = {fe:?}, predicted {force}"
+    );
     assert!(fe[1].abs() < 1e-12 && fe[2].abs() < 1e-12);
     let depth = sim.last_contact().max_depth;
     assert!((depth - force / paper::STIFFNESS).abs() < 1e-9 * depth);
     assert!((sim.q()[0] - (paper::WALL_X + depth)).abs() < 1e-12);
     assert!(summary.final_in_contact);
     assert!(summary.contact_onset_time.unwrap() > 0.0);
-    assert_eq!(summary.contact_events[0].kind, mrimp_sim::ContactEventKind::Onset);
+    assert_eq!(
+        summary.contact_events[0].kind,
+        mrimp_sim::ContactEventKind::Onset
+    );
 }
 
 /// Eq. (3) with the printed sign: v = R I + L İ + K_b r⁻¹ q̇ + φ, so a +4 V step at 1.5 s
@@ -236,17 +318,27 @@ fn step_disturbance_enters_with_the_printed_sign() {
         amplitude: 4.0,
         start: 1.5,
     };
-    let plant = Plant::new(model, Environment::new(), ee, ToolShape::point(), vec![step; 2])
-        .unwrap();
+    let plant = Plant::new(
+        model,
+        Environment::new(),
+        ee,
+        ToolShape::point(),
+        vec![step; 2],
+    )
+    .unwrap();
     let mut ws = plant.workspace();
     let rest = PlantState::at_rest(closed_form_ik(-0.059, 1.259, 1.0).to_vec());
-    let before = plant.derivative(&mut ws, 1.5 - 1e-9, &rest, &[0.0, 0.0]).unwrap();
+    let before = plant
+        .derivative(&mut ws, 1.5 - 1e-9, &rest, &[0.0, 0.0])
+        .unwrap();
     assert_eq!(before.current_rate, vec![0.0, 0.0]);
     let after = plant.derivative(&mut ws, 1.5, &rest, &[0.0, 0.0]).unwrap();
     for rate in &after.current_rate {
         assert!((rate + 4000.0).abs() < 1e-9, "İ = {rate}");
     }
-    let driven = plant.derivative(&mut ws, 1.6, &rest, &[10.0, 10.0]).unwrap();
+    let driven = plant
+        .derivative(&mut ws, 1.6, &rest, &[10.0, 10.0])
+        .unwrap();
     for rate in &driven.current_rate {
         assert!((rate - 6000.0).abs() < 1e-9, "İ = {rate}");
     }
@@ -263,8 +355,14 @@ fn step_disturbance_drives_the_current_negative_in_a_run() {
         amplitude: 4.0,
         start: 1.5,
     };
-    let plant = Plant::new(model, Environment::new(), ee, ToolShape::point(), vec![step; 2])
-        .unwrap();
+    let plant = Plant::new(
+        model,
+        Environment::new(),
+        ee,
+        ToolShape::point(),
+        vec![step; 2],
+    )
+    .unwrap();
     let q0 = closed_form_ik(-0.059, 1.259, 1.0).to_vec();
     let mut sim = Simulator::new(plant, PlantState::at_rest(q0.clone()), 1).unwrap();
     let period = 1e-4;
@@ -273,14 +371,19 @@ fn step_disturbance_drives_the_current_negative_in_a_run() {
     assert_eq!(sim.current(), &[0.0, 0.0]);
     assert_eq!(sim.q(), q0.as_slice());
     let mut onset = Vec::new();
-    sim.run(&mut controller, period, |r| onset.push(r.disturbance.to_vec()))
-        .unwrap();
+    sim.run(&mut controller, period, |r| {
+        onset.push(r.disturbance.to_vec())
+    })
+    .unwrap();
     assert_eq!(onset, vec![vec![4.0, 4.0]], "φ(1.5 s) in the record");
     let d = table2_drive();
     let expected = -(4.0 / d.resistance) * (1.0 - (-period * d.resistance / d.inductance).exp());
     for &i in sim.current() {
         assert!(i < 0.0);
-        assert!((i - expected).abs() < 1e-3 * expected.abs(), "I = {i}, expected {expected}");
+        assert!(
+            (i - expected).abs() < 1e-3 * expected.abs(),
+            "I = {i}, expected {expected}"
+        );
     }
 }
 
@@ -306,7 +409,11 @@ fn commanded_voltage_is_clipped_at_the_supply_limit() {
         })
         .unwrap();
     let sb = b.run(&mut at, 0.2, |_| {}).unwrap();
-    assert_eq!(a.state(), b.state(), "clipped command must equal the limit exactly");
+    assert_eq!(
+        a.state(),
+        b.state(),
+        "clipped command must equal the limit exactly"
+    );
     assert_eq!(seen.len(), 200);
     for (commanded, applied) in &seen {
         assert_eq!(commanded, &vec![50.0, -100.0]);

@@ -28,15 +28,25 @@ fn joint_accelerations_match_the_articulated_body_algorithm() {
         };
         let model = random_model(spec, seed);
         let tool = model.frame_index("tool").unwrap();
-        let plant = Plant::new(model.clone(), Environment::new(), tool, ToolShape::point(), vec![])
-            .unwrap();
+        let plant = Plant::new(
+            model.clone(),
+            Environment::new(),
+            tool,
+            ToolShape::point(),
+            vec![],
+        )
+        .unwrap();
         let mut ws = plant.workspace();
         let mut data = Data::new(&model);
         let mut r = rng(seed);
         for _ in 0..5 {
             let (q, qd, current) = random_state(&model, &mut r);
             let v: Vec<f64> = current.iter().map(|c| 3.0 * c).collect();
-            let state = PlantState { q: q.clone(), qd: qd.clone(), current: current.clone() };
+            let state = PlantState {
+                q: q.clone(),
+                qd: qd.clone(),
+                current: current.clone(),
+            };
             let dz = plant.derivative(&mut ws, 0.0, &state, &v).unwrap();
             let tau: Vec<f64> = (0..n)
                 .map(|i| {
@@ -55,9 +65,9 @@ fn joint_accelerations_match_the_articulated_body_algorithm() {
                     qdd[i]
                 );
                 let d = &model.drives()[i];
-                let di = (v[i] - d.resistance * current[i]
-                    - d.back_emf_constant / d.gear_ratio * qd[i])
-                    / d.inductance;
+                let di =
+                    (v[i] - d.resistance * current[i] - d.back_emf_constant / d.gear_ratio * qd[i])
+                        / d.inductance;
                 assert!((dz.current_rate[i] - di).abs() < 1e-12 * (1.0 + di.abs()));
                 assert_eq!(dz.qd[i], qd[i]);
             }
@@ -69,7 +79,10 @@ fn joint_accelerations_match_the_articulated_body_algorithm() {
 /// put the tool anywhere.
 fn gantry() -> mrimp_dynamics::Model {
     let mut b = ModelBuilder::new("gantry", "base");
-    for (i, axis) in [Vector3::x(), Vector3::y(), Vector3::z()].into_iter().enumerate() {
+    for (i, axis) in [Vector3::x(), Vector3::y(), Vector3::z()]
+        .into_iter()
+        .enumerate()
+    {
         b.add_joint(
             Joint {
                 name: format!("p{i}"),
@@ -117,7 +130,10 @@ fn contact_evaluation_equals_the_environment_query_everywhere() {
         .unwrap(),
         law,
     );
-    env.push(EnvShape::ball(0.15, Point3::new(0.1, -0.3, -0.2)).unwrap(), law);
+    env.push(
+        EnvShape::ball(0.15, Point3::new(0.1, -0.3, -0.2)).unwrap(),
+        law,
+    );
     env.push(
         EnvShape::capsule(
             0.2,

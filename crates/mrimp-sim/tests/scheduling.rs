@@ -33,7 +33,9 @@ fn controller_runs_once_per_period_and_plant_takes_k_substeps() {
         let mut sim = Simulator::new(plant, PlantState::at_rest(q0), k).unwrap();
         let mut controller = FnController::new(2, 1e-3, alternating);
         let mut record_times = Vec::new();
-        let summary = sim.run(&mut controller, 0.1, |r| record_times.push(r.time)).unwrap();
+        let summary = sim
+            .run(&mut controller, 0.1, |r| record_times.push(r.time))
+            .unwrap();
         assert_eq!(controller.calls, 100);
         let expected: Vec<f64> = (0..100).map(|i| i as f64 * 1e-3).collect();
         assert_eq!(controller.times, expected);
@@ -74,7 +76,10 @@ fn substeps_converge_to_the_same_zero_order_hold_trajectory() {
         assert!(pair[0] / pair[1] > 12.0, "errors {errors:?}");
     }
     assert!(errors[4] < 1e-5, "errors {errors:?}");
-    assert!(fine.current.iter().any(|i| i.abs() > 1.0), "currents must be exercised");
+    assert!(
+        fine.current.iter().any(|i| i.abs() > 1.0),
+        "currents must be exercised"
+    );
 }
 
 /// The pre-run check: the paper's arm at 10 kHz with one substep has no warning (h·R/L = 0.16);
@@ -90,14 +95,23 @@ fn substep_check_flags_coarse_substeps_for_the_drives() {
         assert!((rate - 1600.0).abs() < 0.05 * 1600.0, "drive rate {rate}");
     }
     let mut sim = Simulator::new(plant, PlantState::at_rest(q0.clone()), 1).unwrap();
-    assert!(sim.preflight(&constant(vec![0.0; 2], 1e-4)).unwrap().is_empty());
+    assert!(sim
+        .preflight(&constant(vec![0.0; 2], 1e-4))
+        .unwrap()
+        .is_empty());
 
     let (plant, _) = paper_plant(Environment::new());
     let mut sim = Simulator::new(plant, PlantState::at_rest(q0.clone()), 1).unwrap();
     let warnings = sim.preflight(&constant(vec![0.0; 2], 1e-3)).unwrap();
     assert_eq!(warnings.len(), 2);
     for w in &warnings {
-        let StepWarning::Drive { h_rate, unstable, electrical_time_constant, .. } = w else {
+        let StepWarning::Drive {
+            h_rate,
+            unstable,
+            electrical_time_constant,
+            ..
+        } = w
+        else {
             panic!("{w}");
         };
         assert!((h_rate - 1.57).abs() < 0.05 && !unstable, "{w}");
@@ -109,11 +123,16 @@ fn substep_check_flags_coarse_substeps_for_the_drives() {
     let mut sim = Simulator::new(plant, PlantState::at_rest(q0), 1).unwrap();
     let mut coarse = constant(vec![0.0; 2], 5e-3);
     let warnings = sim.preflight(&coarse).unwrap();
-    assert!(warnings.iter().all(|w| matches!(w, StepWarning::Drive { unstable: true, .. })));
+    assert!(warnings
+        .iter()
+        .all(|w| matches!(w, StepWarning::Drive { unstable: true, .. })));
     assert!(warnings[0].to_string().contains("stability limit"));
     let err = sim.run(&mut coarse, 2.0, |_| {}).unwrap_err();
     assert!(
-        matches!(err, SimError::CurrentRunaway { .. } | SimError::NonFinite { .. }),
+        matches!(
+            err,
+            SimError::CurrentRunaway { .. } | SimError::NonFinite { .. }
+        ),
         "{err}"
     );
 }
@@ -139,7 +158,13 @@ fn substep_check_flags_a_stiff_wall() {
     let mut controller = constant(vec![0.0; 2], 1e-4);
     let summary = sim.run(&mut controller, 1e-3, |_| {}).unwrap();
     assert_eq!(summary.warnings.len(), 1);
-    let StepWarning::Contact { unstable, shape, stiffness, .. } = &summary.warnings[0] else {
+    let StepWarning::Contact {
+        unstable,
+        shape,
+        stiffness,
+        ..
+    } = &summary.warnings[0]
+    else {
         panic!("{}", summary.warnings[0]);
     };
     assert!(*unstable && *shape == 0 && *stiffness == 1e10);
@@ -200,15 +225,24 @@ fn records_events_and_summary_of_a_wall_contact() {
         .unwrap();
     let t_first = first_contact_record.expect("the tool reaches the wall");
     let onset = summary.contact_onset_time.unwrap();
-    assert!(onset > t_first - 1e-3 - 1e-12 && onset <= t_first + 1e-12, "{onset} vs {t_first}");
+    assert!(
+        onset > t_first - 1e-3 - 1e-12 && onset <= t_first + 1e-12,
+        "{onset} vs {t_first}"
+    );
     let h = 1e-3 / k as f64;
     assert!(((onset / h).round() * h - onset).abs() < 1e-12);
     assert_eq!(summary.contact_events[0].kind, ContactEventKind::Onset);
     assert_eq!(summary.contact_events[0].time, onset);
     // Events after the last record are reported by the final evaluation only.
     assert!(summary.contact_events.starts_with(&events));
-    assert!(summary.peak_contact_force >= max_force && summary.peak_contact_force < 1.5 * max_force);
-    assert!(summary.peak_contact_force > 50.0, "peak {}", summary.peak_contact_force);
+    assert!(
+        summary.peak_contact_force >= max_force && summary.peak_contact_force < 1.5 * max_force
+    );
+    assert!(
+        summary.peak_contact_force > 50.0,
+        "peak {}",
+        summary.peak_contact_force
+    );
     for j in 0..2 {
         assert!(summary.min_current[j] <= i_min[j] && summary.max_current[j] >= i_max[j]);
     }

@@ -76,12 +76,24 @@ fn breakdown() {
     let n = 400_000;
     let t = Instant::now();
     for _ in 0..n {
-        black_box(forward_dynamics(&model, &mut data, black_box(&q), &qd, &tau));
+        black_box(forward_dynamics(
+            &model,
+            &mut data,
+            black_box(&q),
+            &qd,
+            &tau,
+        ));
     }
     println!("aba: {:.0} ns", t.elapsed().as_secs_f64() * 1e9 / n as f64);
     let t = Instant::now();
     for _ in 0..n {
-        black_box(mrimp_dynamics::rnea::rnea(&model, &mut data, black_box(&q), &qd, &[0.0, 0.0]));
+        black_box(mrimp_dynamics::rnea::rnea(
+            &model,
+            &mut data,
+            black_box(&q),
+            &qd,
+            &[0.0, 0.0],
+        ));
     }
     println!("rnea: {:.0} ns", t.elapsed().as_secs_f64() * 1e9 / n as f64);
     let t = Instant::now();
@@ -89,7 +101,10 @@ fn breakdown() {
         mrimp_dynamics::crba::mass_matrix_from_kinematics(&model, &mut data);
         black_box(&data.mass_matrix);
     }
-    println!("crba from kinematics: {:.0} ns", t.elapsed().as_secs_f64() * 1e9 / n as f64);
+    println!(
+        "crba from kinematics: {:.0} ns",
+        t.elapsed().as_secs_f64() * 1e9 / n as f64
+    );
     let t = Instant::now();
     for _ in 0..n {
         forward_kinematics(&model, &mut data, black_box(&q));
@@ -105,16 +120,27 @@ fn breakdown() {
     let pose = Isometry3::translation(1.2, 1.3, 0.0);
     let t = Instant::now();
     for _ in 0..n {
-        black_box(env.wrench(&tool, black_box(&pose), &Vector3::zeros()).unwrap());
+        black_box(
+            env.wrench(&tool, black_box(&pose), &Vector3::zeros())
+                .unwrap(),
+        );
     }
-    println!("wrench: {:.0} ns", t.elapsed().as_secs_f64() * 1e9 / n as f64);
+    println!(
+        "wrench: {:.0} ns",
+        t.elapsed().as_secs_f64() * 1e9 / n as f64
+    );
     let plant = Plant::new(model.clone(), paper_wall(), ee, tool, vec![]).unwrap();
     let mut ws = plant.workspace();
     let z = [q[0], q[1], 0.1, 0.2, 1.0, 2.0];
     let mut dz = [0.0; 6];
     let t = Instant::now();
     for _ in 0..n {
-        plant.derivative_into(&mut ws, 0.1, black_box(&z), &[1.0, 2.0], &mut dz).unwrap();
+        plant
+            .derivative_into(&mut ws, 0.1, black_box(&z), &[1.0, 2.0], &mut dz)
+            .unwrap();
     }
-    println!("derivative: {:.0} ns", t.elapsed().as_secs_f64() * 1e9 / n as f64);
+    println!(
+        "derivative: {:.0} ns",
+        t.elapsed().as_secs_f64() * 1e9 / n as f64
+    );
 }

@@ -56,7 +56,10 @@ pub fn two_link_with(drive: Drive, gravity: Vector3<f64>, elbow_limits: JointLim
         joint("shoulder", "link1", None, 0.0, JointLimits::UNLIMITED),
         link(M1, I1),
     );
-    b.add_joint(joint("elbow", "link2", Some(0), L1, elbow_limits), link(M2, I2));
+    b.add_joint(
+        joint("elbow", "link2", Some(0), L1, elbow_limits),
+        link(M2, I2),
+    );
     b.add_frame(Frame {
         name: "ee".into(),
         body: Some(1),
@@ -87,6 +90,11 @@ pub fn paper_wall() -> Environment {
 /// One revolute joint about z carrying a body of inertia `izz` about the axis, no gravity.
 /// Tool frame "ee" 1 m out along the body's x.
 pub fn one_link(drive: Drive, izz: f64) -> Model {
+    one_link_with_joint(drive, izz, 0.0, 0.0)
+}
+
+/// [`one_link`] with URDF joint `damping` and Coulomb `friction`.
+pub fn one_link_with_joint(drive: Drive, izz: f64, damping: f64, friction: f64) -> Model {
     let mut b = ModelBuilder::new("one_link", "base");
     b.add_joint(
         Joint {
@@ -97,8 +105,8 @@ pub fn one_link(drive: Drive, izz: f64) -> Model {
             parent: None,
             placement: Transform::IDENTITY,
             limits: JointLimits::UNLIMITED,
-            damping: 0.0,
-            friction: 0.0,
+            damping,
+            friction,
         },
         Inertia::from_com(
             2.0,
