@@ -43,7 +43,11 @@ impl Record {
     /// Columns whose names start with `prefix[` (a vector signal), in index order.
     pub fn vector_columns(&self, prefix: &str) -> Vec<String> {
         let head = format!("{prefix}[");
-        self.columns.iter().filter(|c| c.starts_with(&head)).cloned().collect()
+        self.columns
+            .iter()
+            .filter(|c| c.starts_with(&head))
+            .cloned()
+            .collect()
     }
 
     /// Writes the table as CSV with a header `name [unit]`.
@@ -52,7 +56,13 @@ impl Record {
             .columns
             .iter()
             .zip(&self.units)
-            .map(|(c, u)| if u.is_empty() { c.clone() } else { format!("{c} [{u}]") })
+            .map(|(c, u)| {
+                if u.is_empty() {
+                    c.clone()
+                } else {
+                    format!("{c} [{u}]")
+                }
+            })
             .collect();
         writeln!(out, "{}", header.join(","))?;
         let w = self.width();

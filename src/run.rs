@@ -90,7 +90,11 @@ fn columns(model: &Model, signals: &mrimp_control::Signals) -> Vec<(String, Stri
     let n = model.nv();
     let mut cols = vec![("t".to_string(), "s".to_string())];
     let joint_unit = |i: usize, rot: &str, lin: &str| {
-        if model.joint(i).kind == mrimp_dynamics::JointKind::Revolute { rot.to_string() } else { lin.to_string() }
+        if model.joint(i).kind == mrimp_dynamics::JointKind::Revolute {
+            rot.to_string()
+        } else {
+            lin.to_string()
+        }
     };
     for i in 0..n {
         cols.push((format!("q[{i}]"), joint_unit(i, "rad", "m")));
@@ -119,17 +123,34 @@ fn columns(model: &Model, signals: &mrimp_control::Signals) -> Vec<(String, Stri
 /// Runs `scenario` on `robot` (which must carry drives). `progress` is called now and then with
 /// the fraction done. Setup problems are errors; a run that fails midway returns its partial
 /// result with `status.finished == false`.
-pub fn execute(scenario: &ScenarioFile, robot: &Model, mut progress: impl FnMut(f64)) -> Result<RunResult, RunError> {
+pub fn execute(
+    scenario: &ScenarioFile,
+    robot: &Model,
+    mut progress: impl FnMut(f64),
+) -> Result<RunResult, RunError> {
     let started = Instant::now();
-    let RunSetup { model, environment, tool_frame, tool, disturbances, q0, controller } =
-        setup::build(scenario, robot).map_err(RunError::Setup)?;
+    let RunSetup {
+        model,
+        environment,
+        tool_frame,
+        tool,
+        disturbances,
+        q0,
+        controller,
+    } = setup::build(scenario, robot).map_err(RunError::Setup)?;
     let n = model.nv();
-    let mut ctrl = ImpedanceController::new(model.clone(), controller).map_err(|e| RunError::Build(format!("controller: {e}")))?;
+    let mut ctrl = ImpedanceController::new(model.clone(), controller)
+        .map_err(|e| RunError::Build(format!("controller: {e}")))?;
     let initial_estimates = ctrl.parameter_estimates().as_slice().to_vec();
     let plant = Plant::new(model.clone(), environment, tool_frame, tool, disturbances)
         .map_err(|e| RunError::Build(e.to_string()))?;
-    let initial = PlantState { q: q0, qd: vec![0.0; n], current: vec![0.0; n] };
-    let mut sim = Simulator::new(plant, initial, scenario.substeps).map_err(|e| RunError::Build(e.to_string()))?;
+    let initial = PlantState {
+        q: q0,
+        qd: vec![0.0; n],
+        current: vec![0.0; n],
+    };
+    let mut sim = Simulator::new(plant, initial, scenario.substeps)
+        .map_err(|e| RunError::Build(e.to_string()))?;
 
     let period = scenario.control_period;
     let decimation = (scenario.record_period / period).round().max(1.0) as u64;
@@ -171,7 +192,11 @@ pub fn execute(scenario: &ScenarioFile, robot: &Model, mut progress: impl FnMut(
     progress(1.0);
     let s = sim.summary();
     let status = match &outcome {
-        Ok(_) => Status { finished: true, stopped_because: None, last_good_time_s: s.simulated_time },
+        Ok(_) => Status {
+            finished: true,
+            stopped_because: None,
+            last_good_time_s: s.simulated_time,
+        },
         Err(e) => Status {
             finished: false,
             stopped_because: Some(e.to_string()),
@@ -181,15 +206,27 @@ pub fn execute(scenario: &ScenarioFile, robot: &Model, mut progress: impl FnMut(
     let xm0 = ctrl.signals().index("x_m[0]");
     let xd0 = ctrl.signals().index("x_d[0]");
     let final_dev = match (xm0, xd0) {
-        (Some(xm), Some(xd)) => (0..m).map(|k| ctrl.signals().values()[xd + k] - ctrl.signals().values()[xm + k]).collect(),
+        (Some(xm), Some(xd)) => (0..m)
+            .map(|k| ctrl.signals().values()[xd + k] - ctrl.signals().values()[xm + k])
+            .collect(),
         _ => vec![],
     };
-    let final_force = s.final_contact_force.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let final_force = s
+        .final_contact_force
+        .iter()
+        .map(|x| x * x)
+        .sum::<f64>()
+        .sqrt();
     let summary = Summary {
         scenario: scenario.name.clone(),
         robot: model.name().to_string(),
         joints: model.joint_names().map(str::to_string).collect(),
-        task_axes: scenario.task.axes.iter().map(|a| format!("{a:?}").to_lowercase()).collect(),
+        task_axes: scenario
+            .task
+            .axes
+            .iter()
+            .map(|a| format!("{a:?}").to_lowercase())
+            .collect(),
         status,
         contact_onset_s: s.contact_onset_time,
         peak_contact_force_n: s.peak_contact_force,
@@ -199,8 +236,17 @@ pub fn execute(scenario: &ScenarioFile, robot: &Model, mut progress: impl FnMut(
         final_xd_minus_xm_m: final_dev,
         max_abs_voltage_v: s.max_abs_applied_voltage.clone(),
         time_at_voltage_limit_s: s.time_at_voltage_limit.clone(),
-        max_abs_current_a: s.min_current.iter().zip(&s.max_current).map(|(a, b)| a.abs().max(b.abs())).collect(),
-        contact_events: s.contact_events.iter().map(|e| (format!("{:?}", e.kind).to_lowercase(), e.time)).collect(),
+        max_abs_current_a: s
+            .min_current
+            .iter()
+            .zip(&s.max_current)
+            .map(|(a, b)| a.abs().max(b.abs()))
+            .collect(),
+        contact_events: s
+            .contact_events
+            .iter()
+            .map(|e| (format!("{:?}", e.kind).to_lowercase(), e.time))
+            .collect(),
         adapted_parameters: ctrl.parameter_names().to_vec(),
         initial_parameter_estimates: initial_estimates,
         final_parameter_estimates: ctrl.parameter_estimates().as_slice().to_vec(),
@@ -213,5 +259,10 @@ pub fn execute(scenario: &ScenarioFile, robot: &Model, mut progress: impl FnMut(
         wall_time_s: started.elapsed().as_secs_f64(),
         warnings: s.warnings.iter().map(|w| w.to_string()).collect(),
     };
-    Ok(RunResult { summary, record, model, tool_frame })
+    Ok(RunResult {
+        summary,
+        record,
+        model,
+        tool_frame,
+    })
 }

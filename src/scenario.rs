@@ -21,7 +21,13 @@ impl fmt::Display for ScenarioError {
         if self.field.is_empty() {
             write!(f, "{}: {}", self.file.display(), self.message)
         } else {
-            write!(f, "{}: {}: {}", self.file.display(), self.field, self.message)
+            write!(
+                f,
+                "{}: {}: {}",
+                self.file.display(),
+                self.field,
+                self.message
+            )
         }
     }
 }
@@ -114,9 +120,18 @@ pub struct InitialFile {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum TrajectoryFile {
-    Constant { value: f64 },
-    CosineBlend { from: f64, to: f64, start: f64, duration: f64 },
-    Linear { knots: Vec<[f64; 2]> },
+    Constant {
+        value: f64,
+    },
+    CosineBlend {
+        from: f64,
+        to: f64,
+        start: f64,
+        duration: f64,
+    },
+    Linear {
+        knots: Vec<[f64; 2]>,
+    },
     Sine {
         #[serde(default)]
         offset: f64,
@@ -174,7 +189,9 @@ pub enum ShapeFile {
 pub enum ToolFile {
     #[default]
     Point,
-    Ball { radius: f64 },
+    Ball {
+        radius: f64,
+    },
 }
 
 /// φ(t) of one joint (V), entering eq. (3) with its printed sign.
@@ -182,7 +199,10 @@ pub enum ToolFile {
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum DisturbanceFile {
     None,
-    Step { amplitude: f64, start: f64 },
+    Step {
+        amplitude: f64,
+        start: f64,
+    },
     Sine {
         amplitude: f64,
         frequency_hz: f64,
@@ -320,8 +340,8 @@ pub fn load(path: &Path) -> Result<ScenarioFile, ScenarioError> {
 
 /// Parses and validates scenario text; `path` names it in errors.
 pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile, ScenarioError> {
-    let file: ScenarioFile =
-        mrimp_urdf::yaml::from_str(text, &path.display().to_string()).map_err(|e| ScenarioError {
+    let file: ScenarioFile = mrimp_urdf::yaml::from_str(text, &path.display().to_string())
+        .map_err(|e| ScenarioError {
             file: path.to_path_buf(),
             field: String::new(),
             message: e.message,
@@ -337,7 +357,12 @@ pub fn parse(text: &str, path: &Path) -> Result<ScenarioFile, ScenarioError> {
 /// A copy of `base` with the number at `parameter` (a dotted path with `[k]` indices into the
 /// scenario's fields, e.g. `environment[0].half_space.stiffness`) set to `value` and the sweep
 /// block removed, validated again.
-pub fn with_sweep_value(base: &ScenarioFile, path: &Path, parameter: &str, value: f64) -> Result<ScenarioFile, ScenarioError> {
+pub fn with_sweep_value(
+    base: &ScenarioFile,
+    path: &Path,
+    parameter: &str,
+    value: f64,
+) -> Result<ScenarioFile, ScenarioError> {
     let err = |field: &str, message: String| ScenarioError {
         file: path.to_path_buf(),
         field: field.to_string(),
@@ -347,10 +372,17 @@ pub fn with_sweep_value(base: &ScenarioFile, path: &Path, parameter: &str, value
     if let Some(obj) = tree.as_object_mut() {
         obj.remove("sweep");
     }
-    let slot = lookup_mut(&mut tree, parameter)
-        .ok_or_else(|| err("sweep.parameter", format!("'{parameter}' is not a field of this scenario")))?;
+    let slot = lookup_mut(&mut tree, parameter).ok_or_else(|| {
+        err(
+            "sweep.parameter",
+            format!("'{parameter}' is not a field of this scenario"),
+        )
+    })?;
     if !slot.is_number() {
-        return Err(err("sweep.parameter", format!("'{parameter}' is not a number")));
+        return Err(err(
+            "sweep.parameter",
+            format!("'{parameter}' is not a number"),
+        ));
     }
     // integer fields (substeps, seeds) take integral values as integers
     *slot = if (slot.is_u64() || slot.is_i64()) && value.fract() == 0.0 && value.abs() < 9.0e15 {
@@ -358,13 +390,17 @@ pub fn with_sweep_value(base: &ScenarioFile, path: &Path, parameter: &str, value
     } else {
         serde_json::json!(value)
     };
-    let file: ScenarioFile = serde_json::from_value(tree).map_err(|e| err("sweep.parameter", e.to_string()))?;
+    let file: ScenarioFile =
+        serde_json::from_value(tree).map_err(|e| err("sweep.parameter", e.to_string()))?;
     validate(&file).map_err(|(f, m)| err(&f, m))?;
     Ok(file)
 }
 
 /// Follows `a.b[2].c` into a JSON tree.
-fn lookup_mut<'a>(tree: &'a mut serde_json::Value, path: &str) -> Option<&'a mut serde_json::Value> {
+fn lookup_mut<'a>(
+    tree: &'a mut serde_json::Value,
+    path: &str,
+) -> Option<&'a mut serde_json::Value> {
     let mut node = tree;
     for part in path.split('.') {
         let (key, indices) = match part.find('[') {
@@ -393,16 +429,28 @@ fn check(ok: bool, field: &str, message: impl Into<String>) -> Result<(), Invali
 }
 
 fn positive(field: &str, x: f64) -> Result<(), Invalid> {
-    check(x.is_finite() && x > 0.0, field, format!("must be positive and finite, got {x}"))
+    check(
+        x.is_finite() && x > 0.0,
+        field,
+        format!("must be positive and finite, got {x}"),
+    )
 }
 
 fn non_negative(field: &str, x: f64) -> Result<(), Invalid> {
-    check(x.is_finite() && x >= 0.0, field, format!("must be ≥ 0 and finite, got {x}"))
+    check(
+        x.is_finite() && x >= 0.0,
+        field,
+        format!("must be ≥ 0 and finite, got {x}"),
+    )
 }
 
 fn finite(field: &str, xs: &[f64]) -> Result<(), Invalid> {
     for (k, x) in xs.iter().enumerate() {
-        check(x.is_finite(), &format!("{field}[{k}]"), format!("must be finite, got {x}"))?;
+        check(
+            x.is_finite(),
+            &format!("{field}[{k}]"),
+            format!("must be finite, got {x}"),
+        )?;
     }
     Ok(())
 }
@@ -417,7 +465,9 @@ fn multiple_of(a: f64, b: f64) -> bool {
 pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
     check(!f.name.trim().is_empty(), "name", "must not be empty")?;
     check(
-        f.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)),
+        f.name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)),
         "name",
         "may contain only letters, digits, '-', '_' and '.' (it names the output directory)",
     )?;
@@ -428,7 +478,10 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
     check(
         multiple_of(f.record_period, f.control_period),
         "record_period",
-        format!("{} s is not a multiple of control_period {} s", f.record_period, f.control_period),
+        format!(
+            "{} s is not a multiple of control_period {} s",
+            f.record_period, f.control_period
+        ),
     )?;
     check(
         f.duration / f.control_period <= 1e9,
@@ -441,7 +494,11 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
     let m = f.task.axes.len();
     check(m >= 1, "task.axes", "needs at least one axis")?;
     for (i, a) in f.task.axes.iter().enumerate() {
-        check(!f.task.axes[..i].contains(a), &format!("task.axes[{i}]"), "is repeated")?;
+        check(
+            !f.task.axes[..i].contains(a),
+            &format!("task.axes[{i}]"),
+            "is repeated",
+        )?;
     }
     check(
         f.trajectory.len() == m,
@@ -452,29 +509,60 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
         (Some(q), None) => finite("initial.joint_positions", q)?,
         (None, Some(x)) => {
             finite("initial.tool_position", x)?;
-            check(x.len() == m, "initial.tool_position", format!("has {} entries for {m} task axes", x.len()))?;
+            check(
+                x.len() == m,
+                "initial.tool_position",
+                format!("has {} entries for {m} task axes", x.len()),
+            )?;
         }
-        (Some(_), Some(_)) => return Err(("initial".into(), "give joint_positions or tool_position, not both".into())),
-        (None, None) => return Err(("initial".into(), "needs joint_positions or tool_position".into())),
+        (Some(_), Some(_)) => {
+            return Err((
+                "initial".into(),
+                "give joint_positions or tool_position, not both".into(),
+            ))
+        }
+        (None, None) => {
+            return Err((
+                "initial".into(),
+                "needs joint_positions or tool_position".into(),
+            ))
+        }
     }
     if let Some(seed) = &f.initial.ik_seed {
         finite("initial.ik_seed", seed)?;
     }
     for (k, t) in f.trajectory.iter().enumerate() {
         let field = format!("trajectory[{k}]");
-        crate::setup::trajectory(t).validate().map_err(|e| (field.clone(), e))?;
+        crate::setup::trajectory(t)
+            .validate()
+            .map_err(|e| (field.clone(), e))?;
     }
     for (k, s) in f.environment.iter().enumerate() {
         let field = format!("environment[{k}]");
         let (stiffness, damping) = match s {
-            ShapeFile::HalfSpace { point, normal, stiffness, damping } => {
+            ShapeFile::HalfSpace {
+                point,
+                normal,
+                stiffness,
+                damping,
+            } => {
                 finite(&format!("{field}.half_space.point"), point)?;
                 finite(&format!("{field}.half_space.normal"), normal)?;
                 let norm = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
-                check(norm > 1e-12, &format!("{field}.half_space.normal"), "must not be zero")?;
+                check(
+                    norm > 1e-12,
+                    &format!("{field}.half_space.normal"),
+                    "must not be zero",
+                )?;
                 (*stiffness, *damping)
             }
-            ShapeFile::Box { center, half_extents, rpy, stiffness, damping } => {
+            ShapeFile::Box {
+                center,
+                half_extents,
+                rpy,
+                stiffness,
+                damping,
+            } => {
                 finite(&format!("{field}.box.center"), center)?;
                 finite(&format!("{field}.box.rpy"), rpy)?;
                 for (i, h) in half_extents.iter().enumerate() {
@@ -482,12 +570,24 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
                 }
                 (*stiffness, *damping)
             }
-            ShapeFile::Ball { center, radius, stiffness, damping } => {
+            ShapeFile::Ball {
+                center,
+                radius,
+                stiffness,
+                damping,
+            } => {
                 finite(&format!("{field}.ball.center"), center)?;
                 positive(&format!("{field}.ball.radius"), *radius)?;
                 (*stiffness, *damping)
             }
-            ShapeFile::Capsule { center, rpy, half_height, radius, stiffness, damping } => {
+            ShapeFile::Capsule {
+                center,
+                rpy,
+                half_height,
+                radius,
+                stiffness,
+                damping,
+            } => {
                 finite(&format!("{field}.capsule.center"), center)?;
                 finite(&format!("{field}.capsule.rpy"), rpy)?;
                 non_negative(&format!("{field}.capsule.half_height"), *half_height)?;
@@ -508,15 +608,28 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
             DisturbanceFile::Step { amplitude, start } => {
                 finite(&field, &[*amplitude, *start])?;
             }
-            DisturbanceFile::Sine { amplitude, frequency_hz, phase, start } => {
+            DisturbanceFile::Sine {
+                amplitude,
+                frequency_hz,
+                phase,
+                start,
+            } => {
                 finite(&field, &[*amplitude, *phase, *start])?;
                 non_negative(&format!("{field}.sine.frequency_hz"), *frequency_hz)?;
             }
         }
     }
     let c = &f.controller;
-    for (name, v) in [("mass", &c.impedance.mass), ("damping", &c.impedance.damping), ("stiffness", &c.impedance.stiffness)] {
-        check(v.len() == m, &format!("controller.impedance.{name}"), format!("has {} entries for {m} task axes", v.len()))?;
+    for (name, v) in [
+        ("mass", &c.impedance.mass),
+        ("damping", &c.impedance.damping),
+        ("stiffness", &c.impedance.stiffness),
+    ] {
+        check(
+            v.len() == m,
+            &format!("controller.impedance.{name}"),
+            format!("has {} entries for {m} task axes", v.len()),
+        )?;
     }
     for (k, x) in c.impedance.mass.iter().enumerate() {
         positive(&format!("controller.impedance.mass[{k}]"), *x)?;
@@ -528,7 +641,11 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
         non_negative(&format!("controller.impedance.stiffness[{k}]"), *x)?;
     }
     for (name, v) in [("k1", &c.k1), ("k2", &c.k2)] {
-        check(v.len() == m, &format!("controller.{name}"), format!("has {} entries for {m} task axes", v.len()))?;
+        check(
+            v.len() == m,
+            &format!("controller.{name}"),
+            format!("has {} entries for {m} task axes", v.len()),
+        )?;
         for (k, x) in v.iter().enumerate() {
             positive(&format!("controller.{name}[{k}]"), *x)?;
         }
@@ -543,12 +660,22 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
     check(
         multiple_of(c.epsilon, f.control_period),
         "controller.epsilon",
-        format!("{} s is not a multiple of control_period {} s", c.epsilon, f.control_period),
+        format!(
+            "{} s is not a multiple of control_period {} s",
+            c.epsilon, f.control_period
+        ),
     )?;
     non_negative("controller.gamma_f", c.gamma_f)?;
     positive("controller.sigma_f", c.sigma_f)?;
-    positive("controller.initial_parameter_scale", c.initial_parameter_scale)?;
-    check(c.parameters.samples >= 4, "controller.parameters.samples", "must be ≥ 4")?;
+    positive(
+        "controller.initial_parameter_scale",
+        c.initial_parameter_scale,
+    )?;
+    check(
+        c.parameters.samples >= 4,
+        "controller.parameters.samples",
+        "must be ≥ 4",
+    )?;
     non_negative("controller.jacobian_damping", c.jacobian_damping)?;
     non_negative("controller.leakage.parameters", c.leakage.parameters)?;
     non_negative("controller.leakage.fuzzy", c.leakage.fuzzy)?;
@@ -585,43 +712,74 @@ mod tests {
     #[test]
     fn unknown_fields_are_errors_naming_the_field() {
         let text = wall_text().replace("gamma_eta: 0.1", "gamma_eta: 0.1\n  gamma_etta: 0.1");
-        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
+        let e = parse(&text, Path::new("wall.yaml"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
         assert!(e.contains("gamma_etta"), "{e}");
     }
 
     #[test]
     fn wrong_sizes_name_the_field() {
         let text = wall_text().replace("k1: [125.0, 125.0]", "k1: [125.0, 125.0, 1.0]");
-        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
-        assert!(e.contains("controller.k1") && e.contains("3 entries"), "{e}");
+        let e = parse(&text, Path::new("wall.yaml"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            e.contains("controller.k1") && e.contains("3 entries"),
+            "{e}"
+        );
     }
 
     #[test]
     fn out_of_range_values_name_the_field() {
         let text = wall_text().replace("sigma_f: 0.55", "sigma_f: -0.55");
-        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
+        let e = parse(&text, Path::new("wall.yaml"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
         assert!(e.contains("controller.sigma_f"), "{e}");
         let text = wall_text().replace("epsilon: 1.0e-3", "epsilon: 1.5e-4");
-        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
-        assert!(e.contains("controller.epsilon") && e.contains("multiple"), "{e}");
+        let e = parse(&text, Path::new("wall.yaml"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            e.contains("controller.epsilon") && e.contains("multiple"),
+            "{e}"
+        );
     }
 
     #[test]
     fn missing_fields_are_errors() {
         let text = wall_text().replace("  gamma_f: 0.8\n", "");
-        let e = parse(&text, Path::new("wall.yaml")).err().map(|e| e.to_string()).unwrap_or_default();
+        let e = parse(&text, Path::new("wall.yaml"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
         assert!(e.contains("gamma_f"), "{e}");
     }
 
     #[test]
     fn sweep_values_replace_the_field() {
         let base = parse(&wall_text(), Path::new("wall.yaml")).expect("wall parses");
-        let f = with_sweep_value(&base, Path::new("wall.yaml"), "environment[0].half_space.stiffness", 2.0e4);
+        let f = with_sweep_value(
+            &base,
+            Path::new("wall.yaml"),
+            "environment[0].half_space.stiffness",
+            2.0e4,
+        );
         match f.map(|f| f.environment[0].clone()) {
             Ok(ShapeFile::HalfSpace { stiffness, .. }) => assert_eq!(stiffness, 2.0e4),
             other => panic!("{other:?}"),
         }
-        let bad = with_sweep_value(&base, Path::new("wall.yaml"), "environment[3].stiffness", 1.0);
+        let bad = with_sweep_value(
+            &base,
+            Path::new("wall.yaml"),
+            "environment[3].stiffness",
+            1.0,
+        );
         assert!(bad.err().map(|e| e.field) == Some("sweep.parameter".into()));
     }
 }

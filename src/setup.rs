@@ -55,7 +55,12 @@ pub struct RunSetup {
 pub fn trajectory(t: &TrajectoryFile) -> AxisTrajectory {
     match t {
         TrajectoryFile::Constant { value } => AxisTrajectory::Constant { value: *value },
-        TrajectoryFile::CosineBlend { from, to, start, duration } => AxisTrajectory::CosineBlend {
+        TrajectoryFile::CosineBlend {
+            from,
+            to,
+            start,
+            duration,
+        } => AxisTrajectory::CosineBlend {
             from: *from,
             to: *to,
             start: *start,
@@ -64,7 +69,12 @@ pub fn trajectory(t: &TrajectoryFile) -> AxisTrajectory {
         TrajectoryFile::Linear { knots } => AxisTrajectory::Linear {
             knots: knots.iter().map(|k| (k[0], k[1])).collect(),
         },
-        TrajectoryFile::Sine { offset, amplitude, frequency_hz, phase } => AxisTrajectory::Sine {
+        TrajectoryFile::Sine {
+            offset,
+            amplitude,
+            frequency_hz,
+            phase,
+        } => AxisTrajectory::Sine {
             offset: *offset,
             amplitude: *amplitude,
             frequency_hz: *frequency_hz,
@@ -87,20 +97,45 @@ pub fn environment(f: &ScenarioFile) -> Result<Environment, SetupError> {
     for (k, s) in f.environment.iter().enumerate() {
         let field = format!("environment[{k}]");
         let (shape, stiffness, damping) = match s {
-            ShapeFile::HalfSpace { point, normal, stiffness, damping } => (
+            ShapeFile::HalfSpace {
+                point,
+                normal,
+                stiffness,
+                damping,
+            } => (
                 EnvShape::half_space(Point3::from(*point), Vector3::from(*normal)),
                 *stiffness,
                 *damping,
             ),
-            ShapeFile::Box { center, half_extents, rpy, stiffness, damping } => (
+            ShapeFile::Box {
+                center,
+                half_extents,
+                rpy,
+                stiffness,
+                damping,
+            } => (
                 EnvShape::cuboid(Vector3::from(*half_extents), pose(center, rpy)),
                 *stiffness,
                 *damping,
             ),
-            ShapeFile::Ball { center, radius, stiffness, damping } => {
-                (EnvShape::ball(*radius, Point3::from(*center)), *stiffness, *damping)
-            }
-            ShapeFile::Capsule { center, rpy, half_height, radius, stiffness, damping } => (
+            ShapeFile::Ball {
+                center,
+                radius,
+                stiffness,
+                damping,
+            } => (
+                EnvShape::ball(*radius, Point3::from(*center)),
+                *stiffness,
+                *damping,
+            ),
+            ShapeFile::Capsule {
+                center,
+                rpy,
+                half_height,
+                radius,
+                stiffness,
+                damping,
+            } => (
                 EnvShape::capsule(*half_height, *radius, pose(center, rpy)),
                 *stiffness,
                 *damping,
@@ -116,23 +151,40 @@ pub fn environment(f: &ScenarioFile) -> Result<Environment, SetupError> {
 /// Builds every piece of a run. `robot` must carry drives.
 pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
     let n = robot.nv();
-    let gravity = f.gravity.map(Vector3::from).unwrap_or(Vector3::new(0.0, 0.0, -9.81));
+    let gravity = f
+        .gravity
+        .map(Vector3::from)
+        .unwrap_or(Vector3::new(0.0, 0.0, -9.81));
     let model = robot.clone().with_gravity(gravity);
     if !model.has_drives() {
-        return Err(err("", "the robot has no motor sidecar: a run needs drive data"));
+        return Err(err(
+            "",
+            "the robot has no motor sidecar: a run needs drive data",
+        ));
     }
     let tool_frame = model.frame_index(&f.task.frame).ok_or_else(|| {
         let names: Vec<&str> = model.frames().iter().map(|fr| fr.name.as_str()).collect();
-        err("task.frame", format!("'{}' is not a frame of the robot (frames: {})", f.task.frame, names.join(", ")))
+        err(
+            "task.frame",
+            format!(
+                "'{}' is not a frame of the robot (frames: {})",
+                f.task.frame,
+                names.join(", ")
+            ),
+        )
     })?;
     let axes: Vec<usize> = f.task.axes.iter().map(|a| a.index()).collect();
     let m = axes.len();
     if m > n {
-        return Err(err("task.axes", format!("{m} task axes for a {n}-joint arm")));
+        return Err(err(
+            "task.axes",
+            format!("{m} task axes for a {n}-joint arm"),
+        ));
     }
     let tool = match f.tool {
         ToolFile::Point => ToolShape::point(),
-        ToolFile::Ball { radius } => ToolShape::ball(radius, Isometry3::identity()).map_err(|e| err("tool", e.to_string()))?,
+        ToolFile::Ball { radius } => ToolShape::ball(radius, Isometry3::identity())
+            .map_err(|e| err("tool", e.to_string()))?,
     };
     let disturbances = if f.disturbance.is_empty() {
         vec![Disturbance::None; n]
@@ -141,8 +193,16 @@ pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
             .iter()
             .map(|d| match d {
                 DisturbanceFile::None => Disturbance::None,
-                DisturbanceFile::Step { amplitude, start } => Disturbance::Step { amplitude: *amplitude, start: *start },
-                DisturbanceFile::Sine { amplitude, frequency_hz, phase, start } => Disturbance::Sine {
+                DisturbanceFile::Step { amplitude, start } => Disturbance::Step {
+                    amplitude: *amplitude,
+                    start: *start,
+                },
+                DisturbanceFile::Sine {
+                    amplitude,
+                    frequency_hz,
+                    phase,
+                    start,
+                } => Disturbance::Sine {
                     amplitude: *amplitude,
                     frequency_hz: *frequency_hz,
                     phase: *phase,
@@ -151,7 +211,10 @@ pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
             })
             .collect()
     } else {
-        return Err(err("disturbance", format!("has {} entries for {n} joints", f.disturbance.len())));
+        return Err(err(
+            "disturbance",
+            format!("has {} entries for {n} joints", f.disturbance.len()),
+        ));
     };
     let q0 = initial_positions(f, &model, tool_frame, &axes)?;
     let environment = environment(f)?;
@@ -167,11 +230,19 @@ pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
     })
 }
 
-fn initial_positions(f: &ScenarioFile, model: &Model, frame: usize, axes: &[usize]) -> Result<Vec<f64>, SetupError> {
+fn initial_positions(
+    f: &ScenarioFile,
+    model: &Model,
+    frame: usize,
+    axes: &[usize],
+) -> Result<Vec<f64>, SetupError> {
     let n = model.nv();
     if let Some(q) = &f.initial.joint_positions {
         if q.len() != n {
-            return Err(err("initial.joint_positions", format!("has {} entries for {n} joints", q.len())));
+            return Err(err(
+                "initial.joint_positions",
+                format!("has {} entries for {n} joints", q.len()),
+            ));
         }
         return Ok(q.clone());
     }
@@ -180,7 +251,10 @@ fn initial_positions(f: &ScenarioFile, model: &Model, frame: usize, axes: &[usiz
     };
     let seed = f.initial.ik_seed.clone().unwrap_or_else(|| vec![0.0; n]);
     if seed.len() != n {
-        return Err(err("initial.ik_seed", format!("has {} entries for {n} joints", seed.len())));
+        return Err(err(
+            "initial.ik_seed",
+            format!("has {} entries for {n} joints", seed.len()),
+        ));
     }
     let mut target = [0.0; 3];
     let mut coordinates = [false; 3];
@@ -188,8 +262,14 @@ fn initial_positions(f: &ScenarioFile, model: &Model, frame: usize, axes: &[usiz
         target[a] = x0[k];
         coordinates[a] = true;
     }
-    solve_position(model, frame, target, &seed, &IkOptions::with_coordinates(coordinates))
-        .map_err(|e| err("initial.tool_position", e.to_string()))
+    solve_position(
+        model,
+        frame,
+        target,
+        &seed,
+        &IkOptions::with_coordinates(coordinates),
+    )
+    .map_err(|e| err("initial.tool_position", e.to_string()))
 }
 
 /// The adapted parameters: regrouped voltage-level base parameters of the nominal model
@@ -204,7 +284,12 @@ pub fn adapted_parameters(f: &ScenarioFile, model: &Model) -> BaseParameters {
     }
 }
 
-fn controller_config(f: &ScenarioFile, model: &Model, frame: usize, axes: Vec<usize>) -> Result<ImpedanceConfig, SetupError> {
+fn controller_config(
+    f: &ScenarioFile,
+    model: &Model,
+    frame: usize,
+    axes: Vec<usize>,
+) -> Result<ImpedanceConfig, SetupError> {
     let c = &f.controller;
     let parameters = adapted_parameters(f, model);
     if c.gamma.len() != parameters.rank() {
@@ -255,6 +340,9 @@ fn controller_config(f: &ScenarioFile, model: &Model, frame: usize, axes: Vec<us
             fuzzy: c.leakage.fuzzy,
             eta: c.leakage.eta,
         },
-        projection: c.projection.map(|p| Projection { lower: p.lower, upper: p.upper }),
+        projection: c.projection.map(|p| Projection {
+            lower: p.lower,
+            upper: p.upper,
+        }),
     })
 }

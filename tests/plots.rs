@@ -57,8 +57,18 @@ fn fresh_dir(name: &str) -> PathBuf {
 
 fn assert_png(path: &Path) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert_eq!(bytes.get(..8), Some(&PNG_SIGNATURE[..]), "{} is not a PNG", path.display());
-    assert!(bytes.len() > 10_000, "{} has only {} bytes", path.display(), bytes.len());
+    assert_eq!(
+        bytes.get(..8),
+        Some(&PNG_SIGNATURE[..]),
+        "{} is not a PNG",
+        path.display()
+    );
+    assert!(
+        bytes.len() > 10_000,
+        "{} has only {} bytes",
+        path.display(),
+        bytes.len()
+    );
 }
 
 fn names(paths: &[PathBuf]) -> Vec<String> {
@@ -72,7 +82,10 @@ fn names(paths: &[PathBuf]) -> Vec<String> {
 fn every_figure_of_a_wall_run_is_written() {
     let f = wall(3.5);
     let r = run(&f);
-    assert!(r.summary.contact_onset_s.is_some(), "the shortened run reaches the wall");
+    assert!(
+        r.summary.contact_onset_s.is_some(),
+        "the shortened run reaches the wall"
+    );
     let dir = fresh_dir("run-figures");
     let written = mrimp::plots::write_run_figures(&r, &f, &dir).expect("figures are written");
     let expected = [
@@ -93,7 +106,9 @@ fn every_figure_of_a_wall_run_is_written() {
         assert_png(&path);
     }
     // No temporary files left behind.
-    let entries = std::fs::read_dir(&dir).expect("read the figure directory").count();
+    let entries = std::fs::read_dir(&dir)
+        .expect("read the figure directory")
+        .count();
     assert_eq!(entries, expected.len());
     if std::env::var_os("MRIMP_PLOTS_KEEP").is_none() {
         let _ = std::fs::remove_dir_all(&dir);
@@ -146,8 +161,12 @@ fn sweep_overlays_are_written() {
         ("environment[0].half_space.stiffness=140000".to_string(), &b),
     ];
     let dir = fresh_dir("sweep-figures");
-    let written = mrimp::plots::write_sweep_figures(&runs, &dir).expect("sweep figures are written");
-    assert_eq!(names(&written), ["sweep_contact_force.png", "sweep_position.png"]);
+    let written =
+        mrimp::plots::write_sweep_figures(&runs, &dir).expect("sweep figures are written");
+    assert_eq!(
+        names(&written),
+        ["sweep_contact_force.png", "sweep_position.png"]
+    );
     for p in &written {
         assert_png(p);
     }
@@ -161,7 +180,39 @@ fn an_unwritable_directory_is_an_error_naming_the_file() {
     let f = wall(0.05);
     let r = run(&f);
     let dir = root().join("target/does-not-exist/figures");
-    let e = mrimp::plots::write_run_figures(&r, &f, &dir).err().map(|e| e.to_string());
+    let e = mrimp::plots::write_run_figures(&r, &f, &dir)
+        .err()
+        .map(|e| e.to_string());
     let e = e.unwrap_or_default();
-    assert!(e.contains("trajectory.png"), "{e}");
+    assert!(
+        e.contains("trajectory.png") && e.contains("does not exist"),
+        "{e}"
+    );
+}
+
+/// The paper's full Simulation 1 and the four stiffnesses of Simulation 2 (Figs. 4–13), for
+/// looking at: `MRIMP_PLOTS_KEEP=out/figures cargo test --release --test plots -- --ignored`.
+#[test]
+#[ignore = "full 10 s runs; for looking at the figures"]
+fn full_paper_figures() {
+    let f = wall(10.0);
+    let r = run(&f);
+    let dir = fresh_dir("paper-run");
+    for p in mrimp::plots::write_run_figures(&r, &f, &dir).expect("figures are written") {
+        assert_png(&p);
+    }
+    let results: Vec<(String, RunResult)> = [2.0e4, 6.0e4, 1.0e5, 1.4e5]
+        .into_iter()
+        .map(|k| {
+            (
+                format!("environment[0].half_space.stiffness={k}"),
+                run(&with_stiffness(wall(10.0), k)),
+            )
+        })
+        .collect();
+    let runs: Vec<(String, &RunResult)> = results.iter().map(|(l, r)| (l.clone(), r)).collect();
+    let dir = fresh_dir("paper-sweep");
+    for p in mrimp::plots::write_sweep_figures(&runs, &dir).expect("sweep figures are written") {
+        assert_png(&p);
+    }
 }

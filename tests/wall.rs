@@ -15,7 +15,9 @@ fn robot() -> mrimp_dynamics::Model {
 }
 
 fn scenario(name: &str) -> ScenarioFile {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name);
     match scenario::load(&path) {
         Ok(f) => f,
         Err(e) => panic!("{e}"),
@@ -50,10 +52,26 @@ fn halving_the_step_changes_the_headline_figures_by_less_than_half_a_percent() {
     let figures = [
         ("contact onset", onset(a), onset(b)),
         ("peak force", a.peak_contact_force_n, b.peak_contact_force_n),
-        ("final force", a.final_contact_force_n, b.final_contact_force_n),
-        ("max |e_x|", a.reference_error_max_abs_m[0], b.reference_error_max_abs_m[0]),
-        ("max |e_y|", a.reference_error_max_abs_m[1], b.reference_error_max_abs_m[1]),
-        ("x_d − x_m", a.final_xd_minus_xm_m[0], b.final_xd_minus_xm_m[0]),
+        (
+            "final force",
+            a.final_contact_force_n,
+            b.final_contact_force_n,
+        ),
+        (
+            "max |e_x|",
+            a.reference_error_max_abs_m[0],
+            b.reference_error_max_abs_m[0],
+        ),
+        (
+            "max |e_y|",
+            a.reference_error_max_abs_m[1],
+            b.reference_error_max_abs_m[1],
+        ),
+        (
+            "x_d − x_m",
+            a.final_xd_minus_xm_m[0],
+            b.final_xd_minus_xm_m[0],
+        ),
     ];
     for (name, x, y) in figures {
         assert!(rel(x, y) < 0.005, "{name}: {x} at T vs {y} at T/2");
@@ -74,17 +92,33 @@ fn robust_variant_holds_the_analytic_contact_force_for_a_minute() {
         if t[k] >= 10.0 {
             assert!(contact[k] > 0.5, "contact lost at t = {}", t[k]);
             let err = (fx[k] - target).abs() / target;
-            assert!(err < 0.10, "t = {}: F_e = {} N, analytic {target} N", t[k], fx[k]);
+            assert!(
+                err < 0.10,
+                "t = {}: F_e = {} N, analytic {target} N",
+                t[k],
+                fx[k]
+            );
             checked += 1;
         }
     }
     assert!(checked > 50_000 - 10, "{checked} samples checked");
     // every estimate bounded: P̂ within its projection box, ψ̂ and η̂ finite and moderate
     let s = &r.summary;
-    for (p, p0) in s.final_parameter_estimates.iter().zip(&s.initial_parameter_estimates) {
-        assert!(*p >= 0.5 * p0 - 1e-12 && *p <= 2.0 * p0 + 1e-12, "P̂ = {p} left [0.5, 2]·{p0}");
+    for (p, p0) in s
+        .final_parameter_estimates
+        .iter()
+        .zip(&s.initial_parameter_estimates)
+    {
+        assert!(
+            *p >= 0.5 * p0 - 1e-12 && *p <= 2.0 * p0 + 1e-12,
+            "P̂ = {p} left [0.5, 2]·{p0}"
+        );
     }
-    assert!(s.final_eta_hat.is_finite() && s.final_eta_hat < 10.0, "η̂ = {}", s.final_eta_hat);
+    assert!(
+        s.final_eta_hat.is_finite() && s.final_eta_hat < 10.0,
+        "η̂ = {}",
+        s.final_eta_hat
+    );
     for name in r.record.vector_columns("psi_norm") {
         let psi = r.record.column(&name).unwrap_or_default();
         let max = psi.iter().fold(0.0f64, |m, x| m.max(x.abs()));

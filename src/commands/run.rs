@@ -15,7 +15,11 @@ use crate::error::Error;
 
 /// Runs the command.
 pub fn run(args: &RunArgs) -> Result<(), Error> {
-    let robot = load(&args.urdf, args.motors.as_deref(), DriveRequirement::Required)?;
+    let robot = load(
+        &args.urdf,
+        args.motors.as_deref(),
+        DriveRequirement::Required,
+    )?;
     for w in &robot.warnings {
         eprintln!("mrimp: warning: {w}");
     }
@@ -36,7 +40,8 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
         Some(sweep) => {
             let mut results = Vec::new();
             for value in &sweep.values {
-                let variant = scenario::with_sweep_value(&file, &args.scenario, &sweep.parameter, *value)?;
+                let variant =
+                    scenario::with_sweep_value(&file, &args.scenario, &sweep.parameter, *value)?;
                 let label = format!("{}={}", sweep.parameter, value);
                 let dir = out.join(sanitize(&label));
                 std::fs::create_dir_all(&dir).map_err(Error::Output)?;
@@ -53,8 +58,10 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
                 serde_json::to_writer_pretty(&mut *w, &summaries).map_err(std::io::Error::other)
             })?;
             if !args.no_plots {
-                let refs: Vec<(String, &RunResult)> = results.iter().map(|(l, r)| (l.clone(), r)).collect();
-                mrimp::plots::write_sweep_figures(&refs, &out).map_err(|e| Error::Internal(e.to_string()))?;
+                let refs: Vec<(String, &RunResult)> =
+                    results.iter().map(|(l, r)| (l.clone(), r)).collect();
+                mrimp::plots::write_sweep_figures(&refs, &out)
+                    .map_err(|e| Error::Internal(e.to_string()))?;
             }
             for (_, r) in &results {
                 check_finished(r)?;
@@ -64,20 +71,32 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
     }
 }
 
-fn simulate(file: &ScenarioFile, model: &mrimp_dynamics::Model, label: &str, quiet: bool) -> Result<RunResult, Error> {
+fn simulate(
+    file: &ScenarioFile,
+    model: &mrimp_dynamics::Model,
+    label: &str,
+    quiet: bool,
+) -> Result<RunResult, Error> {
     let bar = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {
         let bar = ProgressBar::new(1000);
         bar.set_style(
-            ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(
+                "{msg} [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         bar.set_message(format!("{} ({} s simulated)", file.name, file.duration));
         bar
     };
-    let result = execute(file, model, |fraction| bar.set_position((fraction * 1000.0) as u64))
-        .map_err(|source| Error::Setup { file: label.to_string(), source })?;
+    let result = execute(file, model, |fraction| {
+        bar.set_position((fraction * 1000.0) as u64)
+    })
+    .map_err(|source| Error::Setup {
+        file: label.to_string(),
+        source,
+    })?;
     bar.finish_and_clear();
     Ok(result)
 }
@@ -107,21 +126,37 @@ fn fresh_directory(base: &Path) -> PathBuf {
 fn sanitize(label: &str) -> String {
     label
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || "-_.=".contains(c) { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.=".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
 /// Writes to `path.tmp` and renames, so a killed run never leaves a complete-looking file.
-fn write_atomic(path: &Path, write: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>) -> Result<(), Error> {
+fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), Error> {
     let tmp = path.with_extension("tmp");
     let file = std::fs::File::create(&tmp).map_err(Error::Output)?;
     let mut w = BufWriter::new(file);
-    write(&mut w).and_then(|()| w.flush()).map_err(Error::Output)?;
+    write(&mut w)
+        .and_then(|()| w.flush())
+        .map_err(Error::Output)?;
     drop(w);
     std::fs::rename(&tmp, path).map_err(Error::Output)
 }
 
-fn write_outputs(result: &RunResult, file: &ScenarioFile, dir: &Path, no_plots: bool) -> Result<(), Error> {
+fn write_outputs(
+    result: &RunResult,
+    file: &ScenarioFile,
+    dir: &Path,
+    no_plots: bool,
+) -> Result<(), Error> {
     write_atomic(&dir.join("timeseries.csv"), |w| result.record.write_csv(w))?;
     write_atomic(&dir.join("summary.json"), |w| {
         serde_json::to_writer_pretty(&mut *w, &result.summary).map_err(std::io::Error::other)?;
@@ -130,7 +165,8 @@ fn write_outputs(result: &RunResult, file: &ScenarioFile, dir: &Path, no_plots: 
     if !no_plots {
         let figures = dir.join("figures");
         std::fs::create_dir_all(&figures).map_err(Error::Output)?;
-        mrimp::plots::write_run_figures(result, file, &figures).map_err(|e| Error::Internal(e.to_string()))?;
+        mrimp::plots::write_run_figures(result, file, &figures)
+            .map_err(|e| Error::Internal(e.to_string()))?;
     }
     Ok(())
 }
@@ -144,18 +180,54 @@ fn print_summary(result: &RunResult, dir: &Path, quiet: bool) {
         return;
     }
     let s = &result.summary;
-    let mm: Vec<String> = s.reference_error_max_abs_m.iter().map(|e| format!("{:.3}", e * 1e3)).collect();
-    let dev: Vec<String> = s.final_xd_minus_xm_m.iter().map(|e| format!("{:.3}", e * 1e3)).collect();
-    let volts: Vec<String> = s.max_abs_voltage_v.iter().map(|v| format!("{v:.2}")).collect();
-    println!("{} on {} ({}): {}", s.scenario, s.robot, s.joints.join(", "), if s.status.finished { "finished" } else { "STOPPED EARLY" });
+    let mm: Vec<String> = s
+        .reference_error_max_abs_m
+        .iter()
+        .map(|e| format!("{:.3}", e * 1e3))
+        .collect();
+    let dev: Vec<String> = s
+        .final_xd_minus_xm_m
+        .iter()
+        .map(|e| format!("{:.3}", e * 1e3))
+        .collect();
+    let volts: Vec<String> = s
+        .max_abs_voltage_v
+        .iter()
+        .map(|v| format!("{v:.2}"))
+        .collect();
+    println!(
+        "{} on {} ({}): {}",
+        s.scenario,
+        s.robot,
+        s.joints.join(", "),
+        if s.status.finished {
+            "finished"
+        } else {
+            "STOPPED EARLY"
+        }
+    );
     if let Some(reason) = &s.status.stopped_because {
         println!("  stopped: {reason}");
     }
-    println!("  simulated {:.3} s in {} steps, wall time {:.3} s", s.sim_time_s, s.steps, s.wall_time_s);
-    println!("  contact onset          {}", fmt_opt(s.contact_onset_s, "s"));
-    println!("  peak contact force     {:.2} N at {}", s.peak_contact_force_n, fmt_opt(s.peak_contact_time_s, "s"));
+    println!(
+        "  simulated {:.3} s in {} steps, wall time {:.3} s",
+        s.sim_time_s, s.steps, s.wall_time_s
+    );
+    println!(
+        "  contact onset          {}",
+        fmt_opt(s.contact_onset_s, "s")
+    );
+    println!(
+        "  peak contact force     {:.2} N at {}",
+        s.peak_contact_force_n,
+        fmt_opt(s.peak_contact_time_s, "s")
+    );
     println!("  final contact force    {:.2} N", s.final_contact_force_n);
-    println!("  max |e| (t ≥ 1 s)      [{}] mm ({})", mm.join(", "), s.task_axes.join(", "));
+    println!(
+        "  max |e| (t ≥ 1 s)      [{}] mm ({})",
+        mm.join(", "),
+        s.task_axes.join(", ")
+    );
     println!("  final x_d − x_m        [{}] mm", dev.join(", "));
     println!("  max |v|                [{}] V", volts.join(", "));
     for w in &s.warnings {

@@ -47,7 +47,11 @@ pub(crate) fn sequential(s: f64) -> RGBColor {
         (94.0, 201.0, 98.0),
         (190.0, 210.0, 40.0),
     ];
-    let s = if s.is_finite() { s.clamp(0.0, 1.0) } else { 0.0 };
+    let s = if s.is_finite() {
+        s.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let f = s * (STOPS.len() - 1) as f64;
     let k = (f.floor() as usize).min(STOPS.len() - 2);
     let u = f - k as f64;
@@ -58,7 +62,11 @@ pub(crate) fn sequential(s: f64) -> RGBColor {
 
 /// A light version of `c` (blend towards white by `w` in [0, 1]).
 pub(crate) fn lighten(c: RGBColor, w: f64) -> RGBColor {
-    let mix = |x: u8| (x as f64 + (255.0 - x as f64) * w).round().clamp(0.0, 255.0) as u8;
+    let mix = |x: u8| {
+        (x as f64 + (255.0 - x as f64) * w)
+            .round()
+            .clamp(0.0, 255.0) as u8
+    };
     RGBColor(mix(c.0), mix(c.1), mix(c.2))
 }
 
@@ -300,7 +308,12 @@ impl Panel {
 
     /// Extent of the finite data (lines and markers).
     fn extent(&self) -> Option<[f64; 4]> {
-        let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+        let mut b = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
         let mut add = |x: f64, y: f64| {
             if x.is_finite() && y.is_finite() {
                 b[0] = b[0].min(x);
@@ -345,7 +358,12 @@ impl Figure {
     }
 
     /// Panels stacked in `cols` columns, 1200 px wide, `row_height` px per row.
-    pub fn grid(title: impl Into<String>, panels: Vec<Panel>, cols: usize, row_height: u32) -> Self {
+    pub fn grid(
+        title: impl Into<String>,
+        panels: Vec<Panel>,
+        cols: usize,
+        row_height: u32,
+    ) -> Self {
         let cols = cols.max(1);
         let rows = panels.len().div_ceil(cols).max(1) as u32;
         Self {
@@ -439,13 +457,23 @@ fn legend_size(area: &Area<'_>, entries: &[LegendEntry]) -> Result<(i32, i32), S
     ))
 }
 
-fn draw_stroke(area: &Area<'_>, pts: &[(i32, i32)], color: RGBColor, width: u32, stroke: Stroke) -> Result<(), String> {
+fn draw_stroke(
+    area: &Area<'_>,
+    pts: &[(i32, i32)],
+    color: RGBColor,
+    width: u32,
+    stroke: Stroke,
+) -> Result<(), String> {
     match stroke {
         Stroke::Solid => area
             .draw(&PathElement::new(pts.to_vec(), color.stroke_width(width)))
             .map_err(err),
         Stroke::Dashed | Stroke::Dotted => {
-            let (on, off) = if stroke == Stroke::Dashed { (9.0, 6.0) } else { (2.5, 4.0) };
+            let (on, off) = if stroke == Stroke::Dashed {
+                (9.0, 6.0)
+            } else {
+                (2.5, 4.0)
+            };
             for seg in dash(pts, on, off) {
                 area.draw(&PathElement::new(seg, color.stroke_width(width)))
                     .map_err(err)?;
@@ -463,14 +491,20 @@ fn dash(pts: &[(i32, i32)], on: f64, off: f64) -> Vec<Vec<(i32, i32)>> {
     let mut drawing = true;
     let mut left = on;
     for w in pts.windows(2) {
-        let (a, b) = ((w[0].0 as f64, w[0].1 as f64), (w[1].0 as f64, w[1].1 as f64));
+        let (a, b) = (
+            (w[0].0 as f64, w[0].1 as f64),
+            (w[1].0 as f64, w[1].1 as f64),
+        );
         let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
         let mut pos = 0.0;
         while pos < len {
             let step = left.min(len - pos);
             let at = |s: f64| {
                 let u = s / len.max(1e-12);
-                ((a.0 + (b.0 - a.0) * u).round() as i32, (a.1 + (b.1 - a.1) * u).round() as i32)
+                (
+                    (a.0 + (b.0 - a.0) * u).round() as i32,
+                    (a.1 + (b.1 - a.1) * u).round() as i32,
+                )
             };
             if drawing {
                 if current.is_empty() {
@@ -496,22 +530,39 @@ fn dash(pts: &[(i32, i32)], on: f64, off: f64) -> Vec<Vec<(i32, i32)>> {
     out
 }
 
-fn draw_marker(area: &Area<'_>, at: (i32, i32), color: RGBColor, shape: Shape, size: u32) -> Result<(), String> {
+fn draw_marker(
+    area: &Area<'_>,
+    at: (i32, i32),
+    color: RGBColor,
+    shape: Shape,
+    size: u32,
+) -> Result<(), String> {
     let s = size as i32;
     match shape {
         Shape::Circle => {
-            area.draw(&Circle::new(at, size, color.filled())).map_err(err)?;
-            area.draw(&Circle::new(at, size, DARK.stroke_width(1))).map_err(err)
+            area.draw(&Circle::new(at, size, color.filled()))
+                .map_err(err)?;
+            area.draw(&Circle::new(at, size, DARK.stroke_width(1)))
+                .map_err(err)
         }
         Shape::Square => area
-            .draw(&Rectangle::new([(at.0 - s, at.1 - s), (at.0 + s, at.1 + s)], color.filled()))
+            .draw(&Rectangle::new(
+                [(at.0 - s, at.1 - s), (at.0 + s, at.1 + s)],
+                color.filled(),
+            ))
             .map_err(err),
         Shape::Cross => {
             let st = color.stroke_width(3);
-            area.draw(&PathElement::new(vec![(at.0 - s, at.1 - s), (at.0 + s, at.1 + s)], st))
-                .map_err(err)?;
-            area.draw(&PathElement::new(vec![(at.0 - s, at.1 + s), (at.0 + s, at.1 - s)], st))
-                .map_err(err)
+            area.draw(&PathElement::new(
+                vec![(at.0 - s, at.1 - s), (at.0 + s, at.1 + s)],
+                st,
+            ))
+            .map_err(err)?;
+            area.draw(&PathElement::new(
+                vec![(at.0 - s, at.1 + s), (at.0 + s, at.1 - s)],
+                st,
+            ))
+            .map_err(err)
         }
     }
 }
@@ -522,20 +573,37 @@ fn draw_sample(area: &Area<'_>, sample: &Sample, x0: i32, x1: i32, cy: i32) -> R
         Sample::Line(c, w, s) => draw_stroke(area, &[(x0, cy), (x1, cy)], c, w.max(2), s),
         Sample::Marker(c, s) => draw_marker(area, ((x0 + x1) / 2, cy), c, s, 5),
         Sample::Wall(c) => {
-            area.draw(&Rectangle::new([(x0, cy - 7), (x1, cy + 7)], lighten(c, 0.75).filled()))
-                .map_err(err)?;
-            area.draw(&PathElement::new(vec![(x0, cy - 7), (x1, cy - 7)], c.stroke_width(3)))
-                .map_err(err)
+            area.draw(&Rectangle::new(
+                [(x0, cy - 7), (x1, cy + 7)],
+                lighten(c, 0.75).filled(),
+            ))
+            .map_err(err)?;
+            area.draw(&PathElement::new(
+                vec![(x0, cy - 7), (x1, cy - 7)],
+                c.stroke_width(3),
+            ))
+            .map_err(err)
         }
     }
 }
 
-fn draw_legend(area: &Area<'_>, origin: (i32, i32), size: (i32, i32), entries: &[LegendEntry]) -> Result<(), String> {
+fn draw_legend(
+    area: &Area<'_>,
+    origin: (i32, i32),
+    size: (i32, i32),
+    entries: &[LegendEntry],
+) -> Result<(), String> {
     let (x, y) = origin;
-    area.draw(&Rectangle::new([(x, y), (x + size.0, y + size.1)], WHITE.mix(0.92).filled()))
-        .map_err(err)?;
-    area.draw(&Rectangle::new([(x, y), (x + size.0, y + size.1)], RGBColor(180, 180, 180).stroke_width(1)))
-        .map_err(err)?;
+    area.draw(&Rectangle::new(
+        [(x, y), (x + size.0, y + size.1)],
+        WHITE.mix(0.92).filled(),
+    ))
+    .map_err(err)?;
+    area.draw(&Rectangle::new(
+        [(x, y), (x + size.0, y + size.1)],
+        RGBColor(180, 180, 180).stroke_width(1),
+    ))
+    .map_err(err)?;
     let style = font(LEGEND_FONT).pos(Pos::new(HPos::Left, VPos::Center));
     for (k, e) in entries.iter().enumerate() {
         let cy = y + LEGEND_PAD + LEGEND_ROW * k as i32 + LEGEND_ROW / 2 - 2;
@@ -575,7 +643,12 @@ fn segment_hits(a: (f64, f64), b: (f64, f64), r: [f64; 4]) -> bool {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let mut t0: f64 = 0.0;
     let mut t1: f64 = 1.0;
-    for (p, q) in [(-dx, a.0 - r[0]), (dx, r[1] - a.0), (-dy, a.1 - r[2]), (dy, r[3] - a.1)] {
+    for (p, q) in [
+        (-dx, a.0 - r[0]),
+        (dx, r[1] - a.0),
+        (-dy, a.1 - r[2]),
+        (dy, r[3] - a.1),
+    ] {
         if p.abs() < 1e-12 {
             if q < 0.0 {
                 return false;
@@ -611,12 +684,19 @@ fn coverage(p: &Panel, map: &Map, r: [f64; 4]) -> usize {
             if pts.len() == 1 {
                 n += usize::from(segment_hits(pts[0], pts[0], r));
             }
-            n += pts.windows(2).filter(|w| segment_hits(w[0], w[1], r)).count();
+            n += pts
+                .windows(2)
+                .filter(|w| segment_hits(w[0], w[1], r))
+                .count();
         }
     }
     for m in &p.markers {
         let c = (map.fx(m.at.0), map.fy(m.at.1));
-        n += 5 * usize::from(segment_hits(c, c, [r[0] - 8.0, r[1] + 8.0, r[2] - 8.0, r[3] + 8.0]));
+        n += 5 * usize::from(segment_hits(
+            c,
+            c,
+            [r[0] - 8.0, r[1] + 8.0, r[2] - 8.0, r[3] + 8.0],
+        ));
     }
     for v in &p.vmarks {
         let x = map.fx(v.x);
@@ -638,7 +718,11 @@ fn slots(w: f64, h: f64, lw: f64, lh: f64) -> Vec<[f64; 4]> {
 }
 
 /// Renders `fig` to the PNG at `path`.
-pub(crate) fn render(fig: &Figure, path: &std::path::Path, face: ab_glyph::FontRef<'static>) -> Result<(), String> {
+pub(crate) fn render(
+    fig: &Figure,
+    path: &std::path::Path,
+    face: ab_glyph::FontRef<'static>,
+) -> Result<(), String> {
     let root = TextBackend::new(BitMapBackend::new(path, fig.size), face).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let body = root.titled(&fig.title, font(24.0)).map_err(err)?;
@@ -661,7 +745,9 @@ fn y_label_width(area: &Area<'_>, y: (f64, f64)) -> Result<u32, String> {
     let style = font(LABEL_FONT);
     let mut w = 0;
     for t in RangedCoordf64::from(y.0..y.1).key_points(BoldPoints(N_Y_TICKS)) {
-        let (tw, _) = area.estimate_text_size(&format_tick(t, d), &style).map_err(err)?;
+        let (tw, _) = area
+            .estimate_text_size(&format_tick(t, d), &style)
+            .map_err(err)?;
         w = w.max(tw);
     }
     Ok(w + 42)
@@ -709,7 +795,12 @@ fn flow(widths: &[i32], width: i32) -> Vec<Vec<usize>> {
     rows
 }
 
-fn draw_legend_rows(area: &Area<'_>, entries: &[LegendEntry], widths: &[i32], rows: &[Vec<usize>]) -> Result<(), String> {
+fn draw_legend_rows(
+    area: &Area<'_>,
+    entries: &[LegendEntry],
+    widths: &[i32],
+    rows: &[Vec<usize>],
+) -> Result<(), String> {
     let (aw, _) = area.dim_in_pixel();
     let style = font(LEGEND_FONT).pos(Pos::new(HPos::Left, VPos::Center));
     for (r, row) in rows.iter().enumerate() {
@@ -719,8 +810,12 @@ fn draw_legend_rows(area: &Area<'_>, entries: &[LegendEntry], widths: &[i32], ro
         for &k in row {
             let e = &entries[k];
             draw_sample(area, &e.sample, x, x + LEGEND_SAMPLE, cy)?;
-            area.draw(&Text::new(e.label.clone(), (x + LEGEND_SAMPLE + 8, cy), style.clone()))
-                .map_err(err)?;
+            area.draw(&Text::new(
+                e.label.clone(),
+                (x + LEGEND_SAMPLE + 8, cy),
+                style.clone(),
+            ))
+            .map_err(err)?;
             x += widths[k];
         }
     }
@@ -733,7 +828,11 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
         None => area.clone(),
     };
     let entries = p.legend_entries();
-    let (lw, lh) = if entries.is_empty() { (0, 0) } else { legend_size(&area, &entries)? };
+    let (lw, lh) = if entries.is_empty() {
+        (0, 0)
+    } else {
+        legend_size(&area, &entries)?
+    };
     let (aw, ah) = area.dim_in_pixel();
 
     // Ranges from the data.
@@ -770,7 +869,10 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
         Placement::Above
     };
     let mut plot_area = match placement {
-        Placement::Outside => area.split_horizontally((aw as i32 - lw - 24).max(aw as i32 / 2)).0,
+        Placement::Outside => {
+            area.split_horizontally((aw as i32 - lw - 24).max(aw as i32 / 2))
+                .0
+        }
         _ => area.clone(),
     };
 
@@ -792,7 +894,9 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
         let (lwf, lhf) = (lw as f64, lh as f64);
         let (_, w, h) = dims(&plot_area, y)?;
         let map = Map { x, y, w, h };
-        let free = slots(w, h, lwf, lhf).into_iter().find(|r| coverage(p, &map, *r) == 0);
+        let free = slots(w, h, lwf, lhf)
+            .into_iter()
+            .find(|r| coverage(p, &map, *r) == 0);
         if let Some(r) = free {
             placement = Placement::Inside(r[0] as i32, r[2] as i32);
         } else if !p.equal_aspect {
@@ -800,7 +904,11 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
             let top = ext.map_or(y.1, |b| b[3]);
             let frac_top = (top - y.0) / (y.1 - y.0);
             let need = 1.0 - band;
-            let grown = if frac_top > need { (top - y.0) / need } else { y.1 - y.0 };
+            let grown = if frac_top > need {
+                (top - y.0) / need
+            } else {
+                y.1 - y.0
+            };
             if need > 0.0 && grown <= 1.3 * (y.1 - y.0) && lwf < 0.6 * w {
                 let y2 = (y.0, y.0 + grown);
                 let (_, w2, _) = dims(&plot_area, y2)?;
@@ -865,7 +973,13 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
     }
     for v in &p.vmarks {
         let px = map.fx(v.x).round() as i32;
-        draw_stroke(&plot, &[(px, 0), (px, ph as i32)], v.color, 2, Stroke::Dashed)?;
+        draw_stroke(
+            &plot,
+            &[(px, 0), (px, ph as i32)],
+            v.color,
+            2,
+            Stroke::Dashed,
+        )?;
     }
     for l in &p.lines {
         for run in l.runs() {
@@ -887,7 +1001,9 @@ fn draw_panel(area: &Area<'_>, p: &Panel) -> Result<(), String> {
         Placement::Outside => {
             // In the column right of the plot, level with the top of the plotting area.
             let top = plot.get_base_pixel().1 - area.get_base_pixel().1;
-            let left = (plot_area.dim_in_pixel().0 as i32 + 4).min(aw as i32 - lw - 2).max(0);
+            let left = (plot_area.dim_in_pixel().0 as i32 + 4)
+                .min(aw as i32 - lw - 2)
+                .max(0);
             let top = top.min(ah as i32 - lh).max(0);
             draw_legend(&area, (left, top), (lw, lh), &entries)?;
         }
@@ -935,7 +1051,10 @@ fn draw_half_plane(plot: &Area<'_>, map: &Map, hp: &HalfPlane) -> Result<(), Str
     let view = [(0.0, 0.0), (map.w, 0.0), (map.w, map.h), (0.0, map.h)];
     let solid = clip_half_plane(&view, q, n);
     if solid.len() >= 3 {
-        let pts: Vec<(i32, i32)> = solid.iter().map(|p| (p.0.round() as i32, p.1.round() as i32)).collect();
+        let pts: Vec<(i32, i32)> = solid
+            .iter()
+            .map(|p| (p.0.round() as i32, p.1.round() as i32))
+            .collect();
         plot.draw(&Polygon::new(pts, lighten(hp.color, 0.82).filled()))
             .map_err(err)?;
     }
@@ -948,7 +1067,9 @@ fn draw_half_plane(plot: &Area<'_>, map: &Map, hp: &HalfPlane) -> Result<(), Str
         .collect();
     let (s0, s1) = on_line
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &s| (a.min(s), b.max(s)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &s| {
+            (a.min(s), b.max(s))
+        });
     if s0 < s1 {
         let at = |s: f64| (q.0 + d.0 * s, q.1 + d.1 * s);
         let (a, b) = (at(s0), at(s1));
@@ -960,14 +1081,20 @@ fn draw_half_plane(plot: &Area<'_>, map: &Map, hp: &HalfPlane) -> Result<(), Str
             let p0 = at(s);
             let p1 = (p0.0 + hatch.0 * 14.0, p0.1 + hatch.1 * 14.0);
             plot.draw(&PathElement::new(
-                vec![(p0.0.round() as i32, p0.1.round() as i32), (p1.0.round() as i32, p1.1.round() as i32)],
+                vec![
+                    (p0.0.round() as i32, p0.1.round() as i32),
+                    (p1.0.round() as i32, p1.1.round() as i32),
+                ],
                 hp.color.stroke_width(1),
             ))
             .map_err(err)?;
             s += 12.0;
         }
         plot.draw(&PathElement::new(
-            vec![(a.0.round() as i32, a.1.round() as i32), (b.0.round() as i32, b.1.round() as i32)],
+            vec![
+                (a.0.round() as i32, a.1.round() as i32),
+                (b.0.round() as i32, b.1.round() as i32),
+            ],
             hp.color.stroke_width(3),
         ))
         .map_err(err)?;
@@ -976,14 +1103,24 @@ fn draw_half_plane(plot: &Area<'_>, map: &Map, hp: &HalfPlane) -> Result<(), Str
             let base = at(s0 + 0.2 * (s1 - s0));
             let tip = (base.0 + n.0 * 45.0, base.1 + n.1 * 45.0);
             let ip = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
-            plot.draw(&PathElement::new(vec![ip(base), ip(tip)], hp.color.stroke_width(2)))
-                .map_err(err)?;
+            plot.draw(&PathElement::new(
+                vec![ip(base), ip(tip)],
+                hp.color.stroke_width(2),
+            ))
+            .map_err(err)?;
             let head = [
                 ip(tip),
-                ip((tip.0 - n.0 * 10.0 + d.0 * 5.0, tip.1 - n.1 * 10.0 + d.1 * 5.0)),
-                ip((tip.0 - n.0 * 10.0 - d.0 * 5.0, tip.1 - n.1 * 10.0 - d.1 * 5.0)),
+                ip((
+                    tip.0 - n.0 * 10.0 + d.0 * 5.0,
+                    tip.1 - n.1 * 10.0 + d.1 * 5.0,
+                )),
+                ip((
+                    tip.0 - n.0 * 10.0 - d.0 * 5.0,
+                    tip.1 - n.1 * 10.0 - d.1 * 5.0,
+                )),
             ];
-            plot.draw(&Polygon::new(head.to_vec(), hp.color.filled())).map_err(err)?;
+            plot.draw(&Polygon::new(head.to_vec(), hp.color.filled()))
+                .map_err(err)?;
             let hpos = if n.0 < -0.3 {
                 HPos::Right
             } else if n.0 > 0.3 {
@@ -999,8 +1136,12 @@ fn draw_half_plane(plot: &Area<'_>, map: &Map, hp: &HalfPlane) -> Result<(), Str
                 VPos::Center
             };
             let text_at = ip((tip.0 + n.0 * 6.0, tip.1 + n.1 * 6.0));
-            plot.draw(&Text::new(note.clone(), text_at, font(15.0).pos(Pos::new(hpos, vpos))))
-                .map_err(err)?;
+            plot.draw(&Text::new(
+                note.clone(),
+                text_at,
+                font(15.0).pos(Pos::new(hpos, vpos)),
+            ))
+            .map_err(err)?;
         }
     }
     Ok(())

@@ -33,7 +33,12 @@ pub struct PlotError {
 
 impl fmt::Display for PlotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "cannot write figure {}: {}", self.file.display(), self.message)
+        write!(
+            f,
+            "cannot write figure {}: {}",
+            self.file.display(),
+            self.message
+        )
     }
 }
 
@@ -51,8 +56,12 @@ fn ensure_font() -> Result<FontRef<'static>, String> {
     let bad = "the embedded font DejaVuSans.ttf could not be parsed";
     REGISTERED
         .get_or_init(|| {
-            plotters::style::register_font(canvas::FONT, plotters::style::FontStyle::Normal, FONT_DATA)
-                .map_err(|_| bad.to_string())
+            plotters::style::register_font(
+                canvas::FONT,
+                plotters::style::FontStyle::Normal,
+                FONT_DATA,
+            )
+            .map_err(|_| bad.to_string())
         })
         .clone()?;
     FontRef::try_from_slice(FONT_DATA).map_err(|_| bad.to_string())
@@ -65,13 +74,20 @@ fn write_figure(fig: &Figure, dir: &Path, name: &str) -> Result<PathBuf, PlotErr
         file: path.clone(),
         message,
     };
+    if !dir.is_dir() {
+        return Err(fail(format!(
+            "the directory {} does not exist",
+            dir.display()
+        )));
+    }
     let font = ensure_font().map_err(&fail)?;
     let tmp = dir.join(format!(".{name}.partial.png"));
     if let Err(e) = canvas::render(fig, &tmp, font) {
         let _ = std::fs::remove_file(&tmp);
         return Err(fail(e));
     }
-    std::fs::rename(&tmp, &path).map_err(|e| fail(format!("cannot move the finished image into place: {e}")))?;
+    std::fs::rename(&tmp, &path)
+        .map_err(|e| fail(format!("cannot move the finished image into place: {e}")))?;
     Ok(path)
 }
 
@@ -90,7 +106,11 @@ fn write_all(figures: Vec<(&str, Option<Figure>)>, dir: &Path) -> Result<Vec<Pat
 /// `reference_errors.png` (Fig. 7), `reference_model.png` (Fig. 8), `fuzzy_parameters.png`
 /// (Fig. 9), `eta.png` (Fig. 10), `parameters.png` (Fig. 11) and `currents.png`. A figure whose
 /// signals were not recorded is skipped.
-pub fn write_run_figures(result: &RunResult, scenario: &ScenarioFile, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub fn write_run_figures(
+    result: &RunResult,
+    scenario: &ScenarioFile,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
     let run = Run::new(result);
     let figures = match &run {
         None => Vec::new(),
@@ -111,7 +131,10 @@ pub fn write_run_figures(result: &RunResult, scenario: &ScenarioFile, dir: &Path
 
 /// Writes the overlays of several runs (label, result) into `dir`: `sweep_contact_force.png`
 /// (Fig. 12) and `sweep_position.png` (Fig. 13: the first task coordinate and x_m of every run).
-pub fn write_sweep_figures(runs: &[(String, &RunResult)], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub fn write_sweep_figures(
+    runs: &[(String, &RunResult)],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
     let labels = short_labels(runs.iter().map(|(l, _)| l.as_str()).collect());
     let loaded: Vec<(String, Run<'_>)> = runs
         .iter()
@@ -151,7 +174,9 @@ impl<'a> Run<'a> {
 
     /// Columns `prefix[0..n]`, all of them or none.
     fn cols(&self, prefix: &str, n: usize) -> Option<Vec<Vec<f64>>> {
-        (0..n).map(|k| self.col(&format!("{prefix}[{k}]"))).collect()
+        (0..n)
+            .map(|k| self.col(&format!("{prefix}[{k}]")))
+            .collect()
     }
 
     fn joints(&self) -> usize {
@@ -163,7 +188,11 @@ impl<'a> Run<'a> {
     }
 
     fn axis_name(&self, k: usize) -> String {
-        self.summary().task_axes.get(k).cloned().unwrap_or_else(|| format!("{}", k + 1))
+        self.summary()
+            .task_axes
+            .get(k)
+            .cloned()
+            .unwrap_or_else(|| format!("{}", k + 1))
     }
 
     fn joint_title(&self, i: usize) -> String {
@@ -213,7 +242,11 @@ impl<'a> Run<'a> {
     }
 
     fn t_end(&self) -> f64 {
-        self.t.iter().copied().filter(|t| t.is_finite()).fold(f64::NEG_INFINITY, f64::max)
+        self.t
+            .iter()
+            .copied()
+            .filter(|t| t.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// A time panel over the whole run.
@@ -245,15 +278,29 @@ fn scaled(v: &[f64], s: f64) -> Vec<f64> {
 fn contact_force(run: &Run<'_>) -> Option<Figure> {
     let f = run.force_norm()?;
     let s = run.summary();
-    let final_f = f.iter().rev().copied().find(|v| v.is_finite()).unwrap_or(0.0);
+    let final_f = f
+        .iter()
+        .rev()
+        .copied()
+        .find(|v| v.is_finite())
+        .unwrap_or(0.0);
+    let label = match run.onset() {
+        Some(_) => format!("‖F_e‖ (final {final_f:.1} N)"),
+        None => "‖F_e‖ (no contact)".to_string(),
+    };
     let mut main = run.with_onset(
         run.panel("‖F_e‖ (N)")
-            .line(Line::xy(&run.t, &f, palette(0)).label(format!("‖F_e‖ (final {final_f:.1} N)"))),
+            .line(Line::xy(&run.t, &f, palette(0)).label(label)),
     );
-    if let Some(tp) = s.peak_contact_time_s.filter(|t| t.is_finite() && s.peak_contact_force_n > 0.0) {
+    if let Some(tp) = s
+        .peak_contact_time_s
+        .filter(|t| t.is_finite() && s.peak_contact_force_n > 0.0)
+    {
         main.markers.push(
-            Marker::new((tp, s.peak_contact_force_n), palette(3), Shape::Circle)
-                .label(format!("peak {:.1} N at t = {tp:.2} s", s.peak_contact_force_n)),
+            Marker::new((tp, s.peak_contact_force_n), palette(3), Shape::Circle).label(format!(
+                "peak {:.1} N at t = {tp:.2} s",
+                s.peak_contact_force_n
+            )),
         );
     }
     let mut panels = vec![main];
@@ -262,7 +309,8 @@ fn contact_force(run: &Run<'_>) -> Option<Figure> {
         let late = run.after(from, &f);
         let late_max = late.iter().map(|p| p.1).fold(0.0, f64::max);
         if late.len() > 10 && late_max < 0.3 * s.peak_contact_force_n {
-            let mut zoom = Panel::time("‖F_e‖ (N)").title(format!("after the impact (t ≥ {from:.2} s)"));
+            let mut zoom =
+                Panel::time("‖F_e‖ (N)").title(format!("after the impact (t ≥ {from:.2} s)"));
             zoom.lines.push(Line::new(late, palette(0)).label("‖F_e‖"));
             panels[0].title = Some("whole run".into());
             panels.push(zoom);
@@ -286,7 +334,9 @@ fn voltages(run: &Run<'_>) -> Option<Figure> {
     let disturbance = run.disturbance_onset();
     let panels: Vec<Panel> = (0..n)
         .map(|i| {
-            let mut p = run.panel(format!("v_{} (V)", i + 1)).title(run.joint_title(i));
+            let mut p = run
+                .panel(format!("v_{} (V)", i + 1))
+                .title(run.joint_title(i));
             if let Some(c) = v_cmd.as_ref().map(|c| &c[i]) {
                 let differs = c.iter().zip(&v[i]).any(|(a, b)| (a - b).abs() > 1e-6);
                 if differs {
@@ -297,14 +347,20 @@ fn voltages(run: &Run<'_>) -> Option<Figure> {
                     );
                 }
             }
-            p.lines.push(Line::xy(&run.t, &v[i], palette(0)).label("applied v"));
-            if let Some(u) = drives.get(i).map(|d| d.voltage_limit).filter(|u| u.is_finite() && *u > 0.0) {
+            p.lines
+                .push(Line::xy(&run.t, &v[i], palette(0)).label("applied v"));
+            if let Some(u) = drives
+                .get(i)
+                .map(|d| d.voltage_limit)
+                .filter(|u| u.is_finite() && *u > 0.0)
+            {
                 p.lines.push(
                     Line::horizontal(u, t0, t1, LIMIT_RED)
                         .stroke(Stroke::Dashed)
                         .label(format!("±u_max = ±{u:.0} V")),
                 );
-                p.lines.push(Line::horizontal(-u, t0, t1, LIMIT_RED).stroke(Stroke::Dashed));
+                p.lines
+                    .push(Line::horizontal(-u, t0, t1, LIMIT_RED).stroke(Stroke::Dashed));
             }
             let mut p = run.with_onset(p);
             if let Some(td) = disturbance {
@@ -317,7 +373,12 @@ fn voltages(run: &Run<'_>) -> Option<Figure> {
             p
         })
         .collect();
-    Some(Figure::grid("Control efforts: motor voltages", panels, 1, 330))
+    Some(Figure::grid(
+        "Control efforts: motor voltages",
+        panels,
+        1,
+        330,
+    ))
 }
 
 /// Fig. 7: reference errors e = x − x_m (eq. 34) in mm, the whole run and from t = 1 s.
@@ -327,15 +388,19 @@ fn reference_errors(run: &Run<'_>) -> Option<Figure> {
     let e_mm: Vec<Vec<f64>> = e.iter().map(|e| scaled(e, 1e3)).collect();
     let mut full = run.with_onset(run.panel("e (mm)"));
     for (k, ek) in e_mm.iter().enumerate() {
-        full.lines.push(Line::xy(&run.t, ek, palette(k)).label(format!("e_{}", run.axis_name(k))));
+        full.lines
+            .push(Line::xy(&run.t, ek, palette(k)).label(format!("e_{}", run.axis_name(k))));
     }
     let mut panels = vec![full];
     let (t0, t1) = (run.t.first().copied().unwrap_or(0.0), run.t_end());
     let from = t0 + 1.0;
     if t1 > from + 0.5 {
-        let mut zoom = Panel::time("e (mm)").title(format!("t ≥ {from:.0} s (after the initial transient)"));
+        let mut zoom =
+            Panel::time("e (mm)").title(format!("t ≥ {from:.0} s (after the initial transient)"));
         for (k, ek) in e_mm.iter().enumerate() {
-            zoom.lines.push(Line::new(run.after(from, ek), palette(k)).label(format!("e_{}", run.axis_name(k))));
+            zoom.lines.push(
+                Line::new(run.after(from, ek), palette(k)).label(format!("e_{}", run.axis_name(k))),
+            );
         }
         if let Some(t) = run.onset().filter(|t| *t >= from) {
             zoom = zoom.vmark(t, format!("contact onset (t = {t:.2} s)"));
@@ -343,7 +408,12 @@ fn reference_errors(run: &Run<'_>) -> Option<Figure> {
         panels[0].title = Some("whole run".into());
         panels.push(zoom);
     }
-    Some(Figure::grid("Reference errors e = x − x_m (eq. 34)", panels, 1, 360))
+    Some(Figure::grid(
+        "Reference errors e = x − x_m (eq. 34)",
+        panels,
+        1,
+        360,
+    ))
 }
 
 /// The coordinate of a half-space boundary along task axis `axis` when its normal is that
@@ -380,8 +450,11 @@ fn reference_model(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
     let mut panels = Vec::new();
     for k in 0..m {
         let a = run.axis_name(k);
-        let mut p = run.panel(format!("{a} (m)")).title(format!("axis {a}: desired x_d and reference model x_m"));
-        p.lines.push(Line::xy(&run.t, &xd[k], RGBColor(30, 30, 30)).label(format!("x_d,{a}")));
+        let mut p = run
+            .panel(format!("{a} (m)"))
+            .title(format!("axis {a}: desired x_d and reference model x_m"));
+        p.lines
+            .push(Line::xy(&run.t, &xd[k], RGBColor(30, 30, 30)).label(format!("x_d,{a}")));
         p.lines.push(
             Line::xy(&run.t, &xm[k], palette(0))
                 .stroke(Stroke::Dashed)
@@ -398,15 +471,32 @@ fn reference_model(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
             }
         }
         panels.push(run.with_onset(p));
-        let diff: Vec<f64> = xd[k].iter().zip(&xm[k]).map(|(d, m)| (d - m) * 1e3).collect();
-        let last = diff.iter().rev().copied().find(|v| v.is_finite()).unwrap_or(0.0);
+        let diff: Vec<f64> = xd[k]
+            .iter()
+            .zip(&xm[k])
+            .map(|(d, m)| (d - m) * 1e3)
+            .collect();
+        let last = diff
+            .iter()
+            .rev()
+            .copied()
+            .find(|v| v.is_finite())
+            .unwrap_or(0.0);
         let q = run
-            .panel(format!("x_d − x_m (mm)"))
+            .panel("x_d − x_m (mm)")
             .title(format!("axis {a}: deviation of the reference model"))
-            .line(Line::xy(&run.t, &diff, palette(2)).label(format!("x_d,{a} − x_m,{a} (final {last:.2} mm)")));
+            .line(
+                Line::xy(&run.t, &diff, palette(2))
+                    .label(format!("x_d,{a} − x_m,{a} (final {last:.2} mm)")),
+            );
         panels.push(run.with_onset(q));
     }
-    Some(Figure::grid("Tracking performance of the reference model", panels, 2, 330))
+    Some(Figure::grid(
+        "Tracking performance of the reference model",
+        panels,
+        2,
+        330,
+    ))
 }
 
 /// Fig. 9: every fuzzy parameter ψ̂ of each joint, coloured by rule index.
@@ -419,12 +509,17 @@ fn fuzzy_parameters(run: &Run<'_>) -> Option<Figure> {
             return None;
         }
         let rules = names.len();
-        let mut p = run
-            .panel(format!("ψ̂_{} (V)", i + 1))
-            .title(format!("{}: {rules} rules, colour = rule index", run.joint_title(i)));
+        let mut p = run.panel(format!("ψ̂_{} (V)", i + 1)).title(format!(
+            "{}: {rules} rules, colour = rule index",
+            run.joint_title(i)
+        ));
         for (l, name) in names.iter().enumerate() {
             let y = run.col(name)?;
-            let s = if rules > 1 { l as f64 / (rules - 1) as f64 } else { 0.0 };
+            let s = if rules > 1 {
+                l as f64 / (rules - 1) as f64
+            } else {
+                0.0
+            };
             let mut line = Line::xy(&run.t, &y, canvas::sequential(s)).width(2);
             if l == 0 || l + 1 == rules || l == rules / 2 {
                 line = line.label(format!("rule {}", l + 1));
@@ -436,13 +531,21 @@ fn fuzzy_parameters(run: &Run<'_>) -> Option<Figure> {
     if panels.is_empty() {
         return None;
     }
-    Some(Figure::grid("Adaptation of the fuzzy uncertainty parameters ψ̂ (eq. 64)", panels, 1, 330))
+    Some(Figure::grid(
+        "Adaptation of the fuzzy uncertainty parameters ψ̂ (eq. 64)",
+        panels,
+        1,
+        330,
+    ))
 }
 
 /// Fig. 10: η̂.
 fn eta(run: &Run<'_>) -> Option<Figure> {
     let eta = run.col("eta_hat")?;
-    let p = run.with_onset(run.panel("η̂").line(Line::xy(&run.t, &eta, palette(0)).label("η̂")));
+    let p = run.with_onset(
+        run.panel("η̂")
+            .line(Line::xy(&run.t, &eta, palette(0)).label("η̂")),
+    );
     Some(Figure::single("Adaptation of the parameter η̂ (eq. 65)", p))
 }
 
@@ -464,8 +567,15 @@ fn parameters(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
             .filter(|u| !u.is_empty() && u.as_str() != "1")
             .map(|u| format!(" ({u})"))
             .unwrap_or_default();
-        let name = run.summary().adapted_parameters.get(k).cloned().unwrap_or_else(|| col.clone());
-        let mut p = run.panel(format!("P̂_{}{unit}", k + 1)).title(format!("P̂_{}: {name}", k + 1));
+        let name = run
+            .summary()
+            .adapted_parameters
+            .get(k)
+            .cloned()
+            .unwrap_or_else(|| col.clone());
+        let mut p = run
+            .panel(format!("P̂_{}{unit}", k + 1))
+            .title(format!("P̂_{}: {name}", k + 1));
         let initial = run
             .summary()
             .initial_parameter_estimates
@@ -481,12 +591,18 @@ fn parameters(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
                 );
             }
         }
-        p.lines.push(Line::xy(&run.t, &y, palette(k)).label(format!("P̂_{}", k + 1)));
+        p.lines
+            .push(Line::xy(&run.t, &y, palette(k)).label(format!("P̂_{}", k + 1)));
         panels.push(p);
     }
     let cols = if panels.len() > 4 { 2 } else { 1 };
     let row_height = if cols == 2 { 300 } else { 330 };
-    Some(Figure::grid("Adaptation of the parameter estimates P̂ (eq. 63)", panels, cols, row_height))
+    Some(Figure::grid(
+        "Adaptation of the parameter estimates P̂ (eq. 63)",
+        panels,
+        cols,
+        row_height,
+    ))
 }
 
 /// Armature currents I_a per joint.
@@ -495,8 +611,14 @@ fn currents(run: &Run<'_>) -> Option<Figure> {
     let i_a = run.cols("current", n)?;
     let mut p = run.with_onset(run.panel("I_a (A)"));
     for (i, c) in i_a.iter().enumerate() {
-        let name = run.summary().joints.get(i).map(|s| format!(" ({s})")).unwrap_or_default();
-        p.lines.push(Line::xy(&run.t, c, palette(i)).label(format!("I_a,{}{name}", i + 1)));
+        let name = run
+            .summary()
+            .joints
+            .get(i)
+            .map(|s| format!(" ({s})"))
+            .unwrap_or_default();
+        p.lines
+            .push(Line::xy(&run.t, c, palette(i)).label(format!("I_a,{}{name}", i + 1)));
     }
     Some(Figure::single("Armature currents", p))
 }
@@ -510,9 +632,19 @@ fn short_labels(labels: Vec<&str>) -> Vec<String> {
     match common {
         Some(path) if labels.len() > 1 => {
             let field = path.rsplit('.').next().unwrap_or(path).trim();
+            // Units of the usual sweep targets (environment shapes).
+            let unit = match (path.trim_start().starts_with("environment"), field) {
+                (true, "stiffness") => " N/m",
+                (true, "damping") => " N·s/m",
+                _ => "",
+            };
             split
                 .iter()
-                .map(|s| s.map_or(String::new(), |(_, v)| format!("{field} = {}", v.trim())))
+                .map(|s| {
+                    s.map_or(String::new(), |(_, v)| {
+                        format!("{field} = {}{unit}", v.trim())
+                    })
+                })
                 .collect()
         }
         _ => labels.iter().map(|l| l.to_string()).collect(),
@@ -523,7 +655,10 @@ fn short_labels(labels: Vec<&str>) -> Vec<String> {
 fn sweep_contact_force(runs: &[(String, Run<'_>)]) -> Option<Figure> {
     let mut p = Panel::time("‖F_e‖ (N)");
     let mut zoom = Panel::time("‖F_e‖ (N)");
-    let first_onset = runs.iter().filter_map(|(_, r)| r.onset()).fold(f64::INFINITY, f64::min);
+    let first_onset = runs
+        .iter()
+        .filter_map(|(_, r)| r.onset())
+        .fold(f64::INFINITY, f64::min);
     let last_peak = runs
         .iter()
         .filter_map(|(_, r)| r.summary().peak_contact_time_s)
@@ -531,9 +666,15 @@ fn sweep_contact_force(runs: &[(String, Run<'_>)]) -> Option<Figure> {
     for (k, (label, run)) in runs.iter().enumerate() {
         let Some(f) = run.force_norm() else { continue };
         let peak = run.summary().peak_contact_force_n;
-        let final_f = f.iter().rev().copied().find(|v| v.is_finite()).unwrap_or(0.0);
+        let final_f = f
+            .iter()
+            .rev()
+            .copied()
+            .find(|v| v.is_finite())
+            .unwrap_or(0.0);
         p.lines.push(
-            Line::xy(&run.t, &f, palette(k)).label(format!("{label} (peak {peak:.1} N, final {final_f:.1} N)")),
+            Line::xy(&run.t, &f, palette(k))
+                .label(format!("{label} (peak {peak:.1} N, final {final_f:.1} N)")),
         );
         if first_onset.is_finite() && last_peak.is_finite() {
             let (a, b) = (first_onset - 0.05, last_peak + 0.25);
@@ -544,7 +685,8 @@ fn sweep_contact_force(runs: &[(String, Run<'_>)]) -> Option<Figure> {
                 .zip(f.iter().copied())
                 .filter(|(t, _)| *t >= a && *t <= b)
                 .collect();
-            zoom.lines.push(Line::new(pts, palette(k)).label(label.clone()));
+            zoom.lines
+                .push(Line::new(pts, palette(k)).label(label.clone()));
         }
     }
     if p.lines.is_empty() {
@@ -562,23 +704,35 @@ fn sweep_contact_force(runs: &[(String, Run<'_>)]) -> Option<Figure> {
 
 /// Fig. 13: the first task coordinate of the tool (along the wall normal) and x_m of every run.
 fn sweep_position(runs: &[(String, Run<'_>)]) -> Option<Figure> {
-    let axis = runs.first().map(|(_, r)| r.axis_name(0)).unwrap_or_else(|| "x".into());
+    let axis = runs
+        .first()
+        .map(|(_, r)| r.axis_name(0))
+        .unwrap_or_else(|| "x".into());
     let mut p = Panel::time(format!("{axis} (m)"));
     let mut zoom = Panel::time(format!("{axis} (m)"));
-    let first_onset = runs.iter().filter_map(|(_, r)| r.onset()).fold(f64::INFINITY, f64::min);
+    let first_onset = runs
+        .iter()
+        .filter_map(|(_, r)| r.onset())
+        .fold(f64::INFINITY, f64::min);
     for (k, (label, run)) in runs.iter().enumerate() {
-        let tool = run.col(&format!("tool_{}", run.axis_name(0))).or_else(|| run.col("x[0]"));
+        let tool = run
+            .col(&format!("tool_{}", run.axis_name(0)))
+            .or_else(|| run.col("x[0]"));
         let Some(x) = tool else { continue };
-        p.lines.push(Line::xy(&run.t, &x, palette(k)).label(label.clone()));
+        p.lines
+            .push(Line::xy(&run.t, &x, palette(k)).label(label.clone()));
         let xm = run.col("x_m[0]");
         if let Some(xm) = &xm {
-            p.lines.push(Line::xy(&run.t, xm, palette(k)).stroke(Stroke::Dashed));
+            p.lines
+                .push(Line::xy(&run.t, xm, palette(k)).stroke(Stroke::Dashed));
         }
         if first_onset.is_finite() {
-            let from = first_onset - 0.2;
-            zoom.lines.push(Line::new(run.after(from, &x), palette(k)).label(label.clone()));
+            let from = first_onset;
+            zoom.lines
+                .push(Line::new(run.after(from, &x), palette(k)).label(label.clone()));
             if let Some(xm) = &xm {
-                zoom.lines.push(Line::new(run.after(from, xm), palette(k)).stroke(Stroke::Dashed));
+                zoom.lines
+                    .push(Line::new(run.after(from, xm), palette(k)).stroke(Stroke::Dashed));
             }
         }
     }
@@ -587,7 +741,9 @@ fn sweep_position(runs: &[(String, Run<'_>)]) -> Option<Figure> {
     }
     // Style key: solid = the tool, dashed = the reference model.
     for panel in [&mut p, &mut zoom] {
-        panel.lines.push(Line::new(Vec::new(), RGBColor(30, 30, 30)).label(format!("{axis} (tool), solid")));
+        panel.lines.push(
+            Line::new(Vec::new(), RGBColor(30, 30, 30)).label(format!("{axis} (tool), solid")),
+        );
         panel.lines.push(
             Line::new(Vec::new(), RGBColor(30, 30, 30))
                 .stroke(Stroke::Dashed)
@@ -597,7 +753,9 @@ fn sweep_position(runs: &[(String, Run<'_>)]) -> Option<Figure> {
     let title = format!("Position along {axis} for environments of different stiffness");
     if zoom.lines.iter().any(|l| l.points.len() > 2) {
         p.title = Some("whole run".into());
-        zoom.title = Some(format!("from t = {:.2} s (near the wall)", first_onset - 0.2));
+        zoom.title = Some(format!(
+            "in contact: from the first onset, t = {first_onset:.2} s"
+        ));
         Some(Figure::grid(title, vec![p, zoom], 1, 380))
     } else {
         Some(Figure::single(title, p))
@@ -610,8 +768,11 @@ mod tests {
 
     #[test]
     fn sweep_labels_are_shortened() {
-        let l = short_labels(vec!["environment[0].half_space.stiffness=20000", "environment[0].half_space.stiffness=60000"]);
-        assert_eq!(l, vec!["stiffness = 20000", "stiffness = 60000"]);
+        let l = short_labels(vec![
+            "environment[0].half_space.stiffness=20000",
+            "environment[0].half_space.stiffness=60000",
+        ]);
+        assert_eq!(l, vec!["stiffness = 20000 N/m", "stiffness = 60000 N/m"]);
         let l = short_labels(vec!["soft", "hard"]);
         assert_eq!(l, vec!["soft", "hard"]);
     }

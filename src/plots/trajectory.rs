@@ -5,7 +5,9 @@ use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
 use mrimp_dynamics::{Data, JointKind, Model};
 use plotters::prelude::RGBColor;
 
-use super::canvas::{lighten, palette, Figure, HalfPlane, LegendMode, Line, Marker, Panel, Shape, Stroke};
+use super::canvas::{
+    lighten, palette, Figure, HalfPlane, LegendMode, Line, Marker, Panel, Shape, Stroke,
+};
 use super::{axis_index, Run};
 use crate::scenario::{ScenarioFile, ShapeFile};
 
@@ -31,10 +33,16 @@ pub(crate) fn figure(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
 
     // Environment: half-spaces whose boundary crosses the plane.
     for (k, shape) in scenario.environment.iter().enumerate() {
-        if let ShapeFile::HalfSpace { point, normal, stiffness, .. } = shape {
+        if let ShapeFile::HalfSpace {
+            point,
+            normal,
+            stiffness,
+            ..
+        } = shape
+        {
             let n2 = (normal[a], normal[b]);
             let norm = (n2.0 * n2.0 + n2.1 * n2.1).sqrt();
-            if !(norm > 1e-9) {
+            if norm.is_nan() || norm <= 1e-9 {
                 continue;
             }
             let along = if n2.1.abs() < 1e-12 {
@@ -45,10 +53,16 @@ pub(crate) fn figure(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
                 format!("through ({}, {}) m", point[a], point[b])
             };
             p.half_planes.push(HalfPlane {
-                label: Some(format!("wall {along}, K_e = {stiffness} N/m (hatched: solid)")),
+                label: Some(format!(
+                    "wall {along}, K_e = {stiffness} N/m (hatched: solid)"
+                )),
                 point: (point[a], point[b]),
                 normal: (n2.0 / norm, n2.1 / norm),
-                color: if k == 0 { RGBColor(90, 90, 90) } else { lighten(palette(k + 4), 0.1) },
+                color: if k == 0 {
+                    RGBColor(90, 90, 90)
+                } else {
+                    lighten(palette(k + 4), 0.1)
+                },
                 free_side_note: Some("free side".into()),
             });
         }
@@ -58,14 +72,22 @@ pub(crate) fn figure(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
     let poses = arm_poses(run, a, b, &xa, &xb);
     let count = poses.len();
     for (j, (time, chain)) in poses.into_iter().enumerate() {
-        let shade = if count > 1 { 0.75 - 0.6 * j as f64 / (count - 1) as f64 } else { 0.2 };
+        let shade = if count > 1 {
+            0.75 - 0.6 * j as f64 / (count - 1) as f64
+        } else {
+            0.2
+        };
         let color = lighten(RGBColor(20, 20, 60), shade);
         for &pt in chain.iter().take(chain.len().saturating_sub(1)) {
             let mut m = Marker::new(pt, color, Shape::Circle);
             m.size = 4;
             p.markers.push(m);
         }
-        p.lines.push(Line::new(chain, color).width(3).label(format!("arm at t = {time:.2} s")));
+        p.lines.push(
+            Line::new(chain, color)
+                .width(3)
+                .label(format!("arm at t = {time:.2} s")),
+        );
     }
     if count > 0 {
         if let Some(base) = p.markers.first().map(|m| m.at) {
@@ -83,18 +105,28 @@ pub(crate) fn figure(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
                 .label("desired path x_d"),
         );
     }
-    p.lines.push(Line::xy(&xa, &xb, palette(0)).width(2).label("tool path x"));
-    let first = xa.iter().zip(&xb).find(|(u, v)| u.is_finite() && v.is_finite());
+    p.lines
+        .push(Line::xy(&xa, &xb, palette(0)).width(2).label("tool path x"));
+    let first = xa
+        .iter()
+        .zip(&xb)
+        .find(|(u, v)| u.is_finite() && v.is_finite());
     if let Some((u, v)) = first {
         p.markers.push(
-            Marker::new((*u, *v), palette(2), Shape::Circle).label(format!("start ({u:.3}, {v:.3}) m")),
+            Marker::new((*u, *v), palette(2), Shape::Circle)
+                .label(format!("start ({u:.3}, {v:.3}) m")),
         );
     }
-    let last = xa.iter().zip(&xb).rev().find(|(u, v)| u.is_finite() && v.is_finite());
+    let last = xa
+        .iter()
+        .zip(&xb)
+        .rev()
+        .find(|(u, v)| u.is_finite() && v.is_finite());
     if let Some((u, v)) = last {
         let tend = run.t_end();
         p.markers.push(
-            Marker::new((*u, *v), palette(3), Shape::Cross).label(format!("end ({u:.3}, {v:.3}) m, t = {tend:.1} s")),
+            Marker::new((*u, *v), palette(3), Shape::Cross)
+                .label(format!("end ({u:.3}, {v:.3}) m, t = {tend:.1} s")),
         );
     }
 
@@ -108,7 +140,10 @@ pub(crate) fn figure(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
             if d.abs() < span {
                 let foot = (c.0 - d * h.normal.0, c.1 - d * h.normal.1);
                 // A little of the solid side too.
-                let inside = (foot.0 - 0.05 * span * h.normal.0, foot.1 - 0.05 * span * h.normal.1);
+                let inside = (
+                    foot.0 - 0.05 * span * h.normal.0,
+                    foot.1 - 0.05 * span * h.normal.1,
+                );
                 p.include.push(inside);
             }
         }
@@ -117,7 +152,12 @@ pub(crate) fn figure(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
 }
 
 fn extent(p: &Panel) -> Option<[f64; 4]> {
-    let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    let mut b = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for &(x, y) in p.lines.iter().flat_map(|l| l.points.iter()) {
         if x.is_finite() && y.is_finite() {
             b = [b[0].min(x), b[1].max(x), b[2].min(y), b[3].max(y)];
@@ -133,7 +173,7 @@ fn planar(model: &Model, data: &Data, a: usize, b: usize) -> bool {
     model.joints().iter().enumerate().all(|(i, j)| {
         let axis = data.world_x_body[i].rot * j.axis;
         let norm = axis.norm();
-        if !(norm > 0.0) {
+        if norm.is_nan() || norm <= 0.0 {
             return false;
         }
         let along = axis[c].abs() / norm;
@@ -146,17 +186,28 @@ fn planar(model: &Model, data: &Data, a: usize, b: usize) -> bool {
 
 /// The arm's chain (joint origins, then the tool) at instants evenly spread along the tool
 /// path, for a planar arm; empty otherwise.
-fn arm_poses(run: &Run<'_>, a: usize, b: usize, xa: &[f64], xb: &[f64]) -> Vec<(f64, Vec<(f64, f64)>)> {
+fn arm_poses(
+    run: &Run<'_>,
+    a: usize,
+    b: usize,
+    xa: &[f64],
+    xb: &[f64],
+) -> Vec<(f64, Vec<(f64, f64)>)> {
     let model = &run.result.model;
     let n = model.nv();
-    let Some(q) = run.cols("q", n) else { return Vec::new() };
+    let Some(q) = run.cols("q", n) else {
+        return Vec::new();
+    };
     let tool = run.result.tool_frame;
     if tool >= model.frames().len() || n == 0 {
         return Vec::new();
     }
     let rows = run.t.len().min(xa.len()).min(xb.len());
     let q_at = |r: usize| -> Option<Vec<f64>> {
-        let v: Vec<f64> = q.iter().map(|c| c.get(r).copied().unwrap_or(f64::NAN)).collect();
+        let v: Vec<f64> = q
+            .iter()
+            .map(|c| c.get(r).copied().unwrap_or(f64::NAN))
+            .collect();
         v.iter().all(|x| x.is_finite()).then_some(v)
     };
     let mut data = Data::new(model);
@@ -175,7 +226,9 @@ fn arm_poses(run: &Run<'_>, a: usize, b: usize, xa: &[f64], xb: &[f64]) -> Vec<(
     let mut picks: Vec<usize> = (0..POSES)
         .map(|j| {
             let target = total * j as f64 / (POSES - 1) as f64;
-            s.iter().position(|&v| v >= target - 1e-12).unwrap_or(rows.saturating_sub(1))
+            s.iter()
+                .position(|&v| v >= target - 1e-12)
+                .unwrap_or(rows.saturating_sub(1))
         })
         .collect();
     if let Some(last) = picks.last_mut() {

@@ -404,12 +404,13 @@ impl Model {
         match self.axis_kinds[i] {
             AxisKind::Coordinate { k, sign } => {
                 let s = sign * s;
-                let (c0, c1, c2) = (col(0), col(1), col(2));
-                match k {
-                    0 => Matrix3::from_columns(&[c0, c1 * c + c2 * s, c2 * c - c1 * s]),
-                    1 => Matrix3::from_columns(&[c0 * c - c2 * s, c1, c2 * c + c0 * s]),
-                    _ => Matrix3::from_columns(&[c0 * c + c1 * s, c1 * c - c0 * s, c2]),
-                }
+                let a = (k + 1) % 3;
+                let b = (k + 2) % 3;
+                let (pa, pb) = (col(a), col(b));
+                let mut out = *p;
+                out.fixed_view_mut::<3, 1>(0, a).copy_from(&(pa * c + pb * s));
+                out.fixed_view_mut::<3, 1>(0, b).copy_from(&(pb * c - pa * s));
+                out
             }
             AxisKind::General => {
                 let t = &self.rotation_terms[i];

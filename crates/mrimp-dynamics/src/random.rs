@@ -197,28 +197,38 @@ pub fn humanoid_tree(seed: u64) -> Model {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut builder = ModelBuilder::new("humanoid44", "base");
     let axes = [Vector3::x(), Vector3::y(), Vector3::z()];
-    let add = |builder: &mut ModelBuilder, rng: &mut ChaCha8Rng, name: String, parent: Option<usize>| {
-        let axis = axes[rng.random_range(0..3)];
-        let offset = Vector3::new(
-            rng.random_range(-0.2..0.2),
-            rng.random_range(-0.2..0.2),
-            rng.random_range(-0.3..0.0),
-        );
-        let joint = Joint {
-            name: format!("{name}_joint"),
-            body_name: name,
-            kind: JointKind::Revolute,
-            axis,
-            parent,
-            placement: Transform::from_translation(offset),
-            limits: JointLimits { lower: -2.0, upper: 2.0, velocity: 5.0, effort: 100.0 },
-            damping: 0.0,
-            friction: 0.0,
+    let add =
+        |builder: &mut ModelBuilder, rng: &mut ChaCha8Rng, name: String, parent: Option<usize>| {
+            let axis = axes[rng.random_range(0..3)];
+            let offset = Vector3::new(
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.3..0.0),
+            );
+            let joint = Joint {
+                name: format!("{name}_joint"),
+                body_name: name,
+                kind: JointKind::Revolute,
+                axis,
+                parent,
+                placement: Transform::from_translation(offset),
+                limits: JointLimits {
+                    lower: -2.0,
+                    upper: 2.0,
+                    velocity: 5.0,
+                    effort: 100.0,
+                },
+                damping: 0.0,
+                friction: 0.0,
+            };
+            let inertia = random_inertia(rng);
+            builder.add_joint(joint, inertia)
         };
-        let inertia = random_inertia(rng);
-        builder.add_joint(joint, inertia)
-    };
-    let chain = |builder: &mut ModelBuilder, rng: &mut ChaCha8Rng, prefix: &str, parent: Option<usize>, len: usize| {
+    let chain = |builder: &mut ModelBuilder,
+                 rng: &mut ChaCha8Rng,
+                 prefix: &str,
+                 parent: Option<usize>,
+                 len: usize| {
         let mut last = parent;
         for k in 0..len {
             last = Some(add(builder, rng, format!("{prefix}_{k}"), last));
@@ -229,9 +239,27 @@ pub fn humanoid_tree(seed: u64) -> Model {
     chain(&mut builder, &mut rng, "head", torso, 2);
     for side in ["left", "right"] {
         let wrist = chain(&mut builder, &mut rng, &format!("{side}_arm"), torso, 7);
-        chain(&mut builder, &mut rng, &format!("{side}_finger_a"), wrist, 3);
-        chain(&mut builder, &mut rng, &format!("{side}_finger_b"), wrist, 2);
-        chain(&mut builder, &mut rng, &format!("{side}_finger_c"), wrist, 2);
+        chain(
+            &mut builder,
+            &mut rng,
+            &format!("{side}_finger_a"),
+            wrist,
+            3,
+        );
+        chain(
+            &mut builder,
+            &mut rng,
+            &format!("{side}_finger_b"),
+            wrist,
+            2,
+        );
+        chain(
+            &mut builder,
+            &mut rng,
+            &format!("{side}_finger_c"),
+            wrist,
+            2,
+        );
     }
     for side in ["left", "right"] {
         chain(&mut builder, &mut rng, &format!("{side}_leg"), None, 6);

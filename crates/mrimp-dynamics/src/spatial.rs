@@ -263,23 +263,38 @@ impl Transform {
         let i = &inertia.rot_inertia;
         let m = inertia.mass;
         let p = &self.trans;
-        let rh = r * inertia.first_moment;
-        // A = R I (full), then (A Rᵀ)_ab = A_a · R_b for a ≤ b.
-        let a = r * i;
-        let dot = |x: usize, y: usize| {
-            a[(x, 0)] * r[(y, 0)] + a[(x, 1)] * r[(y, 1)] + a[(x, 2)] * r[(y, 2)]
-        };
-        let g = rh + p * (0.5 * m);
-        let d = 2.0 * p.dot(&g);
-        let xx = dot(0, 0) + d - 2.0 * p.x * g.x;
-        let yy = dot(1, 1) + d - 2.0 * p.y * g.y;
-        let zz = dot(2, 2) + d - 2.0 * p.z * g.z;
-        let xy = dot(0, 1) - (p.x * g.y + g.x * p.y);
-        let xz = dot(0, 2) - (p.x * g.z + g.x * p.z);
-        let yz = dot(1, 2) - (p.y * g.z + g.y * p.z);
+        let h = &inertia.first_moment;
+        // rows of R
+        let (r00, r01, r02) = (r[(0, 0)], r[(0, 1)], r[(0, 2)]);
+        let (r10, r11, r12) = (r[(1, 0)], r[(1, 1)], r[(1, 2)]);
+        let (r20, r21, r22) = (r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+        let (ixx, ixy, ixz) = (i[(0, 0)], i[(0, 1)], i[(0, 2)]);
+        let (iyy, iyz, izz) = (i[(1, 1)], i[(1, 2)], i[(2, 2)]);
+        // A = R I, row by row
+        let a00 = r00 * ixx + r01 * ixy + r02 * ixz;
+        let a01 = r00 * ixy + r01 * iyy + r02 * iyz;
+        let a02 = r00 * ixz + r01 * iyz + r02 * izz;
+        let a10 = r10 * ixx + r11 * ixy + r12 * ixz;
+        let a11 = r10 * ixy + r11 * iyy + r12 * iyz;
+        let a12 = r10 * ixz + r11 * iyz + r12 * izz;
+        let a20 = r20 * ixx + r21 * ixy + r22 * ixz;
+        let a21 = r20 * ixy + r21 * iyy + r22 * iyz;
+        let a22 = r20 * ixz + r21 * iyz + r22 * izz;
+        let rhx = r00 * h.x + r01 * h.y + r02 * h.z;
+        let rhy = r10 * h.x + r11 * h.y + r12 * h.z;
+        let rhz = r20 * h.x + r21 * h.y + r22 * h.z;
+        let hm = 0.5 * m;
+        let (gx, gy, gz) = (rhx + hm * p.x, rhy + hm * p.y, rhz + hm * p.z);
+        let d = 2.0 * (p.x * gx + p.y * gy + p.z * gz);
+        let xx = a00 * r00 + a01 * r01 + a02 * r02 + d - 2.0 * p.x * gx;
+        let yy = a10 * r10 + a11 * r11 + a12 * r12 + d - 2.0 * p.y * gy;
+        let zz = a20 * r20 + a21 * r21 + a22 * r22 + d - 2.0 * p.z * gz;
+        let xy = a00 * r10 + a01 * r11 + a02 * r12 - (p.x * gy + gx * p.y);
+        let xz = a00 * r20 + a01 * r21 + a02 * r22 - (p.x * gz + gx * p.z);
+        let yz = a10 * r20 + a11 * r21 + a12 * r22 - (p.y * gz + gy * p.z);
         Inertia {
             mass: m,
-            first_moment: rh + p * m,
+            first_moment: Vector3::new(rhx + m * p.x, rhy + m * p.y, rhz + m * p.z),
             rot_inertia: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
         }
     }

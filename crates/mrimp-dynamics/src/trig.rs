@@ -49,14 +49,16 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     let hz = 0.5 * z;
     let one_minus = 1.0 - hz;
     let c = one_minus + (((1.0 - one_minus) - hz) + z * cr);
-    // quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s)
-    let quadrant = (k as i64) & 3;
-    let (s, c) = if quadrant & 1 == 0 { (s, c) } else { (c, -s) };
-    if quadrant & 2 == 0 {
-        (s, c)
-    } else {
-        (-s, -c)
-    }
+    // quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s), as exact ±1/0 weights: random joint
+    // angles made branches on the quadrant mispredict half the time
+    const W: [[f64; 4]; 4] = [
+        [1.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, -1.0, 0.0],
+        [-1.0, 0.0, 0.0, -1.0],
+        [0.0, -1.0, 1.0, 0.0],
+    ];
+    let w = &W[(k as i64 & 3) as usize];
+    (w[0] * s + w[1] * c, w[2] * s + w[3] * c)
 }
 
 #[cfg(test)]
@@ -80,7 +82,14 @@ mod tests {
             worst = worst.max(ulps(s, s0)).max(ulps(c, c0));
             x += 0.000_731;
         }
-        for &x in &[0.0, -0.0, 1e-300, 1e-8, std::f64::consts::FRAC_PI_2, std::f64::consts::PI] {
+        for &x in &[
+            0.0,
+            -0.0,
+            1e-300,
+            1e-8,
+            std::f64::consts::FRAC_PI_2,
+            std::f64::consts::PI,
+        ] {
             let (s, c) = sin_cos(x);
             let (s0, c0) = x.sin_cos();
             worst = worst.max(ulps(s, s0)).max(ulps(c, c0));

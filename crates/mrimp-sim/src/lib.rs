@@ -38,6 +38,7 @@
 //!
 //! Units are SI; joint order is model order; world-frame vectors.
 
+mod bounds;
 pub mod disturbance;
 pub mod error;
 pub mod ik;

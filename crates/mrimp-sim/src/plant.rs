@@ -35,19 +35,16 @@
 //!
 //! `v_applied` is the commanded voltage clipped to `±u_max` ([`Plant::clip_voltages`]).
 
-use mrimp_contact::{
-    ContactError, ContactSummary, EnvGeometry, EnvShape, Environment, ToolShape, Wrench,
-};
+use mrimp_contact::{ContactError, ContactSummary, Environment, ToolShape, Wrench};
 use mrimp_dynamics::crba::mass_matrix_from_kinematics;
 use mrimp_dynamics::energy::mechanical_energy;
 use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
 use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
 use mrimp_dynamics::rnea::rnea;
 use mrimp_dynamics::{Data, Model, Transform};
-use nalgebra::{
-    DMatrix, Isometry3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
-};
+use nalgebra::{Isometry3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
+use crate::bounds::{cholesky_solve, ShapeBound, BOUND_MARGIN};
 use crate::disturbance::Disturbance;
 use crate::error::SimError;
 use crate::state::PlantState;
@@ -183,75 +180,6 @@ pub struct Plant {
     /// Conservative world-frame bounds of the shapes, to skip the contact query when the tool
     /// is certainly clear of every shape.
     bounds: Vec<ShapeBound>,
-}
-
-/// A shape's conservative stand-in for a quick lower bound on its distance to a point.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum ShapeBound {
-    /// Half-space: signed distance `n·p − offset` (exact).
-    Plane { normal: Vector3<f64>, offset: f64 },
-    /// Ball, or the bounding ball of a box.
-    Sphere { center: Vector3<f64>, radius: f64 },
-    /// Capsule: a segment with a radius (exact).
-    Segment {
-        a: Vector3<f64>,
-        b: Vector3<f64>,
-        radius: f64,
-    },
-}
-
-/// Below this bound (m) the real query decides; covers rounding of the bound itself.
-const BOUND_MARGIN: f64 = 1e-9;
-
-impl ShapeBound {
-    fn new(shape: &EnvShape) -> Self {
-        let pose = shape.pose();
-        let origin = pose.translation.vector;
-        match *shape.geometry() {
-            EnvGeometry::HalfSpace { outward_normal } => {
-                let normal = pose.rotation * outward_normal.into_inner();
-                ShapeBound::Plane {
-                    normal,
-                    offset: normal.dot(&origin),
-                }
-            }
-            EnvGeometry::Ball { radius } => ShapeBound::Sphere {
-                center: origin,
-                radius,
-            },
-            EnvGeometry::Cuboid { half_extents } => ShapeBound::Sphere {
-                center: origin,
-                radius: half_extents.norm(),
-            },
-            EnvGeometry::Capsule {
-                half_height,
-                radius,
-            } => ShapeBound::Segment {
-                a: (pose * Point3::new(0.0, 0.0, -half_height)).coords,
-                b: (pose * Point3::new(0.0, 0.0, half_height)).coords,
-                radius,
-            },
-        }
-    }
-
-    /// A lower bound on the distance from `p` to the shape (negative inside).
-    #[inline]
-    fn distance_bound(&self, p: &Vector3<f64>) -> f64 {
-        match self {
-            ShapeBound::Plane { normal, offset } => normal.dot(p) - offset,
-            ShapeBound::Sphere { center, radius } => (p - center).norm() - radius,
-            ShapeBound::Segment { a, b, radius } => {
-                let ab = b - a;
-                let len2 = ab.norm_squared();
-                let t = if len2 > 0.0 {
-                    ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                (p - (a + ab * t)).norm() - radius
-            }
-        }
-    }
 }
 
 impl Plant {
@@ -523,7 +451,6 @@ impl Plant {
     /// One derivative evaluation at a finite `z`: [`Plant::mechanics`] then
     /// [`Plant::electrical`]. `left_limit`: evaluate φ as its left limit φ(t⁻) (the last RK
     /// stage of a substep).
-    #[allow(clippy::too_many_arguments)]
     #[inline]
     pub(crate) fn stage(
         &self,
@@ -647,50 +574,6 @@ fn point_velocity(j: &Matrix6xX<f64>, qd: &[f64], arm: &Vector3<f64>) -> Vector3
         v += Vector3::new(col[3], col[4], col[5]) * rate;
     }
     v + w.cross(arm)
-}
-
-/// Solves `A x = b` for symmetric positive definite `A` in place: the lower triangle of `A` is
-/// overwritten by its Cholesky factor (with reciprocal pivots on the diagonal), `b` by `x`.
-/// A non-positive pivot (a singular inertia) gives NaN.
-#[inline]
-fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut [f64]) {
-    let n = b.len();
-    debug_assert_eq!(a.nrows(), n);
-    debug_assert_eq!(a.ncols(), n);
-    let a = a.as_mut_slice(); // column-major: (i, j) at i + j·n
-    for j in 0..n {
-        let mut d = a[j + j * n];
-        for k in 0..j {
-            d -= a[j + k * n] * a[j + k * n];
-        }
-        if d.is_nan() || d <= 0.0 {
-            b.fill(f64::NAN);
-            return;
-        }
-        let inv = 1.0 / d.sqrt();
-        a[j + j * n] = inv;
-        for i in j + 1..n {
-            let mut s = a[i + j * n];
-            for k in 0..j {
-                s -= a[i + k * n] * a[j + k * n];
-            }
-            a[i + j * n] = s * inv;
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i + k * n] * b[k];
-        }
-        b[i] = s * a[i + i * n];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[k + i * n] * b[k];
-        }
-        b[i] = s * a[i + i * n];
-    }
 }
 
 fn drive_terms(model: &Model, options: &PlantOptions) -> Vec<DriveTerms> {

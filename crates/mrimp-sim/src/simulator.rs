@@ -3,7 +3,7 @@
 //!
 //! One tick k, at `t_k = k·T` (T = [`Controller::period`]):
 //!
-//! 1. evaluate tool pose, tool velocity and contact at `z(t_k)`;
+//! 1. evaluate tool pose, tool velocity, contact and q̈ at `z(t_k)`;
 //! 2. call [`Controller::update`] once with the [`Measurement`] `(t_k, q, q̇, I_a, F_e)`,
 //!    giving the commanded voltages; clip them to `±u_max` (the applied voltages);
 //! 3. deliver the [`TickRecord`] of `t_k` to the caller;

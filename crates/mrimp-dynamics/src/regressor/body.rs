@@ -49,9 +49,42 @@ impl BodyRegressor {
         let (ax, ay, az) = (al.x, al.y, al.z);
         // columns: m, hx, hy, hz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz
         let top = [
-            [0.0, 0.0, gz, -gy, ax, ay - p13, -p23, az + p12, p22 - p33, p23],
-            [0.0, -gz, 0.0, gx, p13, ax + p23, ay, p33 - p11, az - p12, -p13],
-            [0.0, gy, -gx, 0.0, -p12, p11 - p22, p12, ax - p23, ay + p13, az],
+            [
+                0.0,
+                0.0,
+                gz,
+                -gy,
+                ax,
+                ay - p13,
+                -p23,
+                az + p12,
+                p22 - p33,
+                p23,
+            ],
+            [
+                0.0,
+                -gz,
+                0.0,
+                gx,
+                p13,
+                ax + p23,
+                ay,
+                p33 - p11,
+                az - p12,
+                -p13,
+            ],
+            [
+                0.0,
+                gy,
+                -gx,
+                0.0,
+                -p12,
+                p11 - p22,
+                p12,
+                ax - p23,
+                ay + p13,
+                az,
+            ],
         ];
         let bot = [
             [gx, p11 - tr, p12 - az, p13 + ay],

@@ -1,0 +1,142 @@
+//! Small numerical helpers of the plant: conservative shape bounds for the contact quick exit,
+//! and an in-place Cholesky solve.
+
+use mrimp_contact::{EnvGeometry, EnvShape};
+use nalgebra::{DMatrix, Point3, Vector3};
+
+/// A shape's conservative stand-in for a quick lower bound on its distance to a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum ShapeBound {
+    /// Half-space: signed distance `n·p − offset` (exact).
+    Plane { normal: Vector3<f64>, offset: f64 },
+    /// Ball, or the bounding ball of a box.
+    Sphere { center: Vector3<f64>, radius: f64 },
+    /// Capsule: a segment with a radius (exact).
+    Segment {
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        radius: f64,
+    },
+}
+
+/// Below this bound (m) the real query decides; covers rounding of the bound itself.
+pub(crate) const BOUND_MARGIN: f64 = 1e-9;
+
+impl ShapeBound {
+    pub(crate) fn new(shape: &EnvShape) -> Self {
+        let pose = shape.pose();
+        let origin = pose.translation.vector;
+        match *shape.geometry() {
+            EnvGeometry::HalfSpace { outward_normal } => {
+                let normal = pose.rotation * outward_normal.into_inner();
+                ShapeBound::Plane {
+                    normal,
+                    offset: normal.dot(&origin),
+                }
+            }
+            EnvGeometry::Ball { radius } => ShapeBound::Sphere {
+                center: origin,
+                radius,
+            },
+            EnvGeometry::Cuboid { half_extents } => ShapeBound::Sphere {
+                center: origin,
+                radius: half_extents.norm(),
+            },
+            EnvGeometry::Capsule {
+                half_height,
+                radius,
+            } => ShapeBound::Segment {
+                a: (pose * Point3::new(0.0, 0.0, -half_height)).coords,
+                b: (pose * Point3::new(0.0, 0.0, half_height)).coords,
+                radius,
+            },
+        }
+    }
+
+    /// A lower bound on the distance from `p` to the shape (negative inside).
+    #[inline]
+    pub(crate) fn distance_bound(&self, p: &Vector3<f64>) -> f64 {
+        match self {
+            ShapeBound::Plane { normal, offset } => normal.dot(p) - offset,
+            ShapeBound::Sphere { center, radius } => (p - center).norm() - radius,
+            ShapeBound::Segment { a, b, radius } => {
+                let ab = b - a;
+                let len2 = ab.norm_squared();
+                let t = if len2 > 0.0 {
+                    ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (p - (a + ab * t)).norm() - radius
+            }
+        }
+    }
+}
+
+/// Solves `A x = b` for symmetric positive definite `A` in place: the lower triangle of `A` is
+/// overwritten by its Cholesky factor (with reciprocal pivots on the diagonal), `b` by `x`.
+/// A non-positive pivot (a singular inertia) gives NaN.
+#[inline]
+pub(crate) fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut [f64]) {
+    let n = b.len();
+    debug_assert_eq!(a.nrows(), n);
+    debug_assert_eq!(a.ncols(), n);
+    let a = a.as_mut_slice(); // column-major: (i, j) at i + j·n
+    for j in 0..n {
+        let mut d = a[j + j * n];
+        for k in 0..j {
+            d -= a[j + k * n] * a[j + k * n];
+        }
+        if d.is_nan() || d <= 0.0 {
+            b.fill(f64::NAN);
+            return;
+        }
+        let inv = 1.0 / d.sqrt();
+        a[j + j * n] = inv;
+        for i in j + 1..n {
+            let mut s = a[i + j * n];
+            for k in 0..j {
+                s -= a[i + k * n] * a[j + k * n];
+            }
+            a[i + j * n] = s * inv;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i + k * n] * b[k];
+        }
+        b[i] = s * a[i + i * n];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k + i * n] * b[k];
+        }
+        b[i] = s * a[i + i * n];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 3×3 SPD system against a hand solution; a singular matrix gives NaN.
+    #[test]
+    fn cholesky_solves_spd_and_flags_singular() {
+        let a = DMatrix::from_row_slice(3, 3, &[4.0, 2.0, 0.4, 2.0, 5.0, 1.0, 0.4, 1.0, 3.0]);
+        let x = [1.0, -2.0, 0.5];
+        let mut b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a[(i, j)] * x[j]).sum())
+            .collect();
+        let mut f = a.clone();
+        cholesky_solve(&mut f, &mut b);
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-14, "{b:?}");
+        }
+        let mut s = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]);
+        let mut b = vec![1.0, 2.0];
+        cholesky_solve(&mut s, &mut b);
+        assert!(b.iter().all(|v| v.is_nan()));
+    }
+}
