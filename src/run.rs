@@ -170,7 +170,7 @@ pub fn execute(
                 }
             }
         }
-        if r.tick % decimation == 0 {
+        if r.tick.is_multiple_of(decimation) {
             let d = &mut record.data;
             d.push(r.time);
             d.extend_from_slice(r.q);
@@ -185,7 +185,7 @@ pub fn execute(
             d.push(r.max_depth);
             d.extend_from_slice(r.signals);
         }
-        if r.tick % report_every == 0 {
+        if r.tick.is_multiple_of(report_every) {
             progress(r.tick as f64 / total_ticks.max(1) as f64);
         }
     });

@@ -26,15 +26,21 @@ pub fn mass_matrix_from_kinematics(model: &Model, data: &mut Data) {
         data.world_subspace[i] = model.subspace_in(i, &data.world_x_body[i]);
     }
     let d = data.mass_matrix.as_mut_slice();
-    // Entries between bodies on different branches stay zero.
-    d.fill(0.0);
+    // Entries between bodies on different branches are zero; in a chain every entry is
+    // written below.
+    if !model.is_chain() {
+        d.fill(0.0);
+    }
     for i in (0..n).rev() {
         let composite = data.composite[i];
         let f = composite.mul_motion(&data.world_subspace[i]);
+        // column i (contiguous), then its mirror in row i
+        let column = &mut d[i * n..(i + 1) * n];
         for &j in model.ancestors(i) {
-            let dij = data.world_subspace[j].dot(&f);
-            d[j * n + i] = dij;
-            d[i * n + j] = dij;
+            column[j] = data.world_subspace[j].dot(&f);
+        }
+        for &j in &model.ancestors(i)[1..] {
+            d[j * n + i] = d[i * n + j];
         }
         if let Some(p) = model.joint(i).parent {
             data.composite[p] += composite;

@@ -303,6 +303,10 @@ impl ModelBuilder {
         }
         let rotation_terms = joints.iter().map(RotationTerms::new).collect();
         let axis_kinds = joints.iter().map(|j| AxisKind::of(&j.axis)).collect();
+        let is_chain = joints
+            .iter()
+            .enumerate()
+            .all(|(i, j)| j.parent == i.checked_sub(1));
         Ok(Model {
             name: self.name,
             base_name: self.base_name,
@@ -314,6 +318,7 @@ impl ModelBuilder {
             ancestors,
             rotation_terms,
             axis_kinds,
+            is_chain,
             drives: Vec::new(),
             armature: vec![0.0; n],
             rotor_damping: vec![0.0; n],
@@ -336,6 +341,7 @@ pub struct Model {
     /// Precomputed factors of each joint's rotation.
     rotation_terms: Vec<RotationTerms>,
     axis_kinds: Vec<AxisKind>,
+    is_chain: bool,
     drives: Vec<Drive>,
     /// Reflected rotor inertia J_m / r² per joint (eq. 7), zero without drives.
     armature: Vec<f64>,
@@ -404,13 +410,12 @@ impl Model {
         match self.axis_kinds[i] {
             AxisKind::Coordinate { k, sign } => {
                 let s = sign * s;
-                let a = (k + 1) % 3;
-                let b = (k + 2) % 3;
-                let (pa, pb) = (col(a), col(b));
-                let mut out = *p;
-                out.fixed_view_mut::<3, 1>(0, a).copy_from(&(pa * c + pb * s));
-                out.fixed_view_mut::<3, 1>(0, b).copy_from(&(pb * c - pa * s));
-                out
+                let (c0, c1, c2) = (col(0), col(1), col(2));
+                match k {
+                    0 => Matrix3::from_columns(&[c0, c1 * c + c2 * s, c2 * c - c1 * s]),
+                    1 => Matrix3::from_columns(&[c0 * c - c2 * s, c1, c2 * c + c0 * s]),
+                    _ => Matrix3::from_columns(&[c0 * c + c1 * s, c1 * c - c0 * s, c2]),
+                }
             }
             AxisKind::General => {
                 let t = &self.rotation_terms[i];
@@ -491,6 +496,11 @@ impl Model {
     #[inline]
     pub fn ancestors(&self, i: usize) -> &[usize] {
         &self.ancestors[i]
+    }
+    /// Every body's parent is the previous body (an unbranched chain from the base).
+    #[inline]
+    pub(crate) fn is_chain(&self) -> bool {
+        self.is_chain
     }
     pub fn drives(&self) -> &[Drive] {
         &self.drives

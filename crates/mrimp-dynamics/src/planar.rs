@@ -1,0 +1,318 @@
+//! Planar fast path: every joint revolute about ±z and every placement a rotation about z (any
+//! translation), like the paper's two-link arm.
+//!
+//! Such a mechanism moves in the x-y plane, and only four parameters per body are visible in
+//! τ: m, m·c_x, m·c_y and I_zz (about the body origin). Out-of-plane gravity and the products
+//! of inertia only load the joint bearings (force along z, moments about x and y), never the
+//! joint torques. So D, Y and Y_SL follow from 3-DOF algebra on (ω_z, v_x, v_y): the same
+//! recursions as the general code with every spatial product reduced to its in-plane part,
+//! and the other six regressor columns of each body exactly zero.
+//!
+//! Detected at [`crate::ModelBuilder::build`] (exact zeros required, so no model is treated as
+//! planar that is not); the public functions dispatch here themselves and write the same
+//! outputs, kinematics included. `tests` compares every planar result with the general path.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::data::Data;
+use crate::model::{Joint, JointKind, Model};
+use crate::spatial::{Transform, PARAMS_PER_BODY};
+use crate::trig::sin_cos;
+
+/// Constants of one joint of a planar model: placement rotation (cos, sin) about z,
+/// placement translation, and the axis sign (axis = sign·e_z).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PlanarJoint {
+    c: f64,
+    s: f64,
+    trans: Vector3<f64>,
+    sign: f64,
+}
+
+impl PlanarJoint {
+    /// `Some` for a revolute joint about ±z whose placement rotates about z only.
+    pub(crate) fn of(joint: &Joint) -> Option<Self> {
+        let r = &joint.placement.rot;
+        let a = &joint.axis;
+        let planar = joint.kind == JointKind::Revolute
+            && a.x == 0.0
+            && a.y == 0.0
+            && a.z.abs() == 1.0
+            && r[(0, 2)] == 0.0
+            && r[(1, 2)] == 0.0
+            && r[(2, 0)] == 0.0
+            && r[(2, 1)] == 0.0
+            && r[(2, 2)] == 1.0;
+        planar.then(|| PlanarJoint {
+            c: r[(0, 0)],
+            s: r[(1, 0)],
+            trans: joint.placement.trans,
+            sign: a.z,
+        })
+    }
+}
+
+/// Per-body scratch of the planar recursions.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PlanarBody {
+    /// Velocity, reference velocity and reference acceleration (ω_z, v_x, v_y), body coords.
+    v: [f64; 3],
+    v_r: [f64; 3],
+    a_r: [f64; 3],
+    /// World composite inertia (m, h_x, h_y, I_zz about the world z axis).
+    composite: [f64; 4],
+}
+
+#[inline(always)]
+fn rot_z(c: f64, s: f64) -> Matrix3<f64> {
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// Forward kinematics into `data.parent_x_body`, `data.world_x_body` (the same placements as
+/// [`crate::kinematics::forward_kinematics`], built from in-plane rotations).
+pub(crate) fn kinematics(model: &Model, joints: &[PlanarJoint], data: &mut Data, q: &[f64]) {
+    assert_eq!(q.len(), model.nv(), "q has the wrong length");
+    for (i, pj) in joints.iter().enumerate() {
+        let (s, c) = sin_cos(q[i]);
+        let s = pj.sign * s;
+        let (lc, ls) = (pj.c * c - pj.s * s, pj.s * c + pj.c * s);
+        let (wc, ws, wt) = match model.joint(i).parent {
+            Some(p) => {
+                let parent = &data.world_x_body[p];
+                let (pc, ps) = (parent.rot[(0, 0)], parent.rot[(1, 0)]);
+                let t = &pj.trans;
+                (
+                    pc * lc - ps * ls,
+                    ps * lc + pc * ls,
+                    Vector3::new(
+                        parent.trans.x + pc * t.x - ps * t.y,
+                        parent.trans.y + ps * t.x + pc * t.y,
+                        parent.trans.z + t.z,
+                    ),
+                )
+            }
+            None => (lc, ls, pj.trans),
+        };
+        let local = &mut data.parent_x_body[i];
+        local.rot = rot_z(lc, ls);
+        local.trans = pj.trans;
+        let world = &mut data.world_x_body[i];
+        world.rot = rot_z(wc, ws);
+        world.trans = wt;
+    }
+}
+
+/// D(q) from planar kinematics in `data.world_x_body`: with the world composite (M, H, J) of
+/// body i and world joint origins p, `D_ij = σ_i σ_j [J − H·(p_i + p_j) + M p_i·p_j]`.
+pub(crate) fn mass_matrix_from_kinematics(model: &Model, joints: &[PlanarJoint], data: &mut Data) {
+    let n = model.nv();
+    for i in 0..n {
+        let x = &data.world_x_body[i];
+        let (c, s, px, py) = (x.rot[(0, 0)], x.rot[(1, 0)], x.trans.x, x.trans.y);
+        let inertia = model.inertia(i);
+        let (m, h) = (inertia.mass, &inertia.first_moment);
+        let (rhx, rhy) = (c * h.x - s * h.y, s * h.x + c * h.y);
+        data.planar[i].composite = [
+            m,
+            rhx + m * px,
+            rhy + m * py,
+            inertia.rot_inertia[(2, 2)] + 2.0 * (px * rhx + py * rhy) + m * (px * px + py * py),
+        ];
+    }
+    let d = data.mass_matrix.as_mut_slice();
+    if !model.is_chain() {
+        d.fill(0.0);
+    }
+    for i in (0..n).rev() {
+        let [m, hx, hy, j_zz] = data.planar[i].composite;
+        let pi = &data.world_x_body[i].trans;
+        for &j in model.ancestors(i) {
+            let pj = &data.world_x_body[j].trans;
+            let dij = joints[i].sign
+                * joints[j].sign
+                * (j_zz - hx * (pi.x + pj.x) - hy * (pi.y + pj.y) + m * (pi.x * pj.x + pi.y * pj.y));
+            d[i * n + j] = dij;
+            d[j * n + i] = dij;
+        }
+        if let Some(p) = model.joint(i).parent {
+            let child = data.planar[i].composite;
+            for (a, b) in data.planar[p].composite.iter_mut().zip(child) {
+                *a += b;
+            }
+        }
+    }
+}
+
+/// `iXλ m` for a planar motion (ω, v_x, v_y) and the local placement `x = λ_X_i`.
+#[inline(always)]
+fn inv_act(x: &Transform, m: &[f64; 3]) -> [f64; 3] {
+    let (c, s) = (x.rot[(0, 0)], x.rot[(1, 0)]);
+    let lx = m[1] - m[0] * x.trans.y;
+    let ly = m[2] + m[0] * x.trans.x;
+    [m[0], c * lx + s * ly, c * ly - s * lx]
+}
+
+/// Regressor (classical with `qd_r = None`, else Slotine-Li) into `data.regressor` from planar
+/// kinematics: the recursion of [`crate::regressor`] in the plane, then per (body i, ancestor j)
+/// the four visible entries of `u_jᵀ A_i` (u_j = S_j in body-i coordinates).
+pub(crate) fn regressor(
+    model: &Model,
+    joints: &[PlanarJoint],
+    data: &mut Data,
+    qd: &[f64],
+    qd_r: Option<&[f64]>,
+    qdd_r: &[f64],
+) {
+    let n = model.nv();
+    let g = model.gravity();
+    let a0 = [0.0, -g.x, -g.y];
+    let y = data.regressor.as_mut_slice();
+    for (i, pj) in joints.iter().enumerate() {
+        let x = &data.parent_x_body[i];
+        let (v_p, vr_p, a_p) = match model.joint(i).parent {
+            Some(p) => {
+                let b = &data.planar[p];
+                (b.v, b.v_r, b.a_r)
+            }
+            None => ([0.0; 3], [0.0; 3], a0),
+        };
+        let mut v = inv_act(x, &v_p);
+        v[0] += pj.sign * qd[i];
+        let (v_r, w_rj) = match qd_r {
+            Some(qd_r) => {
+                let w_rj = pj.sign * qd_r[i];
+                let mut v_r = inv_act(x, &vr_p);
+                v_r[0] += w_rj;
+                (v_r, w_rj)
+            }
+            None => (v, pj.sign * qd[i]),
+        };
+        // a_r = iXλ a_r,λ + S q̈_r + v × S q̇_r
+        let mut a_r = inv_act(x, &a_p);
+        a_r[0] += pj.sign * qdd_r[i];
+        a_r[1] += w_rj * v[2];
+        a_r[2] -= w_rj * v[1];
+        data.planar[i].v = v;
+        data.planar[i].v_r = v_r;
+        data.planar[i].a_r = a_r;
+
+        // body block: γ = β + ω_r × ν, α_z, P_zz = ω ω_r (see regressor/body.rs)
+        let gx = a_r[1] - v_r[0] * v[2];
+        let gy = a_r[2] + v_r[0] * v[1];
+        let az = a_r[0];
+        let pzz = v[0] * v_r[0];
+        let world = &data.world_x_body[i];
+        let (c, s) = (world.rot[(0, 0)], world.rot[(1, 0)]);
+        let cols = &mut y[PARAMS_PER_BODY * n * i..PARAMS_PER_BODY * n * (i + 1)];
+        cols.fill(0.0);
+        for &j in model.ancestors(i) {
+            // S_j in body-i coordinates: σ_j (1, R_iᵀ (d_y, −d_x)) with d = p_j − p_i
+            let (uw, ux, uy) = if j == i {
+                (pj.sign, 0.0, 0.0)
+            } else {
+                let o = &data.world_x_body[j].trans;
+                let (dy, mdx) = (o.y - world.trans.y, world.trans.x - o.x);
+                let sj = joints[j].sign;
+                (sj, sj * (c * dy + s * mdx), sj * (c * mdx - s * dy))
+            };
+            cols[j] = ux * gx + uy * gy;
+            cols[n + j] = uw * gy - ux * pzz + uy * az;
+            cols[2 * n + j] = -uw * gx - ux * az - uy * pzz;
+            cols[9 * n + j] = uw * az;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::random::{random_inertia, random_state, rng};
+    use crate::{crba, regressor, Data, Joint, JointKind, JointLimits, Model, ModelBuilder};
+    use crate::{Frame, Transform};
+    use nalgebra::{DMatrix, Vector3};
+    use rand::Rng;
+
+    /// A random planar tree: ±z axes, placements rotated about z with any offset (z too),
+    /// full random 3D inertias, gravity with an out-of-plane component.
+    fn planar_model(n: usize, seed: u64) -> Model {
+        let mut r = rng(seed);
+        let mut b = ModelBuilder::new("planar", "base");
+        for i in 0..n {
+            let parent = match i {
+                0 => None,
+                _ if r.random_bool(0.3) => Some(r.random_range(0..i)),
+                _ => Some(i - 1),
+            };
+            let yaw = r.random_range(-3.0..3.0);
+            let offset = Vector3::new(
+                r.random_range(-0.5..0.5),
+                r.random_range(-0.5..0.5),
+                r.random_range(-0.2..0.2),
+            );
+            let joint = Joint {
+                name: format!("j{i}"),
+                body_name: format!("b{i}"),
+                kind: JointKind::Revolute,
+                axis: Vector3::z() * if r.random_bool(0.5) { 1.0 } else { -1.0 },
+                parent,
+                placement: Transform::from_xyz_rpy([offset.x, offset.y, offset.z], [0.0, 0.0, yaw]),
+                limits: JointLimits {
+                    lower: -3.0,
+                    upper: 3.0,
+                    velocity: 5.0,
+                    effort: 100.0,
+                },
+                damping: 0.0,
+                friction: 0.0,
+            };
+            b.add_joint(joint, random_inertia(&mut r));
+        }
+        b.add_frame(Frame {
+            name: "tool".into(),
+            body: Some(n - 1),
+            placement: Transform::IDENTITY,
+        });
+        b.gravity(Vector3::new(1.2, -9.81, 3.0));
+        b.build().expect("valid planar model")
+    }
+
+    fn close(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
+        (a - b).amax() <= 1e-12 * (1.0 + a.amax())
+    }
+
+    #[test]
+    fn planar_models_are_detected() {
+        assert!(planar_model(3, 1).is_planar());
+        assert!(!crate::random::random_model(crate::random::RandomModelSpec::chain(3), 1).is_planar());
+    }
+
+    #[test]
+    fn planar_path_equals_general_path() {
+        for (k, n) in [1, 2, 3, 5, 8].into_iter().enumerate() {
+            let fast = planar_model(n, 40 + k as u64);
+            let general = fast.clone().without_fast_paths();
+            assert!(fast.is_planar() && !general.is_planar());
+            let (mut df, mut dg) = (Data::new(&fast), Data::new(&general));
+            let mut r = rng(7);
+            for _ in 0..4 {
+                let (q, qd, qdd) = random_state(&fast, &mut r);
+                let (_, qd_r, _) = random_state(&fast, &mut r);
+                let a = crba::mass_matrix(&fast, &mut df, &q).clone();
+                let b = crba::mass_matrix(&general, &mut dg, &q).clone();
+                assert!(close(&a, &b), "D, n = {n}");
+                for i in 0..n {
+                    let (xf, xg) = (df.world_x_body[i], dg.world_x_body[i]);
+                    assert!((xf.rot - xg.rot).amax() < 1e-14 && (xf.trans - xg.trans).amax() < 1e-14);
+                    let (xf, xg) = (df.parent_x_body[i], dg.parent_x_body[i]);
+                    assert!((xf.rot - xg.rot).amax() < 1e-14 && (xf.trans - xg.trans).amax() < 1e-14);
+                }
+                let a = regressor::regressor(&fast, &mut df, &q, &qd, &qdd).clone();
+                let b = regressor::regressor(&general, &mut dg, &q, &qd, &qdd).clone();
+                assert!(close(&a, &b), "Y, n = {n}");
+                let a = regressor::slotine_li_regressor(&fast, &mut df, &q, &qd, &qd_r, &qdd).clone();
+                let b =
+                    regressor::slotine_li_regressor(&general, &mut dg, &q, &qd, &qd_r, &qdd).clone();
+                assert!(close(&a, &b), "Y_SL, n = {n}");
+            }
+        }
+    }
+}
