@@ -19,8 +19,12 @@ fn root() -> &'static Path {
 
 fn wall() -> (ScenarioFile, mrimp_dynamics::Model) {
     let f = scenario::load(&root().join("scenarios/wall.yaml")).unwrap_or_else(|e| panic!("{e}"));
-    let robot = mrimp_urdf::load_robot(&root().join("robots/two_link.urdf"), None, mrimp_urdf::DriveRequirement::Required)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let robot = mrimp_urdf::load_robot(
+        &root().join("robots/two_link.urdf"),
+        None,
+        mrimp_urdf::DriveRequirement::Required,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     (f, robot.model)
 }
 
@@ -29,13 +33,20 @@ fn wall() -> (ScenarioFile, mrimp_dynamics::Model) {
 fn controller_update(b: Bencher) {
     let (f, model) = wall();
     let s = setup::build(&f, &model).unwrap_or_else(|e| panic!("{e}"));
-    let mut ctrl = ImpedanceController::new(s.model.clone(), s.controller).unwrap_or_else(|e| panic!("{e}"));
+    let mut ctrl =
+        ImpedanceController::new(s.model.clone(), s.controller).unwrap_or_else(|e| panic!("{e}"));
     let q = s.q0.clone();
     let (qd, current) = (vec![0.1, -0.2], vec![5.0, -1.0]);
     let mut v = vec![0.0; 2];
     let mut k = 0u64;
     b.bench_local(|| {
-        let m = Measurement { time: k as f64 * 1e-4, q: &q, qd: &qd, current: &current, contact_force: [0.0; 3] };
+        let m = Measurement {
+            time: k as f64 * 1e-4,
+            q: &q,
+            qd: &qd,
+            current: &current,
+            contact_force: [0.0; 3],
+        };
         k += 1;
         ctrl.update(&m, &mut v).unwrap_or_else(|e| panic!("{e}"));
         black_box(v[0])
@@ -47,9 +58,15 @@ fn controller_update(b: Bencher) {
 fn closed_loop_tick(b: Bencher) {
     let (f, model) = wall();
     let s = setup::build(&f, &model).unwrap_or_else(|e| panic!("{e}"));
-    let mut ctrl = ImpedanceController::new(s.model.clone(), s.controller).unwrap_or_else(|e| panic!("{e}"));
-    let plant = Plant::new(s.model, s.environment, s.tool_frame, s.tool, s.disturbances).unwrap_or_else(|e| panic!("{e}"));
-    let initial = PlantState { q: s.q0, qd: vec![0.0; 2], current: vec![0.0; 2] };
+    let mut ctrl =
+        ImpedanceController::new(s.model.clone(), s.controller).unwrap_or_else(|e| panic!("{e}"));
+    let plant = Plant::new(s.model, s.environment, s.tool_frame, s.tool, s.disturbances)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let initial = PlantState {
+        q: s.q0,
+        qd: vec![0.0; 2],
+        current: vec![0.0; 2],
+    };
     let mut sim = Simulator::new(plant, initial, 1).unwrap_or_else(|e| panic!("{e}"));
     b.bench_local(|| {
         sim.step_tick(&mut ctrl).unwrap_or_else(|e| panic!("{e}"));
@@ -66,8 +83,12 @@ fn wall_scenario_10s(b: Bencher) {
     let _ = std::fs::create_dir_all(&dir);
     b.bench_local(|| {
         let r = mrimp::run::execute(&f, &model, |_| {}).unwrap_or_else(|e| panic!("{e}"));
-        let mut csv = std::io::BufWriter::new(std::fs::File::create(dir.join("timeseries.csv")).unwrap_or_else(|e| panic!("{e}")));
-        r.record.write_csv(&mut csv).unwrap_or_else(|e| panic!("{e}"));
+        let mut csv = std::io::BufWriter::new(
+            std::fs::File::create(dir.join("timeseries.csv")).unwrap_or_else(|e| panic!("{e}")),
+        );
+        r.record
+            .write_csv(&mut csv)
+            .unwrap_or_else(|e| panic!("{e}"));
         let json = serde_json::to_string(&r.summary).unwrap_or_else(|e| panic!("{e}"));
         std::fs::write(dir.join("summary.json"), json).unwrap_or_else(|e| panic!("{e}"));
         black_box(r.summary.steps)

@@ -3,13 +3,22 @@
 use crate::data::Data;
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
+use crate::planar;
 
 /// D(q) (n×n) into `data.mass_matrix`, both triangles filled (symmetric by construction).
 /// Rotor inertia is not included; see [`crate::aba::forward_dynamics`] and
 /// [`Model::armature`]. Overwrites the kinematics fields.
 pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d nalgebra::DMatrix<f64> {
-    forward_kinematics(model, data, q);
-    mass_matrix_from_kinematics(model, data);
+    match model.planar_joints() {
+        Some(joints) => {
+            planar::kinematics(model, joints, data, q);
+            planar::mass_matrix_from_kinematics(model, joints, data);
+        }
+        None => {
+            forward_kinematics(model, data, q);
+            mass_matrix_from_kinematics(model, data);
+        }
+    }
     &data.mass_matrix
 }
 
@@ -20,6 +29,10 @@ pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d nalg
 /// One backward sweep: when body i is reached all its descendants have been added into its
 /// composite, so its column is final and the composite can be passed on to the parent.
 pub fn mass_matrix_from_kinematics(model: &Model, data: &mut Data) {
+    if let Some(joints) = model.planar_joints() {
+        planar::mass_matrix_from_kinematics(model, joints, data);
+        return;
+    }
     let n = model.nv();
     for i in 0..n {
         data.composite[i] = data.world_x_body[i].act_inertia(model.inertia(i));

@@ -5,6 +5,7 @@
 use nalgebra::{DMatrix, DVector, Matrix6xX, SMatrix};
 
 use crate::model::Model;
+use crate::planar::PlanarBody;
 use crate::regressor::VoltageLayout;
 use crate::spatial::{Force, Inertia, Motion, Transform, PARAMS_PER_BODY};
 
@@ -60,6 +61,8 @@ pub struct Data {
     pub voltage_layout: VoltageLayout,
     /// Scratch vector of length n.
     pub(crate) scratch: DVector<f64>,
+    /// Per-body scratch of the planar fast path ([`crate::planar`]).
+    pub(crate) planar: Vec<PlanarBody>,
 }
 
 impl Data {
@@ -92,6 +95,7 @@ impl Data {
             voltage_regressor: DMatrix::zeros(n, layout.num_parameters()),
             voltage_layout: layout,
             scratch: DVector::zeros(n),
+            planar: vec![PlanarBody::default(); n],
         }
     }
 }

@@ -17,6 +17,7 @@ pub mod energy;
 pub mod jacobian;
 pub mod kinematics;
 pub mod model;
+mod planar;
 pub mod regressor;
 pub mod rnea;
 pub mod spatial;

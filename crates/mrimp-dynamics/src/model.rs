@@ -9,6 +9,7 @@ use std::fmt;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::drive::Drive;
+use crate::planar::PlanarJoint;
 use crate::spatial::{rotation_axis_angle, Inertia, Motion, Transform, PARAMS_PER_BODY};
 
 /// One-degree-of-freedom joint types. URDF `continuous` is a revolute joint without limits.
@@ -303,6 +304,7 @@ impl ModelBuilder {
         }
         let rotation_terms = joints.iter().map(RotationTerms::new).collect();
         let axis_kinds = joints.iter().map(|j| AxisKind::of(&j.axis)).collect();
+        let planar = joints.iter().map(PlanarJoint::of).collect();
         let is_chain = joints
             .iter()
             .enumerate()
@@ -319,6 +321,7 @@ impl ModelBuilder {
             rotation_terms,
             axis_kinds,
             is_chain,
+            planar,
             drives: Vec::new(),
             armature: vec![0.0; n],
             rotor_damping: vec![0.0; n],
@@ -342,6 +345,8 @@ pub struct Model {
     rotation_terms: Vec<RotationTerms>,
     axis_kinds: Vec<AxisKind>,
     is_chain: bool,
+    /// `Some` when the whole model is planar (see [`crate::planar`]).
+    planar: Option<Vec<PlanarJoint>>,
     drives: Vec<Drive>,
     /// Reflected rotor inertia J_m / r² per joint (eq. 7), zero without drives.
     armature: Vec<f64>,
@@ -497,6 +502,27 @@ impl Model {
     pub fn ancestors(&self, i: usize) -> &[usize] {
         &self.ancestors[i]
     }
+    /// Per-joint constants of the planar fast path, `None` unless the model is planar.
+    #[inline]
+    pub(crate) fn planar_joints(&self) -> Option<&[PlanarJoint]> {
+        self.planar.as_deref()
+    }
+
+    /// Whether the planar fast path applies.
+    #[cfg(test)]
+    pub(crate) fn is_planar(&self) -> bool {
+        self.planar.is_some()
+    }
+
+    /// The same model with every fast path off (general joint rotations, no planar path), to
+    /// test the fast paths against the general code.
+    #[cfg(test)]
+    pub(crate) fn without_fast_paths(mut self) -> Self {
+        self.planar = None;
+        self.axis_kinds.fill(AxisKind::General);
+        self
+    }
+
     /// Every body's parent is the previous body (an unbranched chain from the base).
     #[inline]
     pub(crate) fn is_chain(&self) -> bool {

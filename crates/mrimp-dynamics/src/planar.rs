@@ -130,7 +130,8 @@ pub(crate) fn mass_matrix_from_kinematics(model: &Model, joints: &[PlanarJoint],
             let pj = &data.world_x_body[j].trans;
             let dij = joints[i].sign
                 * joints[j].sign
-                * (j_zz - hx * (pi.x + pj.x) - hy * (pi.y + pj.y) + m * (pi.x * pj.x + pi.y * pj.y));
+                * (j_zz - hx * (pi.x + pj.x) - hy * (pi.y + pj.y)
+                    + m * (pi.x * pj.x + pi.y * pj.y));
             d[i * n + j] = dij;
             d[j * n + i] = dij;
         }
@@ -282,7 +283,9 @@ mod tests {
     #[test]
     fn planar_models_are_detected() {
         assert!(planar_model(3, 1).is_planar());
-        assert!(!crate::random::random_model(crate::random::RandomModelSpec::chain(3), 1).is_planar());
+        assert!(
+            !crate::random::random_model(crate::random::RandomModelSpec::chain(3), 1).is_planar()
+        );
     }
 
     #[test]
@@ -301,16 +304,21 @@ mod tests {
                 assert!(close(&a, &b), "D, n = {n}");
                 for i in 0..n {
                     let (xf, xg) = (df.world_x_body[i], dg.world_x_body[i]);
-                    assert!((xf.rot - xg.rot).amax() < 1e-14 && (xf.trans - xg.trans).amax() < 1e-14);
+                    assert!(
+                        (xf.rot - xg.rot).amax() < 1e-14 && (xf.trans - xg.trans).amax() < 1e-14
+                    );
                     let (xf, xg) = (df.parent_x_body[i], dg.parent_x_body[i]);
-                    assert!((xf.rot - xg.rot).amax() < 1e-14 && (xf.trans - xg.trans).amax() < 1e-14);
+                    assert!(
+                        (xf.rot - xg.rot).amax() < 1e-14 && (xf.trans - xg.trans).amax() < 1e-14
+                    );
                 }
                 let a = regressor::regressor(&fast, &mut df, &q, &qd, &qdd).clone();
                 let b = regressor::regressor(&general, &mut dg, &q, &qd, &qdd).clone();
                 assert!(close(&a, &b), "Y, n = {n}");
-                let a = regressor::slotine_li_regressor(&fast, &mut df, &q, &qd, &qd_r, &qdd).clone();
-                let b =
-                    regressor::slotine_li_regressor(&general, &mut dg, &q, &qd, &qd_r, &qdd).clone();
+                let a =
+                    regressor::slotine_li_regressor(&fast, &mut df, &q, &qd, &qd_r, &qdd).clone();
+                let b = regressor::slotine_li_regressor(&general, &mut dg, &q, &qd, &qd_r, &qdd)
+                    .clone();
                 assert!(close(&a, &b), "Y_SL, n = {n}");
             }
         }

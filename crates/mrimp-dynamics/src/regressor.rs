@@ -15,6 +15,7 @@ use nalgebra::DVector;
 use crate::data::Data;
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
+use crate::planar;
 use crate::rnea::base_acceleration;
 use crate::spatial::{Inertia, Motion, PARAMS_PER_BODY};
 use body::BodyRegressor;
@@ -29,8 +30,7 @@ pub fn regressor<'d>(
 ) -> &'d nalgebra::DMatrix<f64> {
     assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
     assert_eq!(qdd.len(), model.nv(), "qdd has the wrong length");
-    forward_kinematics(model, data, q);
-    assemble(model, data, qd, None, qdd);
+    dispatch(model, data, q, qd, None, qdd);
     &data.regressor
 }
 
@@ -47,9 +47,29 @@ pub fn slotine_li_regressor<'d>(
     assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
     assert_eq!(qd_r.len(), model.nv(), "qd_r has the wrong length");
     assert_eq!(qdd_r.len(), model.nv(), "qdd_r has the wrong length");
-    forward_kinematics(model, data, q);
-    assemble(model, data, qd, Some(qd_r), qdd_r);
+    dispatch(model, data, q, qd, Some(qd_r), qdd_r);
     &data.regressor
+}
+
+/// Kinematics and assembly, planar or general.
+fn dispatch(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qd_r: Option<&[f64]>,
+    qdd_r: &[f64],
+) {
+    match model.planar_joints() {
+        Some(joints) => {
+            planar::kinematics(model, joints, data, q);
+            planar::regressor(model, joints, data, qd, qd_r, qdd_r);
+        }
+        None => {
+            forward_kinematics(model, data, q);
+            assemble(model, data, qd, qd_r, qdd_r);
+        }
+    }
 }
 
 /// One forward sweep on kinematics already at q: the Slotine-Li recursion
