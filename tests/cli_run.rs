@@ -1,0 +1,194 @@
+//! `mrimp run` end to end through the real binary: outputs, exit codes, failures.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mrimp-cli-run-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn mrimp(args: &[&str]) -> std::process::Output {
+    match Command::new(env!("CARGO_BIN_EXE_mrimp"))
+        .args(args)
+        .current_dir(root())
+        .output()
+    {
+        Ok(o) => o,
+        Err(e) => panic!("cannot start mrimp: {e}"),
+    }
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
+    serde_json::from_str(&text).unwrap_or(serde_json::Value::Null)
+}
+
+/// The wall scenario, shortened so the test stays quick, written next to the temp output.
+fn short_wall(dir: &Path, duration: f64, replace: &[(&str, &str)]) -> PathBuf {
+    let mut text = std::fs::read_to_string(root().join("scenarios/wall.yaml")).unwrap_or_default();
+    text = text.replace("duration: 10.0", &format!("duration: {duration}"));
+    for (a, b) in replace {
+        assert!(text.contains(a), "{a} not in wall.yaml");
+        text = text.replace(a, b);
+    }
+    let _ = std::fs::create_dir_all(dir);
+    let path = dir.join("scenario.yaml");
+    let _ = std::fs::write(&path, text);
+    path
+}
+
+#[test]
+fn run_writes_the_time_series_the_summary_and_the_figures() {
+    let dir = temp_dir("ok");
+    let scenario = short_wall(&dir, 3.5, &[]);
+    let out = dir.join("out");
+    let o = mrimp(&[
+        "run",
+        "robots/two_link.urdf",
+        &scenario.to_string_lossy(),
+        "--out",
+        &out.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("contact onset") && stdout.contains("peak contact force"),
+        "{stdout}"
+    );
+    let s = summary(&out);
+    assert_eq!(s["status"]["finished"], true);
+    assert_eq!(s["joints"], serde_json::json!(["shoulder", "elbow"]));
+    let onset = s["contact_onset_s"].as_f64().unwrap_or(0.0);
+    assert!((2.7..3.0).contains(&onset), "onset {onset}");
+    for key in [
+        "peak_contact_force_n",
+        "peak_contact_time_s",
+        "final_contact_force_n",
+        "reference_error_max_abs_m",
+        "final_xd_minus_xm_m",
+        "max_abs_voltage_v",
+        "sim_time_s",
+        "steps",
+        "wall_time_s",
+    ] {
+        assert!(!s[key].is_null(), "summary lacks {key}");
+    }
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap_or_default();
+    let header = csv.lines().next().unwrap_or_default();
+    for col in [
+        "t [s]",
+        "q[0] [rad]",
+        "current[1] [A]",
+        "v_cmd[0] [V]",
+        "v[0] [V]",
+        "x_m[0] [m]",
+        "e[1] [m]",
+        "F_e_x [N]",
+        "mu_hat[0] [V]",
+        "eta_hat",
+        "psi_norm[1] [V]",
+        "P_hat[5]",
+    ] {
+        assert!(header.contains(col), "header lacks {col}: {header}");
+    }
+    // one row per millisecond, t = 0 … 3.499
+    assert_eq!(csv.lines().count(), 1 + 3500);
+    for fig in [
+        "trajectory",
+        "contact_force",
+        "voltages",
+        "reference_errors",
+        "reference_model",
+        "fuzzy_parameters",
+        "eta",
+        "parameters",
+    ] {
+        let png = out.join("figures").join(format!("{fig}.png"));
+        assert!(png.exists(), "{} missing", png.display());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_that_blows_up_stops_names_the_cause_keeps_the_record_and_exits_4() {
+    let dir = temp_dir("diverge");
+    // a 5 ms step is beyond RK4's stability limit for the armature circuit (L/R = 0.625 ms)
+    let scenario = short_wall(
+        &dir,
+        1.0,
+        &[
+            ("control_period: 1.0e-4", "control_period: 5.0e-3"),
+            ("record_period: 1.0e-3", "record_period: 5.0e-3"),
+            ("epsilon: 1.0e-3", "epsilon: 5.0e-3"),
+        ],
+    );
+    let out = dir.join("out");
+    let o = mrimp(&[
+        "run",
+        "robots/two_link.urdf",
+        &scenario.to_string_lossy(),
+        "--out",
+        &out.to_string_lossy(),
+        "--no-plots",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("stopped early") && stderr.contains("t = "),
+        "{stderr}"
+    );
+    let s = summary(&out);
+    assert_eq!(s["status"]["finished"], false);
+    let reason = s["status"]["stopped_because"].as_str().unwrap_or_default();
+    assert!(
+        reason.contains("current") || reason.contains("NaN"),
+        "{reason}"
+    );
+    assert!(out.join("timeseries.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bad_scenario_exits_3_naming_the_field() {
+    let dir = temp_dir("bad");
+    let scenario = short_wall(&dir, 1.0, &[("k1: [125.0, 125.0]", "k1: [125.0]")]);
+    let o = mrimp(&[
+        "run",
+        "robots/two_link.urdf",
+        &scenario.to_string_lossy(),
+        "--out",
+        &dir.join("out").to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("controller.k1") && stderr.contains("scenario.yaml"),
+        "{stderr}"
+    );
+    let scenario = short_wall(&dir, 1.0, &[("frame: ee", "frame: hand")]);
+    let o = mrimp(&[
+        "run",
+        "robots/two_link.urdf",
+        &scenario.to_string_lossy(),
+        "--out",
+        &dir.join("out").to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("task.frame") && stderr.contains("hand"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
