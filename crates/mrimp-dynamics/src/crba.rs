@@ -40,7 +40,7 @@ pub fn mass_matrix_from_kinematics(model: &Model, data: &mut Data) {
     }
     let d = data.mass_matrix.as_mut_slice();
     // Entries between bodies on different branches are zero; in a chain every entry is
-    // written below.
+    // written below. (Zeroing only those runs costs more in fill calls than it saves.)
     if !model.is_chain() {
         d.fill(0.0);
     }

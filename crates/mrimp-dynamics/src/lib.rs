@@ -21,6 +21,7 @@ mod planar;
 pub mod regressor;
 pub mod rnea;
 pub mod spatial;
+mod structure;
 mod trig;
 
 pub mod random;

@@ -11,6 +11,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::drive::Drive;
 use crate::planar::PlanarJoint;
 use crate::spatial::{rotation_axis_angle, Inertia, Motion, Transform, PARAMS_PER_BODY};
+use crate::structure::{AxisKind, Structure};
 
 /// One-degree-of-freedom joint types. URDF `continuous` is a revolute joint without limits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -303,12 +304,7 @@ impl ModelBuilder {
             ancestors.push(chain);
         }
         let rotation_terms = joints.iter().map(RotationTerms::new).collect();
-        let axis_kinds = joints.iter().map(|j| AxisKind::of(&j.axis)).collect();
-        let planar = joints.iter().map(PlanarJoint::of).collect();
-        let is_chain = joints
-            .iter()
-            .enumerate()
-            .all(|(i, j)| j.parent == i.checked_sub(1));
+        let structure = Structure::new(&joints);
         Ok(Model {
             name: self.name,
             base_name: self.base_name,
@@ -319,9 +315,7 @@ impl ModelBuilder {
             children,
             ancestors,
             rotation_terms,
-            axis_kinds,
-            is_chain,
-            planar,
+            structure,
             drives: Vec::new(),
             armature: vec![0.0; n],
             rotor_damping: vec![0.0; n],
@@ -343,35 +337,13 @@ pub struct Model {
     ancestors: Vec<Vec<usize>>,
     /// Precomputed factors of each joint's rotation.
     rotation_terms: Vec<RotationTerms>,
-    axis_kinds: Vec<AxisKind>,
-    is_chain: bool,
-    /// `Some` when the whole model is planar (see [`crate::planar`]).
-    planar: Option<Vec<PlanarJoint>>,
+    /// Build-time classification for the fast paths.
+    structure: Structure,
     drives: Vec<Drive>,
     /// Reflected rotor inertia J_m / r² per joint (eq. 7), zero without drives.
     armature: Vec<f64>,
     /// Reflected rotor damping B_m / r² per joint (eq. 7), zero without drives.
     rotor_damping: Vec<f64>,
-}
-
-/// A joint axis ±e_k (exactly, after normalisation) or any other direction. Most URDF axes are
-/// coordinate axes, for which the joint rotation and the subspace need no general products.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum AxisKind {
-    Coordinate { k: usize, sign: f64 },
-    General,
-}
-
-impl AxisKind {
-    fn of(axis: &Vector3<f64>) -> Self {
-        for k in 0..3 {
-            let others_zero = (0..3).all(|m| m == k || axis[m] == 0.0);
-            if others_zero && axis[k].abs() == 1.0 {
-                return AxisKind::Coordinate { k, sign: axis[k] };
-            }
-        }
-        AxisKind::General
-    }
 }
 
 /// `P·Rot(axis, q) = P + sin q·(P K) + (1 − cos q)·(P K²)` with K = [axis]×, so that a joint
@@ -412,7 +384,7 @@ impl Model {
         let (s, c) = crate::trig::sin_cos(q);
         let p = &joint.placement.rot;
         let col = |k: usize| p.fixed_view::<3, 1>(0, k).into_owned();
-        match self.axis_kinds[i] {
+        match self.structure.axis_kinds[i] {
             AxisKind::Coordinate { k, sign } => {
                 let s = sign * s;
                 let (c0, c1, c2) = (col(0), col(1), col(2));
@@ -434,7 +406,7 @@ impl Model {
     #[inline(always)]
     pub(crate) fn subspace_in(&self, i: usize, x: &Transform) -> Motion {
         let joint = &self.joints[i];
-        let axis = match self.axis_kinds[i] {
+        let axis = match self.structure.axis_kinds[i] {
             AxisKind::Coordinate { k, sign } => x.rot.fixed_view::<3, 1>(0, k) * sign,
             AxisKind::General => x.rot * joint.axis,
         };
@@ -505,29 +477,29 @@ impl Model {
     /// Per-joint constants of the planar fast path, `None` unless the model is planar.
     #[inline]
     pub(crate) fn planar_joints(&self) -> Option<&[PlanarJoint]> {
-        self.planar.as_deref()
+        self.structure.planar.as_deref()
     }
 
     /// Whether the planar fast path applies.
     #[cfg(test)]
     pub(crate) fn is_planar(&self) -> bool {
-        self.planar.is_some()
+        self.structure.planar.is_some()
     }
 
     /// The same model with every fast path off (general joint rotations, no planar path), to
     /// test the fast paths against the general code.
     #[cfg(test)]
     pub(crate) fn without_fast_paths(mut self) -> Self {
-        self.planar = None;
-        self.axis_kinds.fill(AxisKind::General);
+        self.structure = self.structure.general();
         self
     }
 
     /// Every body's parent is the previous body (an unbranched chain from the base).
     #[inline]
     pub(crate) fn is_chain(&self) -> bool {
-        self.is_chain
+        self.structure.is_chain
     }
+
     pub fn drives(&self) -> &[Drive] {
         &self.drives
     }

@@ -108,6 +108,8 @@ fn assemble(model: &Model, data: &mut Data, qd: &[f64], qd_r: Option<&[f64]>, qd
 
         let block = BodyRegressor::new(&v, &v_r, &a_r);
         let cols = &mut y[PARAMS_PER_BODY * n * i..PARAMS_PER_BODY * n * (i + 1)];
+        // one fill of the whole block: per-run fills of only the non-ancestor rows cost more
+        // in call overhead than they save
         cols.fill(0.0);
         for &j in model.ancestors(i) {
             let u = if j == i {

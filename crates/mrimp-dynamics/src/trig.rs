@@ -43,12 +43,19 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let z = r * r;
     let w = z * z;
-    let sr = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-    let s = r + z * r * (S1 + z * sr);
-    let cr = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    // sin = r + z r P_s(z), cos = 1 − z/2 + z² P_c(z); both degree-5 polynomials in z are
+    // evaluated in lock step (Estrin), which the compiler packs into 2-wide operations
+    let lane = |k: usize| {
+        let p01 = [S1, C1][k] + z * [S2, C2][k];
+        let p23 = [S3, C3][k] + z * [S4, C4][k];
+        let p45 = [S5, C5][k] + z * [S6, C6][k];
+        p01 + w * (p23 + w * p45)
+    };
+    let (ps, pc) = (lane(0), lane(1));
+    let s = r + z * r * ps;
     let hz = 0.5 * z;
     let one_minus = 1.0 - hz;
-    let c = one_minus + (((1.0 - one_minus) - hz) + z * cr);
+    let c = one_minus + (((1.0 - one_minus) - hz) + w * pc);
     // quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s), as exact ±1/0 weights: random joint
     // angles made branches on the quadrant mispredict half the time
     const W: [[f64; 4]; 4] = [
