@@ -123,32 +123,3 @@ fn voltage_regressor(b: Bencher, name: &str) {
         black_box(regressor::voltage_regressor(&f.model, &mut data, q, qd, qd_r, qdd)[(0, 0)])
     });
 }
-
-#[divan::bench(args = ROBOTS)]
-fn tmp_fk(b: Bencher, name: &str) {
-    let f = fixture(name);
-    let mut data = Data::new(&f.model);
-    let mut k = 0;
-    b.bench_local(|| {
-        let (q, _, _) = &f.states[k % STATES];
-        k += 1;
-        mrimp_dynamics::kinematics::forward_kinematics(&f.model, &mut data, q);
-        black_box(data.world_x_body[0].rot[(0, 0)])
-    });
-}
-
-#[divan::bench(args = ROBOTS)]
-fn tmp_sincos(b: Bencher, name: &str) {
-    let f = fixture(name);
-    let mut k = 0;
-    b.bench_local(|| {
-        let (q, _, _) = &f.states[k % STATES];
-        k += 1;
-        let mut acc = 0.0;
-        for x in q {
-            let (s, c) = x.sin_cos();
-            acc += s * c;
-        }
-        black_box(acc)
-    });
-}

@@ -45,18 +45,17 @@ pub fn mass_matrix_from_kinematics(model: &Model, data: &mut Data) {
         d.fill(0.0);
     }
     for i in (0..n).rev() {
-        let composite = data.composite[i];
+        // parents precede children: body i's composite is final, its parent's is in `head`
+        let (head, tail) = data.composite.split_at_mut(i);
+        let composite = &tail[0];
         let f = composite.mul_motion(&data.world_subspace[i]);
-        // column i (contiguous), then its mirror in row i
-        let column = &mut d[i * n..(i + 1) * n];
         for &j in model.ancestors(i) {
-            column[j] = data.world_subspace[j].dot(&f);
-        }
-        for &j in &model.ancestors(i)[1..] {
-            d[j * n + i] = d[i * n + j];
+            let dij = data.world_subspace[j].dot(&f);
+            d[i * n + j] = dij;
+            d[j * n + i] = dij;
         }
         if let Some(p) = model.joint(i).parent {
-            data.composite[p] += composite;
+            head[p] += *composite;
         }
     }
 }

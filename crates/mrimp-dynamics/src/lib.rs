@@ -6,6 +6,17 @@
 //! Conventions (see `docs/conventions.md`): SI units; joint order = model order (URDF tree
 //! order); spatial vectors `(ang, lin)`; Jacobians world-aligned, rows angular then linear;
 //! inertial parameters 10 per body `[m, m·c, I about the body origin]`.
+//!
+//! Fast paths, chosen per model at [`ModelBuilder::build`] and taken inside the same public
+//! functions (same outputs, kinematics fields included, to rounding):
+//! * joints about/along ±x, ±y, ±z mix two columns of the placement instead of applying a
+//!   general rotation, and their world subspace is a column of the world rotation;
+//! * a planar model (every joint revolute about ±z, every placement rotated about z only, like
+//!   the two-link arm) gets D and the regressors from 3-DOF in-plane algebra (`planar.rs`);
+//! * an unbranched chain skips zeroing D (every entry is written).
+//!
+//! Joint angles go through a branch-free `sin_cos` (`trig.rs`, within 1 ulp of libm).
+//! Unit tests compare each fast path with the general code on random models.
 
 pub mod aba;
 pub mod base_parameters;
@@ -25,6 +36,9 @@ mod structure;
 mod trig;
 
 pub mod random;
+
+#[cfg(test)]
+mod fast_path_tests;
 
 pub use data::Data;
 pub use drive::Drive;

@@ -11,11 +11,11 @@
 /// |k| < 2²⁰ and `x − k·PIO2_HI` is exact by Sterbenz's lemma (fdlibm's `pio2_1`, `pio2_1t`).
 const PIO2_HI: f64 = 1.570_796_326_734_125_6;
 const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
-const TWO_OVER_PI: f64 = 0.636_619_772_367_581_4;
+const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
 /// Largest |x| reduced here: |k| stays below 2²⁰.
 const LIMIT: f64 = 1.5e6;
 /// 1.5·2⁵²: adding and subtracting it rounds to the nearest integer (`f64::round` is a libm
-/// call on baseline x86-64).
+/// call on baseline x86-64), and the sum carries k in its low mantissa bits.
 const TO_INT: f64 = 6_755_399_441_055_744.0;
 
 const S1: f64 = -1.666_666_666_666_663_2e-1;
@@ -35,11 +35,11 @@ const C6: f64 = -1.135_964_755_778_819_5e-11;
 /// `(sin x, cos x)`.
 #[inline]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    // also false for NaN
-    if !(x.abs() < LIMIT) {
+    if x.is_nan() || x.abs() >= LIMIT {
         return x.sin_cos();
     }
-    let k = (x * TWO_OVER_PI + TO_INT) - TO_INT;
+    let shifted = x * TWO_OVER_PI + TO_INT;
+    let k = shifted - TO_INT;
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let z = r * r;
     let w = z * z;
@@ -64,7 +64,8 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
         [-1.0, 0.0, 0.0, -1.0],
         [0.0, -1.0, 1.0, 0.0],
     ];
-    let w = &W[(k as i64 & 3) as usize];
+    // the low mantissa bits of `shifted` hold k (two's complement), so these are k mod 4
+    let w = &W[(shifted.to_bits() & 3) as usize];
     (w[0] * s + w[1] * c, w[2] * s + w[3] * c)
 }
 
