@@ -59,6 +59,9 @@ pub(crate) struct PlanarBody {
     v: [f64; 3],
     v_r: [f64; 3],
     a_r: [f64; 3],
+    /// Body force (n_z, f_x, f_y), body coordinates, accumulated over the subtree in the
+    /// backward pass of [`inverse_dynamics`].
+    f: [f64; 3],
     /// World composite inertia (m, h_x, h_y, I_zz about the world z axis).
     composite: [f64; 4],
 }
@@ -224,10 +227,130 @@ pub(crate) fn regressor(
     }
 }
 
+/// Which torque vector [`inverse_dynamics`] writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum TorqueTarget {
+    /// `data.tau`: τ = D q̈ + C q̇ + G ([`crate::rnea::rnea`]).
+    Tau,
+    /// `data.tau_sl`: τ_SL = D q̈_r + C q̇_r + G ([`crate::rnea::slotine_li`]).
+    TauSl,
+}
+
+/// Inverse dynamics (classical with `qd_r = None`, else Slotine-Li) from planar kinematics:
+/// the forward recursion of [`regressor`], the in-plane body force `(n_z, f_x, f_y)` of each
+/// body (the visible columns of its block `A_i` times its parameters m, m·c_x, m·c_y, I_zz),
+/// and the backward pass `τ_i = σ_i n_z,i`, `f_λ += λX_i* f_i` in the plane.
+///
+/// Writes the torque vector of `target` and `data.v` (and `data.v_r`, `data.a` with the
+/// reference values), the same as the general path; out-of-plane parts of `data.a` carry the
+/// out-of-plane gravity, which loads only the bearings. `data.f` is not written (it is scratch
+/// of the general backward pass).
+pub(crate) fn inverse_dynamics(
+    model: &Model,
+    joints: &[PlanarJoint],
+    data: &mut Data,
+    qd: &[f64],
+    qd_r: Option<&[f64]>,
+    qdd_r: &[f64],
+    target: TorqueTarget,
+) {
+    let g = model.gravity();
+    let a0 = [0.0, -g.x, -g.y];
+    for (i, pj) in joints.iter().enumerate() {
+        let x = &data.parent_x_body[i];
+        let (v_p, vr_p, a_p) = match model.joint(i).parent {
+            Some(p) => {
+                let b = &data.planar[p];
+                (b.v, b.v_r, b.a_r)
+            }
+            None => ([0.0; 3], [0.0; 3], a0),
+        };
+        let mut v = inv_act(x, &v_p);
+        v[0] += pj.sign * qd[i];
+        let (v_r, w_rj) = match qd_r {
+            Some(qd_r) => {
+                let w_rj = pj.sign * qd_r[i];
+                let mut v_r = inv_act(x, &vr_p);
+                v_r[0] += w_rj;
+                (v_r, w_rj)
+            }
+            None => (v, pj.sign * qd[i]),
+        };
+        let mut a_r = inv_act(x, &a_p);
+        a_r[0] += pj.sign * qdd_r[i];
+        a_r[1] += w_rj * v[2];
+        a_r[2] -= w_rj * v[1];
+
+        // the four visible columns of A_i (see `regressor`) times (m, h_x, h_y, I_zz)
+        let gx = a_r[1] - v_r[0] * v[2];
+        let gy = a_r[2] + v_r[0] * v[1];
+        let az = a_r[0];
+        let pzz = v[0] * v_r[0];
+        let inertia = model.inertia(i);
+        let (m, h) = (inertia.mass, &inertia.first_moment);
+        let j_zz = inertia.rot_inertia[(2, 2)];
+        let body = &mut data.planar[i];
+        body.f = [
+            h.x * gy - h.y * gx + j_zz * az,
+            m * gx - h.x * pzz - h.y * az,
+            m * gy + h.x * az - h.y * pzz,
+        ];
+        body.v = v;
+        body.v_r = v_r;
+        body.a_r = a_r;
+        data.v[i] = in_plane_motion(&v, 0.0);
+        data.v_r[i] = in_plane_motion(&v_r, 0.0);
+        data.a[i] = in_plane_motion(&a_r, -g.z);
+    }
+    let tau = match target {
+        TorqueTarget::Tau => &mut data.tau,
+        TorqueTarget::TauSl => &mut data.tau_sl,
+    };
+    for i in (0..model.nv()).rev() {
+        let f = data.planar[i].f;
+        tau[i] = joints[i].sign * f[0];
+        if let Some(p) = model.joint(i).parent {
+            // λX_i* f in the plane: rotate the force, add the moment of the offset
+            let x = &data.parent_x_body[i];
+            let (c, s) = (x.rot[(0, 0)], x.rot[(1, 0)]);
+            let fx = c * f[1] - s * f[2];
+            let fy = s * f[1] + c * f[2];
+            let nz = f[0] + x.trans.x * fy - x.trans.y * fx;
+            let parent = &mut data.planar[p].f;
+            parent[0] += nz;
+            parent[1] += fx;
+            parent[2] += fy;
+        }
+    }
+}
+
+/// Body velocities into `data.v` (and the planar scratch) from planar kinematics, as
+/// [`crate::rnea::body_velocities`] writes them.
+pub(crate) fn body_velocities(model: &Model, joints: &[PlanarJoint], data: &mut Data, qd: &[f64]) {
+    for (i, pj) in joints.iter().enumerate() {
+        let v_p = match model.joint(i).parent {
+            Some(p) => data.planar[p].v,
+            None => [0.0; 3],
+        };
+        let mut v = inv_act(&data.parent_x_body[i], &v_p);
+        v[0] += pj.sign * qd[i];
+        data.planar[i].v = v;
+        data.v[i] = in_plane_motion(&v, 0.0);
+    }
+}
+
+#[inline(always)]
+fn in_plane_motion(m: &[f64; 3], lin_z: f64) -> crate::spatial::Motion {
+    crate::spatial::Motion::new(
+        Vector3::new(0.0, 0.0, m[0]),
+        Vector3::new(m[1], m[2], lin_z),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use crate::random::{random_inertia, random_state, rng};
-    use crate::{crba, regressor, Data, Joint, JointKind, JointLimits, Model, ModelBuilder};
+    use crate::{crba, regressor, rnea, Data, Joint, JointKind, JointLimits, Model, ModelBuilder};
     use crate::{Frame, Transform};
     use nalgebra::{DMatrix, Vector3};
     use rand::Rng;
@@ -320,6 +443,42 @@ mod tests {
                 let b = regressor::slotine_li_regressor(&general, &mut dg, &q, &qd, &qd_r, &qdd)
                     .clone();
                 assert!(close(&a, &b), "Y_SL, n = {n}");
+                let a = DMatrix::from_column_slice(
+                    n,
+                    1,
+                    rnea::rnea(&fast, &mut df, &q, &qd, &qdd).as_slice(),
+                );
+                let b = DMatrix::from_column_slice(
+                    n,
+                    1,
+                    rnea::rnea(&general, &mut dg, &q, &qd, &qdd).as_slice(),
+                );
+                assert!(close(&a, &b), "tau, n = {n}");
+                for i in 0..n {
+                    for (mf, mg) in [(df.v[i], dg.v[i]), (df.a[i], dg.a[i])] {
+                        assert!(
+                            (mf.ang - mg.ang).amax() < 1e-12 && (mf.lin - mg.lin).amax() < 1e-12
+                        );
+                    }
+                }
+                let a = rnea::slotine_li(&fast, &mut df, &q, &qd, &qd_r, &qdd).clone();
+                let b = rnea::slotine_li(&general, &mut dg, &q, &qd, &qd_r, &qdd).clone();
+                assert!(
+                    (&a - &b).amax() <= 1e-12 * (1.0 + a.amax()),
+                    "tau_sl, n = {n}"
+                );
+                let tool = fast.frame_index("tool").expect("tool frame");
+                crate::jacobian::frame_jacobian_time_derivative(&fast, &mut df, &q, &qd, tool);
+                crate::jacobian::frame_jacobian_time_derivative(&general, &mut dg, &q, &qd, tool);
+                assert!(
+                    (&df.jacobian_dot - &dg.jacobian_dot).amax() < 1e-12,
+                    "J̇, n = {n}"
+                );
+                assert!((&df.jacobian - &dg.jacobian).amax() < 1e-12, "J, n = {n}");
+                for i in 0..n {
+                    let (mf, mg) = (df.v_r[i], dg.v_r[i]);
+                    assert!((mf.ang - mg.ang).amax() < 1e-12 && (mf.lin - mg.lin).amax() < 1e-12);
+                }
             }
         }
     }

@@ -7,6 +7,7 @@
 use crate::data::Data;
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
+use crate::planar::{self, TorqueTarget};
 use crate::spatial::{Force, Inertia, Motion};
 
 /// Gravity as the base's spatial acceleration (the usual RNEA trick: a₀ = −g).
@@ -20,7 +21,8 @@ pub(crate) fn base_acceleration(model: &Model, with_gravity: bool) -> Motion {
 }
 
 /// Inverse dynamics τ = D q̈ + C q̇ + G for joint positions, velocities and accelerations
-/// (each of length n). Result in `data.tau` (also returned); overwrites kinematics, `v`, `a`, `f`.
+/// (each of length n). Result in `data.tau` (also returned); overwrites kinematics, `v`, `a`, and
+/// uses `f` as scratch. Planar models take the in-plane path of [`crate::planar`].
 pub fn rnea<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -30,6 +32,11 @@ pub fn rnea<'d>(
 ) -> &'d nalgebra::DVector<f64> {
     assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
     assert_eq!(qdd.len(), model.nv(), "qdd has the wrong length");
+    if let Some(joints) = model.planar_joints() {
+        planar::kinematics(model, joints, data, q);
+        planar::inverse_dynamics(model, joints, data, qd, None, qdd, TorqueTarget::Tau);
+        return &data.tau;
+    }
     forward_kinematics(model, data, q);
     let a0 = base_acceleration(model, true);
     for (i, joint) in model.joints().iter().enumerate() {
@@ -80,6 +87,13 @@ pub fn slotine_li<'d>(
 ) -> &'d nalgebra::DVector<f64> {
     assert_eq!(qd_r.len(), model.nv(), "qd_r has the wrong length");
     assert_eq!(qdd_r.len(), model.nv(), "qdd_r has the wrong length");
+    if let Some(joints) = model.planar_joints() {
+        assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
+        planar::kinematics(model, joints, data, q);
+        let target = TorqueTarget::TauSl;
+        planar::inverse_dynamics(model, joints, data, qd, Some(qd_r), qdd_r, target);
+        return &data.tau_sl;
+    }
     body_velocities(model, data, q, qd);
     slotine_li_forces(model, data, |i| qd_r[i], |i| qdd_r[i], true);
     backward_torques(model, data, Target::TauSl);
@@ -89,6 +103,11 @@ pub fn slotine_li<'d>(
 /// Kinematics and body velocities v_i (body coordinates) into `data.v`.
 pub(crate) fn body_velocities(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
     assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
+    if let Some(joints) = model.planar_joints() {
+        planar::kinematics(model, joints, data, q);
+        planar::body_velocities(model, joints, data, qd);
+        return;
+    }
     forward_kinematics(model, data, q);
     for (i, joint) in model.joints().iter().enumerate() {
         let vj = joint.motion_subspace().scale(qd[i]);
