@@ -75,7 +75,16 @@ pub struct Summary {
     pub substep_s: f64,
     pub wall_time_s: f64,
     pub warnings: Vec<String>,
+    /// Smallest manipulability w = √det(J Jᵀ) of the task Jacobian over the run, its time,
+    /// and w at t = 0 (`docs/controller.md` §7).
+    pub min_manipulability: Option<f64>,
+    pub min_manipulability_time_s: Option<f64>,
+    pub initial_manipulability: Option<f64>,
 }
+
+/// A run is flagged as passing near a singularity when w falls below this fraction of w(0)
+/// (or below `controller.manipulability_threshold`, when set).
+pub const SINGULARITY_FRACTION: f64 = 0.05;
 
 /// Everything a run produced (complete or up to the failure).
 pub struct RunResult {
@@ -129,6 +138,10 @@ pub fn execute(
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult, RunError> {
     let started = Instant::now();
+    let built = setup::build(scenario, robot).map_err(RunError::Setup)?;
+    let mut ctrl: ImpedanceController = built
+        .controller()
+        .map_err(|e| RunError::Build(format!("controller: {e}")))?;
     let RunSetup {
         model,
         environment,
@@ -136,11 +149,10 @@ pub fn execute(
         tool,
         disturbances,
         q0,
-        controller,
-    } = setup::build(scenario, robot).map_err(RunError::Setup)?;
+        manipulability_threshold,
+        ..
+    } = built;
     let n = model.nv();
-    let mut ctrl = ImpedanceController::new(model.clone(), controller)
-        .map_err(|e| RunError::Build(format!("controller: {e}")))?;
     let initial_estimates = ctrl.parameter_estimates().as_slice().to_vec();
     let plant = Plant::new(model.clone(), environment, tool_frame, tool, disturbances)
         .map_err(|e| RunError::Build(e.to_string()))?;
@@ -157,9 +169,12 @@ pub fn execute(
     let total_ticks = (scenario.duration / period - 1e-9).ceil().max(0.0) as u64;
     let rows = (total_ticks / decimation + 2) as usize;
     let mut record = Record::new(columns(&model, ctrl.signals()), rows);
-    let m = scenario.task.axes.len();
+    let m = scenario.task.dimension();
     let e_index = ctrl.signals().index("e[0]");
     let mut error_max = vec![0.0f64; m];
+    let w_index = ctrl.signals().index("manipulability");
+    let mut w_first: Option<f64> = None;
+    let mut w_min: Option<(f64, f64)> = None;
     let report_every = (total_ticks / 100).max(1);
 
     let outcome = sim.run(&mut ctrl, scenario.duration, |r: &TickRecord<'_>| {
@@ -168,6 +183,13 @@ pub fn execute(
                 for (k, em) in error_max.iter_mut().enumerate() {
                     *em = em.max(r.signals[e0 + k].abs());
                 }
+            }
+        }
+        if let Some(wi) = w_index {
+            let w = r.signals[wi];
+            w_first.get_or_insert(w);
+            if w_min.is_none_or(|(m, _)| w < m) {
+                w_min = Some((w, r.time));
             }
         }
         if r.tick.is_multiple_of(decimation) {
@@ -217,16 +239,11 @@ pub fn execute(
         .map(|x| x * x)
         .sum::<f64>()
         .sqrt();
-    let summary = Summary {
+    let mut summary = Summary {
         scenario: scenario.name.clone(),
         robot: model.name().to_string(),
         joints: model.joint_names().map(str::to_string).collect(),
-        task_axes: scenario
-            .task
-            .axes
-            .iter()
-            .map(|a| format!("{a:?}").to_lowercase())
-            .collect(),
+        task_axes: scenario.task.coordinate_names(),
         status,
         contact_onset_s: s.contact_onset_time,
         peak_contact_force_n: s.peak_contact_force,
@@ -258,7 +275,24 @@ pub fn execute(
         substep_s: s.substep,
         wall_time_s: started.elapsed().as_secs_f64(),
         warnings: s.warnings.iter().map(|w| w.to_string()).collect(),
+        min_manipulability: w_min.map(|w| w.0),
+        min_manipulability_time_s: w_min.map(|w| w.1),
+        initial_manipulability: w_first,
     };
+    if let (Some((w, t)), Some(w0)) = (w_min, w_first) {
+        let limit = if manipulability_threshold > 0.0 {
+            manipulability_threshold
+        } else {
+            SINGULARITY_FRACTION * w0
+        };
+        if w < limit {
+            summary.warnings.push(format!(
+                "the task Jacobian came close to a singularity: manipulability √det(J Jᵀ) fell to {w:.3e} at t = {t:.3} s (w(0) = {w0:.3e}, flagged below {limit:.3e}); the inverse was damped with jacobian_damping = {}{}",
+                scenario.controller.jacobian_damping,
+                if manipulability_threshold > 0.0 { " scheduled on w" } else { "" }
+            ));
+        }
+    }
     Ok(RunResult {
         summary,
         record,

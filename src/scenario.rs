@@ -99,7 +99,36 @@ pub struct TaskFile {
     /// Tool frame name (a URDF link).
     pub frame: String,
     /// Controlled world position coordinates, e.g. `[x, y]` for a planar arm.
+    #[serde(default)]
     pub axes: Vec<Axis>,
+    /// Also control the frame's orientation: three coordinates (world rotation vector of R
+    /// relative to the orientation at t = 0) after the position axes.
+    #[serde(default)]
+    pub orientation: bool,
+    /// Joint coordinates appended to the task (augmented task rows), by joint name.
+    #[serde(default)]
+    pub joints: Vec<String>,
+}
+
+impl TaskFile {
+    /// m: position axes, three orientation coordinates if any, joint coordinates.
+    pub fn dimension(&self) -> usize {
+        self.axes.len() + if self.orientation { 3 } else { 0 } + self.joints.len()
+    }
+
+    /// Names of the m task coordinates in order: `x`, `y`, `z`, `rx`, `ry`, `rz`, `q:<joint>`.
+    pub fn coordinate_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self
+            .axes
+            .iter()
+            .map(|a| format!("{a:?}").to_lowercase())
+            .collect();
+        if self.orientation {
+            names.extend(["rx", "ry", "rz"].map(String::from));
+        }
+        names.extend(self.joints.iter().map(|j| format!("q:{j}")));
+        names
+    }
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -317,6 +346,23 @@ pub struct ControllerFile {
     pub leakage: LeakageFile,
     #[serde(default)]
     pub projection: Option<ProjectionFile>,
+    /// Null-space posture term for a redundant task (m < n), `docs/controller.md` §6.
+    #[serde(default)]
+    pub posture: Option<PostureFile>,
+    /// w₀ of the manipulability-scheduled damping λ = λ₀(1 − w/w₀)² below w₀ (0: constant λ₀).
+    #[serde(default)]
+    pub manipulability_threshold: f64,
+}
+
+/// `controller.posture`: q̇_r += (1 − J⁺J)(−gain (q − joint_positions)).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PostureFile {
+    /// k_p (1/s).
+    pub gain: f64,
+    /// q_p in model order; default: q(0).
+    #[serde(default)]
+    pub joint_positions: Option<Vec<f64>>,
 }
 
 /// A one-parameter sweep: the scenario is run once per value with the field at `parameter`
@@ -491,8 +537,19 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
     if let Some(g) = &f.gravity {
         finite("gravity", g)?;
     }
-    let m = f.task.axes.len();
-    check(m >= 1, "task.axes", "needs at least one axis")?;
+    let m = f.task.dimension();
+    check(
+        m >= 1,
+        "task",
+        "needs at least one coordinate (axes, orientation or joints)",
+    )?;
+    for (i, j) in f.task.joints.iter().enumerate() {
+        check(
+            !f.task.joints[..i].contains(j),
+            &format!("task.joints[{i}]"),
+            "is repeated",
+        )?;
+    }
     for (i, a) in f.task.axes.iter().enumerate() {
         check(
             !f.task.axes[..i].contains(a),
@@ -508,6 +565,11 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
     match (&f.initial.joint_positions, &f.initial.tool_position) {
         (Some(q), None) => finite("initial.joint_positions", q)?,
         (None, Some(x)) => {
+            check(
+                !f.task.orientation && f.task.joints.is_empty(),
+                "initial.tool_position",
+                "only for a task of position axes: give joint_positions when the task has orientation or joint coordinates",
+            )?;
             finite("initial.tool_position", x)?;
             check(
                 x.len() == m,
@@ -686,6 +748,16 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
             "controller.projection",
             format!("needs 0 ≤ lower < upper, got {} and {}", p.lower, p.upper),
         )?;
+    }
+    non_negative(
+        "controller.manipulability_threshold",
+        c.manipulability_threshold,
+    )?;
+    if let Some(p) = &c.posture {
+        non_negative("controller.posture.gain", p.gain)?;
+        if let Some(q) = &p.joint_positions {
+            finite("controller.posture.joint_positions", q)?;
+        }
     }
     if let Some(s) = &f.sweep {
         check(!s.values.is_empty(), "sweep.values", "must not be empty")?;

@@ -3,7 +3,8 @@
 
 use mrimp_contact::{ContactLaw, EnvShape, Environment, ToolShape};
 use mrimp_control::{
-    AxisTrajectory, ImpedanceConfig, ImpedanceGains, Leakage, Projection, TaskSpace, Variant,
+    axis as task_axis, AxisTrajectory, ImpedanceConfig, ImpedanceController, ImpedanceGains,
+    Leakage, Posture, Projection, TaskSpace, Variant,
 };
 use mrimp_dynamics::base_parameters::BaseParameters;
 use mrimp_dynamics::regressor::voltage_parameters;
@@ -49,6 +50,22 @@ pub struct RunSetup {
     pub disturbances: Vec<Disturbance>,
     pub q0: Vec<f64>,
     pub controller: ImpedanceConfig,
+    /// Null-space posture term, if the scenario asks for one (q_p defaults to q(0)).
+    pub posture: Option<Posture>,
+    /// w₀ of the manipulability-scheduled damping (0: constant).
+    pub manipulability_threshold: f64,
+}
+
+impl RunSetup {
+    /// The controller of this setup, with its posture term and damping schedule.
+    pub fn controller(&self) -> Result<ImpedanceController, mrimp_control::ConfigError> {
+        let mut c = ImpedanceController::new(self.model.clone(), self.controller.clone())?
+            .with_manipulability_threshold(self.manipulability_threshold)?;
+        if let Some(p) = &self.posture {
+            c = c.with_posture(p.clone())?;
+        }
+        Ok(c)
+    }
 }
 
 /// The control crate's trajectory for one scenario entry.
@@ -173,13 +190,48 @@ pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
             ),
         )
     })?;
-    let axes: Vec<usize> = f.task.axes.iter().map(|a| a.index()).collect();
+    let position_axes: Vec<usize> = f.task.axes.iter().map(|a| a.index()).collect();
+    let mut axes = position_axes.clone();
+    if f.task.orientation {
+        axes.extend(task_axis::ORIENTATION..task_axis::ORIENTATION + 3);
+    }
+    for (k, name) in f.task.joints.iter().enumerate() {
+        let j = model.joint_index(name).ok_or_else(|| {
+            let names: Vec<&str> = model.joint_names().collect();
+            err(
+                &format!("task.joints[{k}]"),
+                format!(
+                    "'{name}' is not a moving joint of the robot (joints: {})",
+                    names.join(", ")
+                ),
+            )
+        })?;
+        axes.push(task_axis::JOINT + j);
+    }
     let m = axes.len();
     if m > n {
         return Err(err(
-            "task.axes",
-            format!("{m} task axes for a {n}-joint arm"),
+            "task",
+            format!("{m} task coordinates for a {n}-joint arm: need m ≤ n"),
         ));
+    }
+    if f.controller.variant == VariantFile::Paper && m != n {
+        return Err(err(
+            "controller.variant",
+            format!(
+                "'paper' needs as many task coordinates as joints (m = n), got m = {m} for n = {n}: use 'consistent' or add joint coordinates (task.joints)"
+            ),
+        ));
+    }
+    if let Some(p) = &f.controller.posture {
+        if let Some(q) = &p.joint_positions {
+            if q.len() != n {
+                return Err(err(
+                    "controller.posture.joint_positions",
+                    format!("has {} entries for {n} joints", q.len()),
+                ));
+            }
+        }
     }
     let tool = match f.tool {
         ToolFile::Point => ToolShape::point(),
@@ -216,9 +268,13 @@ pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
             format!("has {} entries for {n} joints", f.disturbance.len()),
         ));
     };
-    let q0 = initial_positions(f, &model, tool_frame, &axes)?;
+    let q0 = initial_positions(f, &model, tool_frame, &position_axes)?;
     let environment = environment(f)?;
     let controller = controller_config(f, &model, tool_frame, axes)?;
+    let posture = f.controller.posture.as_ref().map(|p| Posture {
+        joint_positions: p.joint_positions.clone().unwrap_or_else(|| q0.clone()),
+        gain: p.gain,
+    });
     Ok(RunSetup {
         model,
         environment,
@@ -227,6 +283,8 @@ pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
         disturbances,
         q0,
         controller,
+        posture,
+        manipulability_threshold: f.controller.manipulability_threshold,
     })
 }
 

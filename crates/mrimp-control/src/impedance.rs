@@ -23,11 +23,12 @@ use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
 use mrimp_dynamics::kinematics::frame_placement;
 use mrimp_dynamics::regressor::{voltage_parameters, voltage_regressor};
 use mrimp_dynamics::{Data, Model};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use crate::fuzzy::{self, RULES};
-use crate::linalg::damped_right_inverse_apply;
-use crate::reference_model::{ImpedanceGains, ReferenceAxis};
+use crate::linalg::{damped_right_inverse_apply, manipulability};
+use crate::reference_model::{ImpedanceGains, ReferenceAxis, ReferenceOrientation};
+use crate::so3;
 use crate::trajectory::AxisTrajectory;
 use crate::{ControlError, Controller, Measurement, Signals};
 
@@ -60,13 +61,39 @@ pub struct Projection {
     pub upper: f64,
 }
 
+/// Codes of the task coordinates in [`TaskSpace::axes`].
+pub mod axis {
+    /// World position of the tool frame origin: x, y, z.
+    pub const X: usize = 0;
+    pub const Y: usize = 1;
+    pub const Z: usize = 2;
+    /// Orientation of the tool frame: the world-frame rotation vector θ of R relative to
+    /// R_ref, components [`ORIENTATION`], `ORIENTATION + 1`, `ORIENTATION + 2` (all three,
+    /// consecutive, in this order); errors use the log map (`docs/controller.md` §5).
+    pub const ORIENTATION: usize = 3;
+    /// `JOINT + j`: joint j's own coordinate q_j (an augmented task row e_jᵀ, e.g. the
+    /// elbow of a redundant arm, so that m = n for the `paper` variant).
+    pub const JOINT: usize = 6;
+}
+
 /// Which task coordinates of the tool frame are controlled.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TaskSpace {
     /// Frame index in the controller's model.
     pub frame: usize,
-    /// World position coordinates (0 = x, 1 = y, 2 = z), m of them.
+    /// Task coordinates, m of them, coded as in [`axis`]: 0–2 world position, 3–5 the
+    /// orientation block, 6 + j joint j.
     pub axes: Vec<usize>,
+}
+
+/// Null-space posture term for a redundant task (m < n), `docs/controller.md` §6:
+/// `q̇_r += (1 − J⁺J) z`, `z = −k_p (q − q_p)`, `q̈_r += (1 − J⁺J) ż`, `ż = −k_p q̇`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Posture {
+    /// q_p (n).
+    pub joint_positions: Vec<f64>,
+    /// k_p (1/s), ≥ 0.
+    pub gain: f64,
 }
 
 /// Every setting of the controller; sizes: m = `task.axes.len()`, n joints, p adapted
@@ -139,6 +166,19 @@ struct SignalIndex {
     p_hat: usize,
     v1: usize,
     qd_r: usize,
+    manipulability: usize,
+    damping: usize,
+}
+
+/// State of the orientation block: R_ref (taken from the first measurement unless given) and
+/// the rotational reference model.
+struct OrientationState {
+    /// First task row of the block.
+    row: usize,
+    reference: Option<Matrix3<f64>>,
+    model: Option<ReferenceOrientation>,
+    /// log(R_m R_refᵀ) at the last tick, for the signals.
+    x_m: Vector3<f64>,
 }
 
 /// The controller; see the module docs.
@@ -186,6 +226,16 @@ pub struct ImpedanceController {
     p_rate: DVector<f64>,
     signals: Signals,
     idx: SignalIndex,
+    orientation: Option<OrientationState>,
+    posture: Option<Posture>,
+    /// w₀ of the manipulability-scheduled damping; 0 = constant damping.
+    manipulability_threshold: f64,
+    /// w and λ at the last tick; the smallest w seen and when.
+    last_manipulability: f64,
+    last_damping: f64,
+    min_manipulability: (f64, f64),
+    jjt_w: DMatrix<f64>,
+    null_tmp: DVector<f64>,
 }
 
 fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
@@ -234,10 +284,34 @@ impl ImpedanceController {
                 "variant 'paper' needs as many task coordinates as joints (m = n), got m = {m}, n = {n}"
             )));
         }
-        if let Some(&a) = cfg.task.axes.iter().find(|&&a| a > 2) {
+        let axes = &cfg.task.axes;
+        if let Some(&a) = axes.iter().find(|&&a| a >= axis::JOINT + n) {
             return Err(ConfigError(format!(
-                "task axis {a} is not 0 (x), 1 (y) or 2 (z)"
+                "task axis {a} is not 0–2 (position), 3–5 (orientation) or 6 + joint (< {})",
+                axis::JOINT + n
             )));
+        }
+        if let Some(k) = (0..m).find(|&k| axes[..k].contains(&axes[k])) {
+            return Err(ConfigError(format!("task axis {} is repeated", axes[k])));
+        }
+        let orientation_row = axes.iter().position(|&a| a == axis::ORIENTATION);
+        let orientation_count = axes
+            .iter()
+            .filter(|&&a| (axis::ORIENTATION..axis::ORIENTATION + 3).contains(&a))
+            .count();
+        let block_ok = match orientation_row {
+            Some(r) => {
+                r + 2 < m
+                    && axes[r + 1] == axis::ORIENTATION + 1
+                    && axes[r + 2] == axis::ORIENTATION + 2
+            }
+            None => orientation_count == 0,
+        };
+        if !block_ok {
+            return Err(ConfigError(
+                "orientation task coordinates must be all three, consecutive, in the order 3, 4, 5"
+                    .into(),
+            ));
         }
         for (name, len) in [
             ("trajectory", cfg.trajectory.len()),
@@ -353,6 +427,8 @@ impl ImpedanceController {
             p_hat: signals.add_vector("P_hat", p, "1"),
             v1: signals.add_vector("v1", n, "V"),
             qd_r: signals.add_vector("qd_r", n, "rad/s"),
+            manipulability: signals.add("manipulability", "1"),
+            damping: signals.add("jacobian_damping", "1"),
         };
         Ok(Self {
             data,
@@ -392,9 +468,80 @@ impl ImpedanceController {
             p_rate: DVector::zeros(p),
             signals,
             idx,
+            orientation: orientation_row.map(|row| OrientationState {
+                row,
+                reference: None,
+                model: None,
+                x_m: Vector3::zeros(),
+            }),
+            posture: None,
+            manipulability_threshold: 0.0,
+            last_manipulability: f64::NAN,
+            last_damping: 0.0,
+            min_manipulability: (f64::INFINITY, 0.0),
+            jjt_w: DMatrix::zeros(m, m),
+            null_tmp: DVector::zeros(n),
             model,
             cfg,
         })
+    }
+
+    /// Adds the null-space posture term (`docs/controller.md` §6); only meaningful for m < n.
+    pub fn with_posture(mut self, posture: Posture) -> Result<Self, ConfigError> {
+        let n = self.model.nv();
+        if posture.joint_positions.len() != n {
+            return Err(ConfigError(format!(
+                "posture has {} joint positions for {n} joints",
+                posture.joint_positions.len()
+            )));
+        }
+        if let Some(k) = posture.joint_positions.iter().position(|x| !x.is_finite()) {
+            return Err(ConfigError(format!(
+                "posture joint position {k} is not finite"
+            )));
+        }
+        non_negative("posture gain", posture.gain)?;
+        self.posture = Some(posture);
+        Ok(self)
+    }
+
+    /// Schedules the damping of J's inverse on the manipulability w = √det(J Jᵀ) (Nakamura and
+    /// Hanafusa): λ = λ₀ (1 − w/w₀)² for w < w₀, 0 above, with λ₀ = `jacobian_damping`.
+    /// `threshold` = 0 keeps λ = λ₀ constant.
+    pub fn with_manipulability_threshold(mut self, threshold: f64) -> Result<Self, ConfigError> {
+        non_negative("manipulability threshold", threshold)?;
+        self.manipulability_threshold = threshold;
+        Ok(self)
+    }
+
+    /// Sets R_ref of the orientation coordinates (world); default: the tool orientation at the
+    /// first tick.
+    pub fn with_orientation_reference(
+        mut self,
+        rotation: Matrix3<f64>,
+    ) -> Result<Self, ConfigError> {
+        let orthonormal = (rotation.transpose() * rotation - Matrix3::identity()).amax() < 1e-9
+            && (rotation.determinant() - 1.0).abs() < 1e-9;
+        if !orthonormal {
+            return Err(ConfigError(
+                "orientation reference is not a rotation".into(),
+            ));
+        }
+        match self.orientation.as_mut() {
+            Some(o) => o.reference = Some(rotation),
+            None => {
+                return Err(ConfigError(
+                    "orientation reference given but the task has no orientation coordinates"
+                        .into(),
+                ))
+            }
+        }
+        Ok(self)
+    }
+
+    /// The smallest manipulability w = √det(J Jᵀ) of the task Jacobian seen so far, and its time.
+    pub fn minimum_manipulability(&self) -> (f64, f64) {
+        self.min_manipulability
     }
 
     /// P̂ now, in the order of `parameter_names()`.
@@ -428,21 +575,51 @@ impl ImpedanceController {
         let frame = self.cfg.task.frame;
         frame_jacobian_time_derivative(&self.model, &mut self.data, m.q, m.qd, frame);
         let placement = frame_placement(&self.model, &self.data, frame);
-        for (r, &axis) in self.cfg.task.axes.iter().enumerate() {
-            self.x[r] = placement.trans[axis];
-            for c in 0..self.model.nv() {
-                self.jac[(r, c)] = self.data.jacobian[(3 + axis, c)];
-                self.jac_dot[(r, c)] = self.data.jacobian_dot[(3 + axis, c)];
+        let n = self.model.nv();
+        for (r, &a) in self.cfg.task.axes.iter().enumerate() {
+            if a < axis::ORIENTATION {
+                self.x[r] = placement.trans[a];
+                for c in 0..n {
+                    self.jac[(r, c)] = self.data.jacobian[(3 + a, c)];
+                    self.jac_dot[(r, c)] = self.data.jacobian_dot[(3 + a, c)];
+                }
+            } else if a < axis::JOINT {
+                // angular rows: ω = J_ω q̇ (world); x is filled in by the orientation block
+                for c in 0..n {
+                    self.jac[(r, c)] = self.data.jacobian[(a - axis::ORIENTATION, c)];
+                    self.jac_dot[(r, c)] = self.data.jacobian_dot[(a - axis::ORIENTATION, c)];
+                }
+            } else {
+                let j = a - axis::JOINT;
+                self.x[r] = m.q[j];
+                for c in 0..n {
+                    self.jac[(r, c)] = if c == j { 1.0 } else { 0.0 };
+                    self.jac_dot[(r, c)] = 0.0;
+                }
             }
         }
         self.joint_tmp.copy_from_slice(m.qd);
         self.jac.mul_to(&self.joint_tmp, &mut self.xdot);
+        let orientation_rows = self
+            .orientation
+            .as_ref()
+            .map_or(usize::MAX..usize::MAX, |o| o.row..o.row + 3);
         for r in 0..self.x.len() {
-            let axis = self.cfg.task.axes[r];
+            if orientation_rows.contains(&r) {
+                continue;
+            }
+            let a = self.cfg.task.axes[r];
+            // the contact force acts along the position axes only (a point or ball tool: the
+            // force passes through the frame origin, so it exerts no torque about it)
+            let force = if a < axis::ORIENTATION {
+                m.contact_force[a]
+            } else {
+                0.0
+            };
             let reference = &self.reference[r];
             let traj = &self.cfg.trajectory[r];
             let (x_m, xm_dot) = (reference.position, reference.velocity);
-            let xm_ddot = reference.acceleration(traj, t, x_m, xm_dot, m.contact_force[axis]);
+            let xm_ddot = reference.acceleration(traj, t, x_m, xm_dot, force);
             let k1 = self.cfg.k1[r];
             let e = self.x[r] - x_m;
             let e_dot = self.xdot[r] - xm_dot;
@@ -451,7 +628,27 @@ impl ImpedanceController {
             self.xr_dot[r] = xm_dot - k1 * e;
             self.xr_ddot[r] = xm_ddot - k1 * e_dot;
         }
-        let lambda = self.cfg.jacobian_damping;
+        if self.orientation.is_some() {
+            self.orientation_block(t, &placement.rot)?;
+        }
+        let w = manipulability(&self.jac, &mut self.jjt_w);
+        if w < self.min_manipulability.0 {
+            self.min_manipulability = (w, t);
+        }
+        let lambda = {
+            let (l0, w0) = (self.cfg.jacobian_damping, self.manipulability_threshold);
+            if w0 > 0.0 {
+                if w < w0 {
+                    l0 * (1.0 - w / w0).powi(2)
+                } else {
+                    0.0
+                }
+            } else {
+                l0
+            }
+        };
+        self.last_manipulability = w;
+        self.last_damping = lambda;
         if !damped_right_inverse_apply(
             &self.jac,
             &self.xr_dot,
@@ -465,6 +662,15 @@ impl ImpedanceController {
                 message: "task Jacobian is singular (set jacobian_damping > 0)".into(),
             });
         }
+        if let Some(posture) = &self.posture {
+            // q̇_r += (1 − J⁺J) z, z = −k_p (q − q_p)
+            for i in 0..n {
+                self.null_tmp[i] = -posture.gain * (m.q[i] - posture.joint_positions[i]);
+            }
+            if !self.add_null_space_projection(lambda, false) {
+                return Err(singular(t));
+            }
+        }
         self.jac_dot.mul_to(&self.qd_r, &mut self.task_tmp);
         self.task_tmp2.copy_from(&self.xr_ddot);
         self.task_tmp2 -= &self.task_tmp;
@@ -476,15 +682,108 @@ impl ImpedanceController {
             &mut self.solve_tmp,
             &mut self.qdd_r,
         ) {
-            return Err(ControlError {
-                time: t,
-                message: "task Jacobian is singular (set jacobian_damping > 0)".into(),
-            });
+            return Err(singular(t));
+        }
+        if let Some(posture) = &self.posture {
+            // q̈_r += (1 − J⁺J) ż, ż = −k_p q̇
+            for i in 0..n {
+                self.null_tmp[i] = -posture.gain * m.qd[i];
+            }
+            if !self.add_null_space_projection(lambda, true) {
+                return Err(singular(t));
+            }
         }
         for i in 0..self.model.nv() {
             self.s[i] = m.qd[i] - self.qd_r[i];
         }
         Ok(())
+    }
+
+    /// Adds (1 − J⁺J) `null_tmp` to q̇_r (`acceleration` false) or q̈_r (true), J⁺ the damped
+    /// right inverse.
+    fn add_null_space_projection(&mut self, lambda: f64, acceleration: bool) -> bool {
+        self.jac.mul_to(&self.null_tmp, &mut self.task_tmp);
+        if !damped_right_inverse_apply(
+            &self.jac,
+            &self.task_tmp,
+            lambda,
+            &mut self.jjt,
+            &mut self.solve_tmp,
+            &mut self.joint_tmp,
+        ) {
+            return false;
+        }
+        let target = if acceleration {
+            &mut self.qdd_r
+        } else {
+            &mut self.qd_r
+        };
+        for i in 0..target.len() {
+            target[i] += self.null_tmp[i] - self.joint_tmp[i];
+        }
+        true
+    }
+
+    /// Errors and references of the orientation rows (`docs/controller.md` §5), with
+    /// E = R R_mᵀ, u = E ω_m: e = log E, Ξ = ω − u + k₁e, ω_r = u − k₁e,
+    /// ω̇_r = ω × u + E ω̇_m − k₁ J_l(e)⁻¹(ω − u).
+    fn orientation_block(&mut self, t: f64, rot: &Matrix3<f64>) -> Result<(), ControlError> {
+        let Some(o) = self.orientation.as_mut() else {
+            return Ok(());
+        };
+        let row = o.row;
+        let traj = &self.cfg.trajectory[row..row + 3];
+        let r_ref = *o.reference.get_or_insert(*rot);
+        let gains = [
+            self.cfg.impedance[row],
+            self.cfg.impedance[row + 1],
+            self.cfg.impedance[row + 2],
+        ];
+        let model = *o
+            .model
+            .get_or_insert_with(|| ReferenceOrientation::new(gains, traj, &r_ref, t));
+        let omega = Vector3::new(self.xdot[row], self.xdot[row + 1], self.xdot[row + 2]);
+        let e_mat = rot * model.rotation.transpose();
+        let e = so3::log(&e_mat);
+        if e.norm() > 3.0 {
+            return Err(ControlError {
+                time: t,
+                message: format!(
+                    "orientation error |log(R R_mᵀ)| = {:.3} rad is too close to π for the log map",
+                    e.norm()
+                ),
+            });
+        }
+        let u = e_mat * model.velocity;
+        let wm_dot = model.acceleration(
+            traj,
+            &r_ref,
+            t,
+            &model.rotation,
+            &model.velocity,
+            &Vector3::zeros(),
+        );
+        let e_dot = so3::left_jacobian_inverse(&e) * (omega - u);
+        let feed = omega.cross(&u) + e_mat * wm_dot;
+        let x = so3::log(&(rot * r_ref.transpose()));
+        o.x_m = so3::log(&(model.rotation * r_ref.transpose()));
+        for k in 0..3 {
+            let r = row + k;
+            let k1 = self.cfg.k1[r];
+            self.x[r] = x[k];
+            self.e[r] = e[k];
+            self.xi[r] = omega[k] - u[k] + k1 * e[k];
+            self.xr_dot[r] = u[k] - k1 * e[k];
+            self.xr_ddot[r] = feed[k] - k1 * e_dot[k];
+        }
+        Ok(())
+    }
+}
+
+fn singular(t: f64) -> ControlError {
+    ControlError {
+        time: t,
+        message: "task Jacobian is singular (set jacobian_damping > 0)".into(),
     }
 }
 
@@ -642,7 +941,11 @@ impl Controller for ImpedanceController {
             let (x_d, _, _) = self.cfg.trajectory[r].eval(t);
             self.signals.set(idx.x + r, self.x[r]);
             self.signals.set(idx.x_d + r, x_d);
-            self.signals.set(idx.x_m + r, self.reference[r].position);
+            let x_m = match &self.orientation {
+                Some(o) if (o.row..o.row + 3).contains(&r) => o.x_m[r - o.row],
+                _ => self.reference[r].position,
+            };
+            self.signals.set(idx.x_m + r, x_m);
             self.signals.set(idx.e + r, self.e[r]);
             self.signals.set(idx.xi + r, self.xi[r]);
         }
@@ -656,12 +959,29 @@ impl Controller for ImpedanceController {
             self.signals.set(idx.qd_r + i, self.qd_r[i]);
         }
         self.signals.set(idx.eta_hat, self.eta);
+        self.signals
+            .set(idx.manipulability, self.last_manipulability);
+        self.signals.set(idx.damping, self.last_damping);
         self.signals.set_slice(idx.p_hat, self.p_hat.as_slice());
 
         for r in 0..self.reference.len() {
-            let axis = self.cfg.task.axes[r];
-            let force = m.contact_force[axis];
+            let a = self.cfg.task.axes[r];
+            if (axis::ORIENTATION..axis::JOINT).contains(&a) {
+                continue;
+            }
+            let force = if a < axis::ORIENTATION {
+                m.contact_force[a]
+            } else {
+                0.0
+            };
             self.reference[r].advance(&self.cfg.trajectory[r], t, dt, force);
+        }
+        if let Some(o) = self.orientation.as_mut() {
+            let row = o.row;
+            if let (Some(model), Some(r_ref)) = (o.model.as_mut(), o.reference.as_ref()) {
+                let traj = &self.cfg.trajectory[row..row + 3];
+                model.advance(traj, r_ref, t, dt, &Vector3::zeros());
+            }
         }
         Ok(())
     }

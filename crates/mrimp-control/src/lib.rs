@@ -10,10 +10,12 @@ pub mod impedance;
 pub mod linalg;
 pub mod reference_model;
 pub mod signals;
+pub mod so3;
 pub mod trajectory;
 
 pub use impedance::{
-    ConfigError, ImpedanceConfig, ImpedanceController, Leakage, Projection, TaskSpace, Variant,
+    axis, ConfigError, ImpedanceConfig, ImpedanceController, Leakage, Posture, Projection,
+    TaskSpace, Variant,
 };
 pub use reference_model::ImpedanceGains;
 pub use signals::Signals;

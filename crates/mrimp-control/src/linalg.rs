@@ -70,6 +70,42 @@ pub fn damped_right_inverse_apply(
     true
 }
 
+/// Yoshikawa's manipulability w = √det(J Jᵀ) of J (m×n, m ≤ n), by Cholesky of J Jᵀ into the
+/// scratch `jjt` (m×m); 0 when J Jᵀ is singular to rounding.
+pub fn manipulability(j: &DMatrix<f64>, jjt: &mut DMatrix<f64>) -> f64 {
+    let (m, n) = j.shape();
+    for r in 0..m {
+        for c in 0..=r {
+            let mut s = 0.0;
+            for k in 0..n {
+                s += j[(r, k)] * j[(c, k)];
+            }
+            jjt[(r, c)] = s;
+        }
+    }
+    let mut w = 1.0;
+    for c in 0..m {
+        let mut d = jjt[(c, c)];
+        for k in 0..c {
+            d -= jjt[(c, k)] * jjt[(c, k)];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return 0.0;
+        }
+        let l = d.sqrt();
+        w *= l;
+        jjt[(c, c)] = l;
+        for r in c + 1..m {
+            let mut s = jjt[(r, c)];
+            for k in 0..c {
+                s -= jjt[(r, k)] * jjt[(c, k)];
+            }
+            jjt[(r, c)] = s / l;
+        }
+    }
+    w
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -100,5 +136,16 @@ mod tests {
             &j, &rhs, 0.1, &mut jjt, &mut y, &mut out
         ));
         assert!(out.iter().all(|x| x.is_finite()));
+    }
+
+    #[test]
+    fn manipulability_is_the_product_of_singular_values() {
+        // J = U diag(3, 0.5) Vᵀ restricted: rows scaled and rotated keep √det(JJᵀ) = σ₁σ₂
+        let (c, s) = (0.6f64, 0.8f64);
+        let j = DMatrix::from_row_slice(2, 3, &[3.0 * c, 3.0 * s, 0.0, -0.5 * s, 0.5 * c, 0.0]);
+        let mut jjt = DMatrix::zeros(2, 2);
+        assert!((manipulability(&j, &mut jjt) - 1.5).abs() < 1e-14);
+        let singular = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 0.0, 2.0, 4.0, 0.0]);
+        assert!(manipulability(&singular, &mut jjt) < 1e-7);
     }
 }

@@ -1,6 +1,10 @@
 //! The impedance reference model, eqs. (24)–(26), one decoupled axis per task coordinate:
-//! `M_R (ẍ_d − ẍ_m) + B_R (ẋ_d − ẋ_m) + K_R (x_d − x_m) = F_e`.
+//! `M_R (ẍ_d − ẍ_m) + B_R (ẋ_d − ẋ_m) + K_R (x_d − x_m) = F_e`, and its rotational
+//! counterpart on SO(3) for the orientation task coordinates ([`ReferenceOrientation`]).
 
+use nalgebra::{Matrix3, Vector3};
+
+use crate::so3;
 use crate::trajectory::AxisTrajectory;
 
 /// Diagonal gains of eq. (25) for one axis.
@@ -119,6 +123,203 @@ mod tests {
                 (axis.position - x_d).abs() < tol,
                 "t = {t}: {} vs {x_d}",
                 axis.position
+            );
+        }
+    }
+}
+
+/// Desired orientation R_d(t) = exp(θ_d(t)) R_ref with θ_d a world-frame rotation vector given
+/// per component, and its spatial angular velocity and acceleration:
+/// ω_d = J_l(θ_d) θ̇_d, ω̇_d = J_l(θ_d) θ̈_d + J̇_l θ̇_d.
+pub fn desired_orientation(
+    trajectory: &[AxisTrajectory],
+    reference: &Matrix3<f64>,
+    t: f64,
+) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+    let mut th = Vector3::zeros();
+    let mut thd = Vector3::zeros();
+    let mut thdd = Vector3::zeros();
+    for k in 0..3 {
+        let (x, v, a) = trajectory[k].eval(t);
+        th[k] = x;
+        thd[k] = v;
+        thdd[k] = a;
+    }
+    let jl = so3::left_jacobian(&th);
+    let omega = jl * thd;
+    let alpha = jl * thdd + so3::left_jacobian_rate(&th, &thd) * thd;
+    (so3::exp(&th) * reference, omega, alpha)
+}
+
+/// The rotational reference model (`docs/controller.md` §5): eq. (26) with the position
+/// difference x_d − x_m replaced by the log-map error of R_m against R_d,
+/// `M_o(ω̇_d − ω̇_m) + B_o(ω_d − ω_m) + K_o log(R_d R_mᵀ) = τ_e`, per world axis (diagonal
+/// gains). With R_m(0) = R_d(0), ω_m(0) = ω_d(0) and τ_e = 0 its solution is R_m = R_d; a
+/// constant τ_e settles at K_o log(R_d R_mᵀ) = τ_e.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferenceOrientation {
+    pub gains: [ImpedanceGains; 3],
+    /// R_m (world).
+    pub rotation: Matrix3<f64>,
+    /// ω_m (world).
+    pub velocity: Vector3<f64>,
+}
+
+impl ReferenceOrientation {
+    /// Starts at rest at R_m = R_d(t0).
+    pub fn new(
+        gains: [ImpedanceGains; 3],
+        trajectory: &[AxisTrajectory],
+        reference: &Matrix3<f64>,
+        t0: f64,
+    ) -> Self {
+        Self {
+            gains,
+            rotation: desired_orientation(trajectory, reference, t0).0,
+            velocity: Vector3::zeros(),
+        }
+    }
+
+    /// ω̇_m at t for the state (R, ω) and the torque τ_e (world).
+    pub fn acceleration(
+        &self,
+        trajectory: &[AxisTrajectory],
+        reference: &Matrix3<f64>,
+        t: f64,
+        rotation: &Matrix3<f64>,
+        velocity: &Vector3<f64>,
+        torque: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let (r_d, w_d, a_d) = desired_orientation(trajectory, reference, t);
+        let err = so3::log(&(r_d * rotation.transpose()));
+        Vector3::from_fn(|k, _| {
+            let g = &self.gains[k];
+            a_d[k]
+                + (g.damping * (w_d[k] - velocity[k]) + g.stiffness * err[k] - torque[k]) / g.mass
+        })
+    }
+
+    /// Advances (R_m, ω_m) over [t, t + dt] with τ_e held, by fourth-order Runge–Kutta–Munthe-Kaas:
+    /// classical RK4 in the local coordinates ξ of R = exp(ξ) R_m(t), ξ̇ = J_l(ξ)⁻¹ ω, so that
+    /// R_m stays a rotation exactly.
+    pub fn advance(
+        &mut self,
+        trajectory: &[AxisTrajectory],
+        reference: &Matrix3<f64>,
+        t: f64,
+        dt: f64,
+        torque: &Vector3<f64>,
+    ) {
+        let r0 = self.rotation;
+        let w0 = self.velocity;
+        let stage = |xi: &Vector3<f64>, w: &Vector3<f64>, ts: f64| {
+            let r = so3::exp(xi) * r0;
+            let xi_dot = so3::left_jacobian_inverse(xi) * w;
+            let a = self.acceleration(trajectory, reference, ts, &r, w, torque);
+            (xi_dot, a)
+        };
+        let (d1, a1) = stage(&Vector3::zeros(), &w0, t);
+        let (xi2, w2) = (d1 * (0.5 * dt), w0 + a1 * (0.5 * dt));
+        let (d2, a2) = stage(&xi2, &w2, t + 0.5 * dt);
+        let (xi3, w3) = (d2 * (0.5 * dt), w0 + a2 * (0.5 * dt));
+        let (d3, a3) = stage(&xi3, &w3, t + 0.5 * dt);
+        let (xi4, w4) = (d3 * dt, w0 + a3 * dt);
+        let (d4, a4) = stage(&xi4, &w4, t + dt);
+        let xi = (d1 + d2 * 2.0 + d3 * 2.0 + d4) * (dt / 6.0);
+        self.rotation = so3::exp(&xi) * r0;
+        self.velocity = w0 + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (dt / 6.0);
+    }
+}
+
+#[cfg(test)]
+mod orientation_tests {
+    use super::*;
+
+    fn gains() -> [ImpedanceGains; 3] {
+        [
+            ImpedanceGains {
+                mass: 0.5,
+                damping: 40.0,
+                stiffness: 100.0,
+            },
+            ImpedanceGains {
+                mass: 0.4,
+                damping: 30.0,
+                stiffness: 80.0,
+            },
+            ImpedanceGains {
+                mass: 0.6,
+                damping: 50.0,
+                stiffness: 120.0,
+            },
+        ]
+    }
+
+    fn reference() -> Matrix3<f64> {
+        so3::exp(&Vector3::new(0.3, -0.8, 1.9))
+    }
+
+    #[test]
+    fn free_motion_follows_a_tumbling_desired_orientation() {
+        // θ_d changes direction (not a fixed-axis rotation), so ω_d needs J_l and J̇_l
+        let traj = [
+            AxisTrajectory::CosineBlend {
+                from: 0.0,
+                to: 0.6,
+                start: 0.0,
+                duration: 1.0,
+            },
+            AxisTrajectory::Sine {
+                offset: 0.0,
+                amplitude: 0.0,
+                frequency_hz: 0.0,
+                phase: 0.0,
+            },
+            AxisTrajectory::CosineBlend {
+                from: 0.0,
+                to: -0.9,
+                start: 0.2,
+                duration: 0.6,
+            },
+        ];
+        let r_ref = reference();
+        let mut model = ReferenceOrientation::new(gains(), &traj, &r_ref, 0.0);
+        let dt = 1e-3;
+        let mut worst: f64 = 0.0;
+        // up to t = 0.2 s (the kink of axis 2's blend) the motion is smooth: R_m = R_d to
+        // RK4's truncation, O(dt⁴)
+        for k in 0..200 {
+            let t = k as f64 * dt;
+            model.advance(&traj, &r_ref, t, dt, &Vector3::zeros());
+            let (r_d, _, _) = desired_orientation(&traj, &r_ref, t + dt);
+            worst = worst.max(so3::log(&(r_d * model.rotation.transpose())).norm());
+        }
+        assert!(worst < 1e-10, "{worst}");
+        assert!((model.rotation.transpose() * model.rotation - Matrix3::identity()).amax() < 1e-13);
+    }
+
+    #[test]
+    fn constant_torque_settles_at_the_stiffness_offset() {
+        let traj = [
+            AxisTrajectory::Constant { value: 0.2 },
+            AxisTrajectory::Constant { value: -0.1 },
+            AxisTrajectory::Constant { value: 0.4 },
+        ];
+        let r_ref = reference();
+        let mut model = ReferenceOrientation::new(gains(), &traj, &r_ref, 0.0);
+        let torque = Vector3::new(3.0, -2.0, 1.5);
+        let dt = 1e-3;
+        // slowest pole ≈ −K/B = −2.5 s⁻¹: after 20 s the transient is e⁻⁵⁰
+        for k in 0..20_000 {
+            model.advance(&traj, &r_ref, k as f64 * dt, dt, &torque);
+        }
+        let (r_d, _, _) = desired_orientation(&traj, &r_ref, 20.0);
+        let err = so3::log(&(r_d * model.rotation.transpose()));
+        let g = gains();
+        for k in 0..3 {
+            assert!(
+                (g[k].stiffness * err[k] - torque[k]).abs() < 1e-9,
+                "{k}: {err:?}"
             );
         }
     }

@@ -1,0 +1,41 @@
+# panda: free-space tracking of a 3D reference (impedance never meets a contact)
+# Run: cargo run --release -- run robots/panda.urdf scenarios/panda_free.yaml
+name: panda_free
+description: "panda: free-space tracking of a 3D reference (impedance never meets a contact)"
+duration: 2.00
+control_period: 2.0e-4
+substeps: 2
+record_period: 2.0e-3
+gravity: [0.0, 0.0, -9.81]
+task:
+  frame: panda_hand_tcp
+  axes: [x, y, z]
+  orientation: true        # rotation vector of R relative to R(0), world axes (rad)
+initial:
+  joint_positions: [0, -0.5, 0, -2, 0, 1.6, 0.8]
+trajectory:
+  - { cosine_blend: { from: 0.4067, to: 0.3267, start: 0.00, duration: 1.50 } }
+  - { cosine_blend: { from: 0.0000, to: 0.1000, start: 0.00, duration: 1.50 } }
+  - { cosine_blend: { from: 0.5588, to: 0.6188, start: 0.00, duration: 1.50 } }
+  - { cosine_blend: { from: 0.0000, to: 0.1000, start: 0.00, duration: 1.50 } }
+  - { constant: { value: 0.0000 } }
+  - { cosine_blend: { from: 0.0000, to: 0.2500, start: 0.00, duration: 1.50 } }
+tool: point
+controller:
+  variant: consistent
+  impedance:
+    mass: [1, 1, 1, 0.1, 0.1, 0.1]
+    damping: [100, 100, 100, 4, 4, 4]
+    stiffness: [500, 500, 500, 20, 20, 20]
+  k1: [50, 50, 50, 50, 50, 50]
+  k2: [20, 20, 20, 5, 5, 5]
+  gamma: [0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001, 0.0001]
+  gamma_eta: 0.01
+  sigma: 0.2
+  delta: 0.1
+  epsilon: 1.0e-3
+  gamma_f: 0.2
+  sigma_f: 0.55
+  initial_parameter_scale: 1.1
+  jacobian_damping: 0.01
+  posture: { gain: 2.0 }
