@@ -34,6 +34,131 @@ pub enum Command {
     /// Simulate a scenario: the electrically driven arm under the impedance controller.
     #[command(after_help = RUN_AFTER_HELP)]
     Run(RunArgs),
+    /// Run every case of a scenario's `sweep:` block in parallel; one row per run in sweep.csv.
+    #[command(after_help = SWEEP_AFTER_HELP)]
+    Sweep(SweepArgs),
+    /// Run a scenario under several controllers on the same plant and tabulate them.
+    #[command(after_help = COMPARE_AFTER_HELP)]
+    Compare(CompareArgs),
+    /// Write OUT_DIR/report.html: tables, figures and scenario of an output directory, in one
+    /// self-contained file.
+    Report(ReportArgs),
+}
+
+const SWEEP_AFTER_HELP: &str = "\
+The sweep block (docs/sweeps.md) gives grid axes (`grid: [{parameter, values}]`, or the short
+form `parameter` + `values`) and seeded random draws (`random: {runs, seed, draws}`); run i is
+grid point i / R, replicate i % R. Writes sweep.csv (one row per run: run, replicate, the
+swept values, every summary figure), sweep.json (which runs the directory holds) and, for at
+most 16 runs, the overlays sweep_contact_force.png and sweep_position.png (Figs. 12–13).
+Results do not depend on --threads or --shard. Ctrl-C stops starting new runs and writes the
+finished ones (exit 130); a second Ctrl-C quits at once.
+
+Exit codes: 0 ok, 1 internal failure, 2 usage error, 3 input error, 4 a run stopped early or
+failed (its row says why), 130 interrupted.";
+
+const COMPARE_AFTER_HELP: &str = "\
+Controllers (controller.kind): paper, paper_no_fuzzy, voltage_no_adaptation, slotine_li,
+pd_gravity (docs/controller.md, Baselines). Writes compare.csv (peak and final contact force,
+RMS and max error against the target impedance in free motion and in contact, motor energy
+drawn, peak voltage, time at the voltage limit), compare.json (the full summaries) and the
+overlays compare_contact_force.png, compare_position.png.";
+
+/// `mrimp sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The robot's URDF file (its motor sidecar NAME.motors.yaml is required).
+    #[arg(value_name = "ROBOT.urdf", required_unless_present = "merge")]
+    pub urdf: Option<PathBuf>,
+
+    /// The scenario with a `sweep:` block (YAML, docs/sweeps.md).
+    #[arg(value_name = "SCENARIO.yaml", required_unless_present = "merge")]
+    pub scenario: Option<PathBuf>,
+
+    /// Output directory. Default: out/<scenario name>-sweep/ (or -2, -3, … when it exists);
+    /// with --merge, out/merged.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+
+    /// Motor sidecar; default ROBOT.motors.yaml next to the URDF.
+    #[arg(long, value_name = "FILE")]
+    pub motors: Option<PathBuf>,
+
+    /// Worker threads; default: one per core.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+
+    /// Run only the K-th of N disjoint slices (runs with index ≡ K−1 mod N), e.g. 3/8.
+    #[arg(long, value_name = "K/N", conflicts_with = "merge")]
+    pub shard: Option<String>,
+
+    /// Join the outputs of shards (directories with sweep.csv and sweep.json) into --out.
+    #[arg(long, value_name = "DIRS", num_args = 1.., conflicts_with_all = ["urdf", "scenario"])]
+    pub merge: Vec<PathBuf>,
+
+    /// Keep every run's time series: runs/NNNNN/{timeseries.csv, summary.json, scenario.json}.
+    #[arg(long)]
+    pub timeseries: bool,
+
+    /// Do not draw the overlay figures.
+    #[arg(long)]
+    pub no_plots: bool,
+
+    /// Also write report.html (see `mrimp report`).
+    #[arg(long)]
+    pub report: bool,
+
+    /// No progress bar and no terminal summary.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `mrimp compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The robot's URDF file (its motor sidecar NAME.motors.yaml is required).
+    #[arg(value_name = "ROBOT.urdf")]
+    pub urdf: PathBuf,
+
+    /// The scenario (YAML, docs/scenario.md); its sweep block, if any, is ignored.
+    #[arg(value_name = "SCENARIO.yaml")]
+    pub scenario: PathBuf,
+
+    /// Comma-separated controller kinds; default all five.
+    #[arg(long, value_name = "A,B,C")]
+    pub controllers: Option<String>,
+
+    /// Output directory. Default: out/<scenario name>-compare/ (or -2, -3, …).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+
+    /// Motor sidecar; default ROBOT.motors.yaml next to the URDF.
+    #[arg(long, value_name = "FILE")]
+    pub motors: Option<PathBuf>,
+
+    /// Worker threads; default: one per core.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+
+    /// Do not draw the overlay figures.
+    #[arg(long)]
+    pub no_plots: bool,
+
+    /// Also write report.html.
+    #[arg(long)]
+    pub report: bool,
+
+    /// No progress bar and no terminal table.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `mrimp report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// An output directory of `run`, `sweep` or `compare`.
+    #[arg(value_name = "OUT_DIR")]
+    pub dir: PathBuf,
 }
 
 const RUN_AFTER_HELP: &str = "\
@@ -75,6 +200,10 @@ pub struct RunArgs {
     /// No progress bar and no terminal summary.
     #[arg(long)]
     pub quiet: bool,
+
+    /// Also write report.html (see `mrimp report`).
+    #[arg(long)]
+    pub report: bool,
 }
 
 /// `mrimp inspect`.

@@ -8,7 +8,8 @@
 //! | 1 ([`EXIT_INTERNAL`]) | internal failure: the output cannot be written, a computation produced a non-finite number from finite input, or a bug (a panic) |
 //! | 2 ([`EXIT_USAGE`]) | usage error: clap's parse errors (unknown option, missing argument, malformed `--gravity`), and an argument that does not fit the robot (`--frame` naming no frame of the model) |
 //! | 3 ([`EXIT_INPUT`]) | input error: a URDF, motor sidecar, scenario or states file that cannot be read or is invalid, or a scenario that does not fit the robot |
-//! | 4 ([`EXIT_DIVERGED`]) | `run`: the simulation stopped early (non-finite or runaway state, controller failure); what was recorded up to then is written and `summary.json` says why |
+//! | 4 ([`EXIT_DIVERGED`]) | `run`: the simulation stopped early (non-finite or runaway state, controller failure); what was recorded up to then is written and `summary.json` says why; `sweep`: a run stopped early or failed |
+//! | 130 ([`EXIT_INTERRUPTED`]) | `sweep`: stopped by Ctrl-C; the finished runs are written |
 //!
 //! Every error except clap's own is printed on stderr as `mrimp: error: <message>`; the message
 //! names the file and the element (joint, link, field, state index) concerned. Clap prints its
@@ -28,6 +29,8 @@ pub const EXIT_USAGE: u8 = 2;
 pub const EXIT_INPUT: u8 = 3;
 /// The simulation stopped early; partial results were written.
 pub const EXIT_DIVERGED: u8 = 4;
+/// A sweep was stopped by Ctrl-C; the finished runs were written (128 + SIGINT).
+pub const EXIT_INTERRUPTED: u8 = 130;
 
 /// Everything a subcommand can fail with.
 #[derive(Debug, thiserror::Error)]
@@ -50,6 +53,9 @@ pub enum Error {
     /// The simulation stopped early; the message names the time and the quantity.
     #[error("{0}")]
     Diverged(String),
+    /// Ctrl-C stopped the work; what was finished is written.
+    #[error("{0}")]
+    Interrupted(String),
     /// A command-line value that does not fit the robot, e.g. an unknown `--frame`.
     #[error("{0}")]
     Usage(String),
@@ -69,6 +75,7 @@ impl Error {
                 EXIT_INPUT
             }
             Error::Diverged(_) => EXIT_DIVERGED,
+            Error::Interrupted(_) => EXIT_INTERRUPTED,
             Error::Usage(_) => EXIT_USAGE,
             Error::Output(_) | Error::Internal(_) => EXIT_INTERNAL,
         }

@@ -3,7 +3,8 @@
 
 use std::time::Instant;
 
-use mrimp_control::{Controller, ImpedanceController};
+use mrimp_control::reference_model::ReferenceAxis;
+use mrimp_control::Controller;
 use mrimp_dynamics::Model;
 use mrimp_sim::{Plant, PlantState, Simulator, TickRecord};
 use serde::Serialize;
@@ -75,6 +76,60 @@ pub struct Summary {
     pub substep_s: f64,
     pub wall_time_s: f64,
     pub warnings: Vec<String>,
+    /// `controller.kind`.
+    pub controller: String,
+    /// RMS and max of x − x_m per task axis over t ≥ 1 s out of contact, with x the tool and
+    /// x_m the target impedance (eq. 26) driven by the true F_e (the same for every law).
+    pub target_error_rms_free_m: Vec<f64>,
+    pub target_error_max_free_m: Vec<f64>,
+    /// The same in contact.
+    pub target_error_rms_contact_m: Vec<f64>,
+    pub target_error_max_contact_m: Vec<f64>,
+    /// ∫ Σ max(0, v_i I_i) dt: electrical energy drawn by the motors, none recovered (J).
+    pub motor_energy_drawn_j: f64,
+    /// ∫ Σ v_i I_i dt (J).
+    pub motor_energy_net_j: f64,
+}
+
+/// Sums for the RMS and max of the target error, split by contact.
+struct ErrorStats {
+    sum2: [Vec<f64>; 2],
+    max: [Vec<f64>; 2],
+    count: [u64; 2],
+}
+
+impl ErrorStats {
+    fn new(m: usize) -> Self {
+        Self {
+            sum2: [vec![0.0; m], vec![0.0; m]],
+            max: [vec![0.0; m], vec![0.0; m]],
+            count: [0; 2],
+        }
+    }
+
+    fn add(&mut self, axis: usize, e: f64, contact: bool) {
+        let c = usize::from(contact);
+        self.sum2[c][axis] += e * e;
+        self.max[c][axis] = self.max[c][axis].max(e.abs());
+        if axis == 0 {
+            self.count[c] += 1;
+        }
+    }
+
+    /// NaN-free: 0 when there was no such sample.
+    fn rms(&self, contact: bool) -> Vec<f64> {
+        let c = usize::from(contact);
+        let k = self.count[c].max(1) as f64;
+        self.sum2[c].iter().map(|s| (s / k).sqrt()).collect()
+    }
+
+    fn max(&self, contact: bool) -> Vec<f64> {
+        self.max[c_index(contact)].clone()
+    }
+}
+
+fn c_index(contact: bool) -> usize {
+    usize::from(contact)
 }
 
 /// Everything a run produced (complete or up to the failure).
@@ -139,9 +194,17 @@ pub fn execute(
         controller,
     } = setup::build(scenario, robot).map_err(RunError::Setup)?;
     let n = model.nv();
-    let mut ctrl = ImpedanceController::new(model.clone(), controller)
-        .map_err(|e| RunError::Build(format!("controller: {e}")))?;
-    let initial_estimates = ctrl.parameter_estimates().as_slice().to_vec();
+    // The target impedance (eq. 26) driven by the true F_e: every law is judged against it.
+    let mut target: Vec<ReferenceAxis> = controller
+        .trajectory
+        .iter()
+        .zip(&controller.impedance)
+        .map(|(t, g)| ReferenceAxis::new(*g, t, 0.0))
+        .collect();
+    let target_trajectory = controller.trajectory.clone();
+    let task_axes = controller.task.axes.clone();
+    let mut ctrl = setup::control_law(scenario, &model, controller).map_err(RunError::Setup)?;
+    let initial_estimates = ctrl.parameter_estimates().to_vec();
     let plant = Plant::new(model.clone(), environment, tool_frame, tool, disturbances)
         .map_err(|e| RunError::Build(e.to_string()))?;
     let initial = PlantState {
@@ -161,8 +224,23 @@ pub fn execute(
     let e_index = ctrl.signals().index("e[0]");
     let mut error_max = vec![0.0f64; m];
     let report_every = (total_ticks / 100).max(1);
+    let mut errors = ErrorStats::new(m);
+    let mut energy_drawn = 0.0;
+    let mut energy_net = 0.0;
 
-    let outcome = sim.run(&mut ctrl, scenario.duration, |r: &TickRecord<'_>| {
+    let outcome = sim.run(&mut *ctrl, scenario.duration, |r: &TickRecord<'_>| {
+        let power: f64 = (0..r.current.len())
+            .map(|i| r.applied_voltage[i] * r.current[i])
+            .sum();
+        energy_net += power * period;
+        energy_drawn += power.max(0.0) * period;
+        for (k, axis) in target.iter_mut().enumerate() {
+            let a = task_axes[k];
+            if r.time >= 1.0 {
+                errors.add(k, r.tool_position[a] - axis.position, r.in_contact);
+            }
+            axis.advance(&target_trajectory[k], r.time, period, r.contact_force[a]);
+        }
         if let Some(e0) = e_index {
             if r.time >= 1.0 {
                 for (k, em) in error_max.iter_mut().enumerate() {
@@ -249,7 +327,7 @@ pub fn execute(
             .collect(),
         adapted_parameters: ctrl.parameter_names().to_vec(),
         initial_parameter_estimates: initial_estimates,
-        final_parameter_estimates: ctrl.parameter_estimates().as_slice().to_vec(),
+        final_parameter_estimates: ctrl.parameter_estimates().to_vec(),
         final_eta_hat: ctrl.eta_estimate(),
         sim_time_s: s.simulated_time,
         steps: s.steps,
@@ -258,6 +336,13 @@ pub fn execute(
         substep_s: s.substep,
         wall_time_s: started.elapsed().as_secs_f64(),
         warnings: s.warnings.iter().map(|w| w.to_string()).collect(),
+        controller: scenario.controller.kind.name().to_string(),
+        target_error_rms_free_m: errors.rms(false),
+        target_error_max_free_m: errors.max(false),
+        target_error_rms_contact_m: errors.rms(true),
+        target_error_max_contact_m: errors.max(true),
+        motor_energy_drawn_j: energy_drawn,
+        motor_energy_net_j: energy_net,
     };
     Ok(RunResult {
         summary,

@@ -87,6 +87,9 @@ pub struct ScenarioFile {
     pub controller: ControllerFile,
     #[serde(default)]
     pub sweep: Option<SweepFile>,
+    /// Measurement noise on the controller's inputs (none by default).
+    #[serde(default)]
+    pub sensor_noise: Option<SensorNoiseFile>,
 }
 
 fn one() -> usize {
@@ -281,10 +284,76 @@ fn default_samples() -> usize {
     40
 }
 
+/// Which control law runs (`docs/controller.md`, "Baselines").
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// The paper's law (Section 5) with the switches of this block.
+    #[default]
+    Paper,
+    /// The paper's law with the fuzzy estimator off (μ̂ = 0).
+    PaperNoFuzzy,
+    /// Voltage-based impedance control without adaptation: P̂ = P̂(0), no μ̂, no η̂.
+    VoltageNoAdaptation,
+    /// Torque-level Slotine-Li adaptive impedance control through an ideal current loop.
+    SlotineLi,
+    /// Task-space PD with gravity compensation through an ideal current loop.
+    PdGravity,
+}
+
+impl ControllerKind {
+    pub const ALL: [ControllerKind; 5] = [
+        ControllerKind::Paper,
+        ControllerKind::PaperNoFuzzy,
+        ControllerKind::VoltageNoAdaptation,
+        ControllerKind::SlotineLi,
+        ControllerKind::PdGravity,
+    ];
+
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Paper => "paper",
+            ControllerKind::PaperNoFuzzy => "paper_no_fuzzy",
+            ControllerKind::VoltageNoAdaptation => "voltage_no_adaptation",
+            ControllerKind::SlotineLi => "slotine_li",
+            ControllerKind::PdGravity => "pd_gravity",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+/// Gains of the torque-level baselines (`slotine_li`, `pd_gravity`); defaults from the
+/// impedance block so that every law aims at the same stiffness and damping.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineFile {
+    /// K_p per task axis (N/m) of `pd_gravity`; default K_R.
+    #[serde(default)]
+    pub kp: Option<Vec<f64>>,
+    /// K_d per task axis (N·s/m): of `pd_gravity` and on s of `slotine_li`; default B_R.
+    #[serde(default)]
+    pub kd: Option<Vec<f64>>,
+    /// γ of Γ = γ I in the Slotine-Li adaptation law; default 0.05.
+    #[serde(default)]
+    pub gamma: Option<f64>,
+    /// k_c of the current loop (V/A); default L/(2T) per joint.
+    #[serde(default)]
+    pub current_gain: Option<f64>,
+}
+
 /// The paper's controller (Section 5) and its options.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerFile {
+    /// The law; default `paper`.
+    #[serde(default)]
+    pub kind: ControllerKind,
+    #[serde(default)]
+    pub baseline: BaselineFile,
     pub variant: VariantFile,
     pub impedance: ImpedanceFile,
     pub k1: Vec<f64>,
@@ -319,13 +388,99 @@ pub struct ControllerFile {
     pub projection: Option<ProjectionFile>,
 }
 
-/// A one-parameter sweep: the scenario is run once per value with the field at `parameter`
-/// (a dotted path with `[k]` indices, e.g. `environment[0].half_space.stiffness`) replaced.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+/// A sweep (`docs/sweeps.md`). Paths are dotted with `[k]` (or `.k`) indices into the
+/// scenario's fields, e.g. `environment[0].half_space.stiffness`.
+///
+/// The short form `parameter` + `values` is one grid axis (what `mrimp run` accepts); `grid`
+/// gives several axes (their Cartesian product) and `random` adds seeded random draws, one set
+/// per replicate, repeated at every grid point (common random numbers).
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepFile {
+    #[serde(default)]
+    pub parameter: String,
+    #[serde(default)]
+    pub values: Vec<f64>,
+    #[serde(default)]
+    pub grid: Vec<GridAxisFile>,
+    #[serde(default)]
+    pub random: Option<RandomFile>,
+}
+
+impl SweepFile {
+    /// True for the one-parameter short form only (no `grid`, no `random`).
+    pub fn is_single_parameter(&self) -> bool {
+        !self.parameter.is_empty() && self.grid.is_empty() && self.random.is_none()
+    }
+
+    /// The grid axes: the short form first, then `grid`.
+    pub fn axes(&self) -> Vec<GridAxisFile> {
+        let mut axes = Vec::new();
+        if !self.parameter.is_empty() {
+            axes.push(GridAxisFile {
+                parameter: self.parameter.clone(),
+                values: self.values.clone(),
+            });
+        }
+        axes.extend(self.grid.iter().cloned());
+        axes
+    }
+}
+
+/// One grid axis: the field at `parameter` takes each of `values`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridAxisFile {
     pub parameter: String,
     pub values: Vec<f64>,
+}
+
+/// Seeded random draws: `runs` replicates, replicate r drawing from a generator seeded by
+/// (`seed`, r) only, so the numbers do not depend on threads, shards or the grid.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomFile {
+    pub runs: usize,
+    #[serde(default)]
+    pub seed: u64,
+    #[serde(default)]
+    pub draws: Vec<DrawFile>,
+}
+
+/// One random draw: exactly one of `uniform: [low, high]` or `normal: [mean, std]`. With
+/// `relative: true` the draw multiplies the field's value in the scenario (e.g. a ±10 % error
+/// of a parameter: `uniform: [0.9, 1.1]`); otherwise it replaces it.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrawFile {
+    pub parameter: String,
+    #[serde(default)]
+    pub uniform: Option<[f64; 2]>,
+    #[serde(default)]
+    pub normal: Option<[f64; 2]>,
+    #[serde(default)]
+    pub relative: bool,
+}
+
+/// Zero-mean Gaussian measurement noise added to what the controller sees (standard deviations;
+/// 0 = none). The plant and the recorded signals stay exact.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorNoiseFile {
+    /// On q (rad or m).
+    #[serde(default)]
+    pub q: f64,
+    /// On q̇ (rad/s or m/s).
+    #[serde(default)]
+    pub qd: f64,
+    /// On I_a (A).
+    #[serde(default)]
+    pub current: f64,
+    /// On each world component of F_e (N).
+    #[serde(default)]
+    pub force: f64,
+    #[serde(default)]
+    pub seed: u64,
 }
 
 /// Reads and validates a scenario file.
@@ -363,6 +518,16 @@ pub fn with_sweep_value(
     parameter: &str,
     value: f64,
 ) -> Result<ScenarioFile, ScenarioError> {
+    with_values(base, path, &[(parameter.to_string(), value)])
+}
+
+/// A copy of `base` with each `(parameter, value)` set (paths as in [`with_sweep_value`]) and
+/// the sweep block removed, validated again. An error names the parameter.
+pub fn with_values(
+    base: &ScenarioFile,
+    path: &Path,
+    values: &[(String, f64)],
+) -> Result<ScenarioFile, ScenarioError> {
     let err = |field: &str, message: String| ScenarioError {
         file: path.to_path_buf(),
         field: field.to_string(),
@@ -372,28 +537,41 @@ pub fn with_sweep_value(
     if let Some(obj) = tree.as_object_mut() {
         obj.remove("sweep");
     }
-    let slot = lookup_mut(&mut tree, parameter).ok_or_else(|| {
-        err(
-            "sweep.parameter",
-            format!("'{parameter}' is not a field of this scenario"),
-        )
-    })?;
-    if !slot.is_number() {
-        return Err(err(
-            "sweep.parameter",
-            format!("'{parameter}' is not a number"),
-        ));
+    for (parameter, value) in values {
+        let value = *value;
+        let field = "sweep.parameter";
+        let slot = lookup_mut(&mut tree, parameter).ok_or_else(|| {
+            err(
+                field,
+                format!("'{parameter}' is not a field of this scenario"),
+            )
+        })?;
+        if !slot.is_number() {
+            return Err(err(field, format!("'{parameter}' is not a number")));
+        }
+        // integer fields (substeps, seeds) take integral values as integers
+        *slot = if slot.is_u64() || slot.is_i64() {
+            if value.fract() != 0.0 || value.abs() >= 9.0e15 {
+                return Err(err(
+                    field,
+                    format!("'{parameter}' is an integer field, got {value}"),
+                ));
+            }
+            serde_json::json!(value as i64)
+        } else {
+            serde_json::json!(value)
+        };
     }
-    // integer fields (substeps, seeds) take integral values as integers
-    *slot = if (slot.is_u64() || slot.is_i64()) && value.fract() == 0.0 && value.abs() < 9.0e15 {
-        serde_json::json!(value as i64)
-    } else {
-        serde_json::json!(value)
-    };
     let file: ScenarioFile =
         serde_json::from_value(tree).map_err(|e| err("sweep.parameter", e.to_string()))?;
     validate(&file).map_err(|(f, m)| err(&f, m))?;
     Ok(file)
+}
+
+/// The number at `parameter` in `base` (None when the path names no number).
+pub fn value_at(base: &ScenarioFile, parameter: &str) -> Option<f64> {
+    let mut tree = serde_json::to_value(base).ok()?;
+    lookup_mut(&mut tree, parameter)?.as_f64()
 }
 
 /// Follows `a.b[2].c` into a JSON tree.
@@ -408,7 +586,11 @@ fn lookup_mut<'a>(
             None => (part, ""),
         };
         if !key.is_empty() {
-            node = node.get_mut(key)?;
+            // `environment.0.x` indexes a list like `environment[0].x`
+            node = match (node.is_array(), key.parse::<usize>()) {
+                (true, Ok(k)) => node.get_mut(k)?,
+                _ => node.get_mut(key)?,
+            };
         }
         for idx in indices.split('[').filter(|s| !s.is_empty()) {
             let k: usize = idx.strip_suffix(']')?.parse().ok()?;
@@ -458,6 +640,76 @@ fn finite(field: &str, xs: &[f64]) -> Result<(), Invalid> {
 fn multiple_of(a: f64, b: f64) -> bool {
     let r = a / b;
     (r - r.round()).abs() < 1e-9 * r.max(1.0) && r.round() >= 1.0
+}
+
+fn validate_sweep(s: &SweepFile) -> Result<(), Invalid> {
+    check(
+        s.parameter.is_empty() == s.values.is_empty(),
+        "sweep",
+        "`parameter` and `values` go together",
+    )?;
+    if !s.parameter.is_empty() {
+        finite("sweep.values", &s.values)?;
+    }
+    for (k, a) in s.grid.iter().enumerate() {
+        let field = format!("sweep.grid[{k}]");
+        check(
+            !a.parameter.trim().is_empty(),
+            &format!("{field}.parameter"),
+            "must not be empty",
+        )?;
+        check(
+            !a.values.is_empty(),
+            &format!("{field}.values"),
+            "must not be empty",
+        )?;
+        finite(&format!("{field}.values"), &a.values)?;
+    }
+    if let Some(r) = &s.random {
+        check(r.runs >= 1, "sweep.random.runs", "must be ≥ 1")?;
+        for (k, d) in r.draws.iter().enumerate() {
+            let field = format!("sweep.random.draws[{k}]");
+            check(
+                !d.parameter.trim().is_empty(),
+                &format!("{field}.parameter"),
+                "must not be empty",
+            )?;
+            match (d.uniform, d.normal) {
+                (Some([lo, hi]), None) => {
+                    finite(&format!("{field}.uniform"), &[lo, hi])?;
+                    check(
+                        lo <= hi,
+                        &format!("{field}.uniform"),
+                        format!("low {lo} is above high {hi}"),
+                    )?;
+                }
+                (None, Some([mean, std])) => {
+                    finite(&format!("{field}.normal"), &[mean])?;
+                    non_negative(&format!("{field}.normal[1]"), std)?;
+                }
+                _ => {
+                    return Err((
+                        field,
+                        "give exactly one of `uniform: [low, high]` or `normal: [mean, std]`"
+                            .into(),
+                    ))
+                }
+            }
+        }
+    }
+    let runs = s.axes().iter().map(|a| a.values.len()).product::<usize>()
+        * s.random.as_ref().map_or(1, |r| r.runs);
+    check(
+        !s.axes().is_empty() || s.random.is_some(),
+        "sweep",
+        "needs `parameter` + `values`, a `grid` or `random` draws",
+    )?;
+    check(
+        runs <= 10_000_000,
+        "sweep",
+        format!("{runs} runs is more than 10⁷"),
+    )?;
+    Ok(())
 }
 
 /// Checks everything that does not need the robot (joint counts are checked when the robot
@@ -688,8 +940,13 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
         )?;
     }
     if let Some(s) = &f.sweep {
-        check(!s.values.is_empty(), "sweep.values", "must not be empty")?;
-        finite("sweep.values", &s.values)?;
+        validate_sweep(s)?;
+    }
+    if let Some(n) = &f.sensor_noise {
+        non_negative("sensor_noise.q", n.q)?;
+        non_negative("sensor_noise.qd", n.qd)?;
+        non_negative("sensor_noise.current", n.current)?;
+        non_negative("sensor_noise.force", n.force)?;
     }
     Ok(())
 }

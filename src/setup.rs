@@ -2,8 +2,12 @@
 //! environment, tool, disturbances, initial state and controller configuration.
 
 use mrimp_contact::{ContactLaw, EnvShape, Environment, ToolShape};
+use mrimp_control::baselines::{
+    PdGravityConfig, PdGravityController, SlotineLiConfig, SlotineLiController,
+};
 use mrimp_control::{
-    AxisTrajectory, ImpedanceConfig, ImpedanceGains, Leakage, Projection, TaskSpace, Variant,
+    AxisTrajectory, ConfigError, ControlLaw, ImpedanceConfig, ImpedanceController, ImpedanceGains,
+    Leakage, NoiseConfig, NoisyController, Projection, TaskSpace, Variant,
 };
 use mrimp_dynamics::base_parameters::BaseParameters;
 use mrimp_dynamics::regressor::voltage_parameters;
@@ -14,7 +18,7 @@ use mrimp_sim::Disturbance;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::scenario::{
-    DisturbanceFile, ScenarioFile, ShapeFile, ToolFile, TrajectoryFile, VariantFile,
+    ControllerKind, DisturbanceFile, ScenarioFile, ShapeFile, ToolFile, TrajectoryFile, VariantFile,
 };
 
 /// A setup error: the scenario field it concerns and what is wrong.
@@ -344,5 +348,132 @@ fn controller_config(
             lower: p.lower,
             upper: p.upper,
         }),
+    })
+}
+
+/// A per-axis baseline gain: the given list (checked against m) or the default.
+fn axis_gains(
+    given: &Option<Vec<f64>>,
+    default: Vec<f64>,
+    field: &str,
+    m: usize,
+) -> Result<Vec<f64>, SetupError> {
+    match given {
+        None => Ok(default),
+        Some(v) if v.len() == m => {
+            for (k, x) in v.iter().enumerate() {
+                if !(x.is_finite() && *x >= 0.0) {
+                    return Err(err(
+                        &format!("{field}[{k}]"),
+                        format!("must be ≥ 0 and finite, got {x}"),
+                    ));
+                }
+            }
+            Ok(v.clone())
+        }
+        Some(v) => Err(err(
+            field,
+            format!("has {} entries for {m} task axes", v.len()),
+        )),
+    }
+}
+
+/// The control law of `controller.kind` on the nominal `model`, from the paper controller's
+/// configuration `cfg` (built by [`build`]), wrapped in the scenario's sensor noise if any.
+pub fn control_law(
+    f: &ScenarioFile,
+    model: &Model,
+    mut cfg: ImpedanceConfig,
+) -> Result<Box<dyn ControlLaw>, SetupError> {
+    let c = &f.controller;
+    let m = cfg.task.axes.len();
+    let build_err = |e: ConfigError| err("controller", e.to_string());
+    let law: Box<dyn ControlLaw> = match c.kind {
+        ControllerKind::Paper => {
+            Box::new(ImpedanceController::new(model.clone(), cfg).map_err(build_err)?)
+        }
+        ControllerKind::PaperNoFuzzy => {
+            cfg.fuzzy_enabled = false;
+            Box::new(ImpedanceController::new(model.clone(), cfg).map_err(build_err)?)
+        }
+        ControllerKind::VoltageNoAdaptation => {
+            cfg.fuzzy_enabled = false;
+            cfg.adaptation_enabled = false;
+            cfg.robust_enabled = false;
+            Box::new(ImpedanceController::new(model.clone(), cfg).map_err(build_err)?)
+        }
+        ControllerKind::SlotineLi => {
+            let b = &c.baseline;
+            let kd = axis_gains(
+                &b.kd,
+                c.impedance.damping.clone(),
+                "controller.baseline.kd",
+                m,
+            )?;
+            Box::new(
+                SlotineLiController::new(
+                    model.clone(),
+                    SlotineLiConfig {
+                        period: cfg.period,
+                        task: cfg.task,
+                        trajectory: cfg.trajectory,
+                        impedance: cfg.impedance,
+                        k1: cfg.k1,
+                        kd,
+                        gamma: b.gamma.unwrap_or(0.05),
+                        initial_parameter_scale: cfg.initial_parameter_scale,
+                        jacobian_damping: cfg.jacobian_damping,
+                        current_gain: b.current_gain,
+                        saturate: cfg.saturate,
+                    },
+                )
+                .map_err(build_err)?,
+            )
+        }
+        ControllerKind::PdGravity => {
+            let b = &c.baseline;
+            let kp = axis_gains(
+                &b.kp,
+                c.impedance.stiffness.clone(),
+                "controller.baseline.kp",
+                m,
+            )?;
+            let kd = axis_gains(
+                &b.kd,
+                c.impedance.damping.clone(),
+                "controller.baseline.kd",
+                m,
+            )?;
+            Box::new(
+                PdGravityController::new(
+                    model.clone(),
+                    PdGravityConfig {
+                        period: cfg.period,
+                        task: cfg.task,
+                        trajectory: cfg.trajectory,
+                        kp,
+                        kd,
+                        current_gain: b.current_gain,
+                        saturate: cfg.saturate,
+                    },
+                )
+                .map_err(build_err)?,
+            )
+        }
+    };
+    Ok(match f.sensor_noise {
+        Some(n) if n.q > 0.0 || n.qd > 0.0 || n.current > 0.0 || n.force > 0.0 => {
+            Box::new(NoisyController::new(
+                law,
+                NoiseConfig {
+                    q: n.q,
+                    qd: n.qd,
+                    current: n.current,
+                    force: n.force,
+                    seed: n.seed,
+                },
+            ))
+        }
+        _ => law,
     })
 }

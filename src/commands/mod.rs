@@ -1,9 +1,12 @@
 //! The subcommands, one module each, and what they share: loading the robot and writing the
 //! output.
 
+pub mod compare;
 pub mod dynamics;
 pub mod inspect;
+pub mod report;
 pub mod run;
+pub mod sweep;
 
 use std::io::Write;
 use std::path::Path;
@@ -21,6 +24,9 @@ pub fn dispatch(command: Command) -> Result<(), Error> {
         Command::Inspect(args) => inspect::run(&args),
         Command::Dynamics(args) => dynamics::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
+        Command::Compare(args) => compare::run(&args),
+        Command::Report(args) => report::run(&args),
     }
 }
 

@@ -35,8 +35,17 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
             let result = simulate(&file, &robot.model, &scenario_label, args.quiet)?;
             write_outputs(&result, &file, &out, args.no_plots)?;
             print_summary(&result, &out, args.quiet);
+            if args.report {
+                let text = std::fs::read_to_string(&args.scenario).unwrap_or_default();
+                write_atomic(&out.join("scenario.yaml"), |w| w.write_all(text.as_bytes()))?;
+                crate::commands::report::write_report(&out, args.quiet)?;
+            }
             check_finished(&result)
         }
+        Some(sweep) if !sweep.is_single_parameter() => Err(Error::Usage(format!(
+            "{}: the sweep block has a grid or random draws: run it with `mrimp sweep`",
+            args.scenario.display()
+        ))),
         Some(sweep) => {
             let mut results = Vec::new();
             for value in &sweep.values {

@@ -141,9 +141,43 @@ pub fn write_sweep_figures(
         .zip(labels)
         .filter_map(|((_, r), l)| Run::new(r).map(|run| (l, run)))
         .collect();
+    // Figs. 12–13 are a stiffness sweep; other sweeps get a neutral title.
+    let stiffness = runs.iter().all(|(l, _)| {
+        l.split_once('=')
+            .is_some_and(|(p, _)| p.trim().ends_with("stiffness"))
+    });
+    let what = if stiffness && runs.len() > 1 {
+        "for environments of different stiffness"
+    } else {
+        "of every run"
+    };
     let figures = vec![
-        ("sweep_contact_force.png", sweep_contact_force(&loaded)),
-        ("sweep_position.png", sweep_position(&loaded)),
+        (
+            "sweep_contact_force.png",
+            sweep_contact_force(&loaded, what),
+        ),
+        ("sweep_position.png", sweep_position(&loaded, what)),
+    ];
+    write_all(figures, dir)
+}
+
+/// Writes the overlays of several controllers on one scenario (label = controller) into
+/// `dir`: `compare_contact_force.png` and `compare_position.png`.
+pub fn write_compare_figures(
+    runs: &[(String, &RunResult)],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let loaded: Vec<(String, Run<'_>)> = runs
+        .iter()
+        .filter_map(|(l, r)| Run::new(r).map(|run| (l.clone(), run)))
+        .collect();
+    let what = "under each controller";
+    let figures = vec![
+        (
+            "compare_contact_force.png",
+            sweep_contact_force(&loaded, what),
+        ),
+        ("compare_position.png", sweep_position(&loaded, what)),
     ];
     write_all(figures, dir)
 }
@@ -652,7 +686,7 @@ fn short_labels(labels: Vec<&str>) -> Vec<String> {
 }
 
 /// Fig. 12: ‖F_e‖ of every run.
-fn sweep_contact_force(runs: &[(String, Run<'_>)]) -> Option<Figure> {
+fn sweep_contact_force(runs: &[(String, Run<'_>)], what: &str) -> Option<Figure> {
     let mut p = Panel::time("‖F_e‖ (N)");
     let mut zoom = Panel::time("‖F_e‖ (N)");
     let first_onset = runs
@@ -692,7 +726,7 @@ fn sweep_contact_force(runs: &[(String, Run<'_>)]) -> Option<Figure> {
     if p.lines.is_empty() {
         return None;
     }
-    let title = "Contact force for environments of different stiffness";
+    let title = format!("Contact force {what}");
     if zoom.lines.iter().any(|l| l.points.len() > 2) {
         p.title = Some("whole run".into());
         zoom.title = Some("around the impact".into());
@@ -703,7 +737,7 @@ fn sweep_contact_force(runs: &[(String, Run<'_>)]) -> Option<Figure> {
 }
 
 /// Fig. 13: the first task coordinate of the tool (along the wall normal) and x_m of every run.
-fn sweep_position(runs: &[(String, Run<'_>)]) -> Option<Figure> {
+fn sweep_position(runs: &[(String, Run<'_>)], what: &str) -> Option<Figure> {
     let axis = runs
         .first()
         .map(|(_, r)| r.axis_name(0))
@@ -750,7 +784,7 @@ fn sweep_position(runs: &[(String, Run<'_>)]) -> Option<Figure> {
                 .label(format!("x_m,{axis} (reference model), dashed")),
         );
     }
-    let title = format!("Position along {axis} for environments of different stiffness");
+    let title = format!("Position along {axis} {what}");
     if zoom.lines.iter().any(|l| l.points.len() > 2) {
         p.title = Some("whole run".into());
         zoom.title = Some(format!(

@@ -5,16 +5,21 @@
 //! [`Measurement`] and writes the motor voltages that the plant holds until the next tick. It sees
 //! only measurements and its own nominal model — never the plant.
 
+pub mod baselines;
+pub mod estimates;
 pub mod fuzzy;
 pub mod impedance;
 pub mod linalg;
+pub mod noise;
 pub mod reference_model;
 pub mod signals;
 pub mod trajectory;
 
+pub use estimates::{ControlLaw, Estimates};
 pub use impedance::{
     ConfigError, ImpedanceConfig, ImpedanceController, Leakage, Projection, TaskSpace, Variant,
 };
+pub use noise::{NoiseConfig, NoisyController};
 pub use reference_model::ImpedanceGains;
 pub use signals::Signals;
 pub use trajectory::AxisTrajectory;
