@@ -26,17 +26,18 @@ pub struct SweepPoint {
 }
 
 impl SweepPoint {
-    /// `path=value, …` for labels.
+    /// Legend label: `path=value` for one value (the overlays shorten it to `field = value`),
+    /// else `run i (field value, …)` with the last path segment of each field.
     pub fn label(&self) -> String {
-        let parts: Vec<String> = self
-            .values
-            .iter()
-            .map(|(p, v)| format!("{p}={v}"))
-            .collect();
-        if parts.is_empty() {
-            format!("run {}", self.index)
-        } else {
-            parts.join(", ")
+        match self.values.as_slice() {
+            [(p, v)] => format!("{p}={v}"),
+            values => {
+                let parts: Vec<String> = values
+                    .iter()
+                    .map(|(p, v)| format!("{} {v:.4}", p.rsplit('.').next().unwrap_or(p)))
+                    .collect();
+                format!("run {} ({})", self.index, parts.join(", "))
+            }
         }
     }
 }

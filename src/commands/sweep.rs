@@ -220,6 +220,8 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         serde_json::to_writer_pretty(&mut *w, &meta).map_err(std::io::Error::other)?;
         w.write_all(b"\n")
     })?;
+    let text = std::fs::read_to_string(scenario_path).unwrap_or_default();
+    write_atomic(&out.join("scenario.yaml"), |w| w.write_all(text.as_bytes()))?;
     let mut kept = kept.into_inner().unwrap_or_default();
     kept.sort_by_key(|(i, _, _)| *i);
     if keep_records && !kept.is_empty() {

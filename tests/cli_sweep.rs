@@ -1,0 +1,198 @@
+//! `mrimp sweep` end to end: thread-count independence, shards + merge = the whole sweep,
+//! the stiffness sweep's physics, errors that name the field.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mrimp-cli-sweep-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::create_dir_all(&dir);
+    dir
+}
+
+fn mrimp(args: &[&str]) -> std::process::Output {
+    match Command::new(env!("CARGO_BIN_EXE_mrimp"))
+        .args(args)
+        .current_dir(root())
+        .output()
+    {
+        Ok(o) => o,
+        Err(e) => panic!("cannot start mrimp: {e}"),
+    }
+}
+
+/// The wall scenario with `replace` applied and `sweep` appended, written into `dir`.
+fn scenario(dir: &Path, replace: &[(&str, &str)], extra: &str) -> PathBuf {
+    let mut text = std::fs::read_to_string(root().join("scenarios/wall.yaml")).unwrap_or_default();
+    for (a, b) in replace {
+        assert!(text.contains(a), "{a} not in wall.yaml");
+        text = text.replace(a, b);
+    }
+    text.push_str(extra);
+    let path = dir.join("scenario.yaml");
+    let _ = std::fs::write(&path, text);
+    path
+}
+
+const RANDOM: &str = "
+sensor_noise: { q: 1.0e-5, qd: 1.0e-3, current: 1.0e-2, force: 0.5, seed: 3 }
+sweep:
+  grid:
+    - parameter: environment.0.half_space.stiffness
+      values: [2.0e4, 1.0e5]
+  random:
+    runs: 2
+    seed: 11
+    draws:
+      - parameter: controller.initial_parameter_scale
+        uniform: [0.8, 1.4]
+      - parameter: disturbance[0].step.amplitude
+        uniform: [0.5, 1.5]
+        relative: true
+      - parameter: disturbance[1].step.start
+        normal: [0.3, 0.05]
+";
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn column(csv: &str, name: &str) -> Vec<f64> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let c = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    lines
+        .map(|l| l.split(',').nth(c).unwrap_or("").parse().unwrap_or(f64::NAN))
+        .collect()
+}
+
+#[test]
+fn results_do_not_depend_on_threads_or_shards() {
+    let dir = temp_dir("threads");
+    let s = scenario(&dir, &[("duration: 10.0", "duration: 0.6")], RANDOM);
+    let s = s.to_string_lossy().to_string();
+    let out = |name: &str| dir.join(name).to_string_lossy().to_string();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["sweep", "robots/two_link.urdf", &s, "--quiet"];
+        args.extend_from_slice(extra);
+        let o = mrimp(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&["--threads", "1", "--out", &out("t1")]);
+    run(&["--threads", "2", "--out", &out("t2"), "--no-plots"]);
+    let one = read(&dir.join("t1/sweep.csv"));
+    assert_eq!(one, read(&dir.join("t2/sweep.csv")), "1 vs 2 threads");
+    assert_eq!(one.lines().count(), 1 + 4, "{one}");
+    // the draws: replicate 0 and 1 differ, each the same at both stiffnesses, within range
+    let scale = column(&one, "controller.initial_parameter_scale");
+    assert_eq!(scale[0], scale[2]);
+    assert_eq!(scale[1], scale[3]);
+    assert_ne!(scale[0], scale[1]);
+    assert!(scale.iter().all(|x| (0.8..=1.4).contains(x)), "{scale:?}");
+    let amp = column(&one, "disturbance[0].step.amplitude");
+    assert!(amp.iter().all(|x| (2.0..=6.0).contains(x)), "{amp:?}");
+    assert_eq!(column(&one, "status.finished"), vec![1.0; 4]);
+    // the estimates start where the draw put them: P̂(0) = scale·P
+    let p0 = column(&one, "initial_parameter_estimates[5]");
+    assert!(((p0[0] / p0[1]) - scale[0] / scale[1]).abs() < 1e-12);
+    assert!(dir.join("t1/sweep_contact_force.png").is_file());
+    // shards 1/3, 2/3, 3/3 merged = the whole sweep
+    for k in 1..=3 {
+        let shard = format!("{k}/3");
+        run(&["--shard", &shard, "--out", &out(&format!("s{k}")), "--no-plots"]);
+    }
+    let o = mrimp(&[
+        "sweep",
+        "--merge",
+        &out("s1"),
+        &out("s2"),
+        &out("s3"),
+        "--out",
+        &out("merged"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read(&dir.join("merged/sweep.csv")), one, "merged shards");
+    // the same shard twice is refused
+    let o = mrimp(&["sweep", "--merge", &out("s1"), &out("s1"), "--out", &out("bad")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("twice"));
+}
+
+#[test]
+fn the_stiffness_sweep_shows_the_stiffer_wall_pushing_back_harder() {
+    // Contact from ≈ 0.5 s: the wall moved to where the tool is after the start of the blend.
+    let dir = temp_dir("stiffness");
+    let s = scenario(
+        &dir,
+        &[
+            ("duration: 10.0", "duration: 1.5"),
+            ("point: [1.29, 0.0, 0.0]", "point: [0.1, 0.0, 0.0]"),
+        ],
+        "sweep:\n  parameter: environment[0].half_space.stiffness\n  values: [2.0e4, 1.4e5]\n",
+    );
+    let out = dir.join("out");
+    let o = mrimp(&[
+        "sweep",
+        "robots/two_link.urdf",
+        &s.to_string_lossy(),
+        "--out",
+        &out.to_string_lossy(),
+        "--quiet",
+        "--timeseries",
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = read(&out.join("sweep.csv"));
+    let onset = column(&csv, "contact_onset_s");
+    assert!(onset.iter().all(|t| t.is_finite() && *t < 1.0), "{onset:?}");
+    // Against a stiffer wall the same approach gives a higher impact force (Fig. 12): for a
+    // mass hitting a spring at speed v the peak is v·√(K_e m), so the ratio is near
+    // √(1.4e5 / 2e4) = 2.65 (the controller's damping and the reference model shift it a bit).
+    let peak = column(&csv, "peak_contact_force_n");
+    let ratio = peak[1] / peak[0];
+    assert!((2.0..2.9).contains(&ratio), "{peak:?}: ratio {ratio}");
+    // per-run time series were kept
+    assert!(out.join("runs/00001/timeseries.csv").is_file());
+    assert!(out.join("runs/00000/summary.json").is_file());
+}
+
+#[test]
+fn a_bad_path_is_an_input_error_naming_it() {
+    let dir = temp_dir("bad");
+    let s = scenario(
+        &dir,
+        &[("duration: 10.0", "duration: 0.2")],
+        "sweep:\n  grid:\n    - parameter: environment[0].half_space.stifness\n      values: [1.0]\n",
+    );
+    let o = mrimp(&["sweep", "robots/two_link.urdf", &s.to_string_lossy(), "--quiet"]);
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("stifness") && err.contains("sweep.parameter"), "{err}");
+    // mrimp run refuses a grid sweep instead of silently running nothing
+    let run_out = dir.join("run");
+    let o = mrimp(&[
+        "run",
+        "robots/two_link.urdf",
+        &s.to_string_lossy(),
+        "--quiet",
+        "--out",
+        &run_out.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = mrimp(&[
+        "sweep",
+        "robots/two_link.urdf",
+        "scenarios/wall.yaml",
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("sweep"));
+}

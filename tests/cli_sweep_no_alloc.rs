@@ -1,0 +1,107 @@
+//! No allocation in the closed loop of every `controller.kind`, wrapped in sensor noise as a
+//! sweep runs them: 5 000 ticks each on the two-link wall task, in contact, counted by a global
+//! allocator (the laws built by `mrimp::setup::control_law`).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use mrimp::scenario::{ControllerKind, SensorNoiseFile};
+use mrimp_sim::{Plant, PlantState, Simulator};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn counting() -> bool {
+    COUNTING.try_with(Cell::get).unwrap_or(false)
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if counting() {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if counting() {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count(f: impl FnOnce()) -> usize {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _guard = LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    ALLOCATIONS.store(0, Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCATIONS.load(Ordering::SeqCst)
+}
+
+#[test]
+fn every_controller_kind_with_noise_allocates_nothing_per_tick() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("scenarios/wall.yaml")).unwrap_or_default();
+    // the wall where the tool arrives at ≈ 0.6 s, so that the counted ticks are in contact
+    let text = text.replace("point: [1.29, 0.0, 0.0]", "point: [0.1, 0.0, 0.0]");
+    let mut f = mrimp::scenario::parse(&text, Path::new("wall.yaml")).unwrap_or_else(|e| panic!("{e}"));
+    f.sensor_noise = Some(SensorNoiseFile {
+        q: 1e-5,
+        qd: 1e-3,
+        current: 1e-2,
+        force: 0.5,
+        seed: 5,
+    });
+    let robot = mrimp_urdf::load_robot(
+        &root.join("robots/two_link.urdf"),
+        None,
+        mrimp_urdf::DriveRequirement::Required,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    for kind in ControllerKind::ALL {
+        f.controller.kind = kind;
+        let s = mrimp::setup::build(&f, &robot.model).unwrap_or_else(|e| panic!("{e}"));
+        let mut ctrl = mrimp::setup::control_law(&f, &s.model, s.controller)
+            .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
+        let plant = Plant::new(s.model, s.environment, s.tool_frame, s.tool, s.disturbances)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let initial = PlantState {
+            q: s.q0,
+            qd: vec![0.0; 2],
+            current: vec![0.0; 2],
+        };
+        let mut sim = Simulator::new(plant, initial, 1).unwrap_or_else(|e| panic!("{e}"));
+        for _ in 0..8_000 {
+            sim.step_tick(&mut *ctrl)
+                .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
+        }
+        let n = count(|| {
+            for _ in 0..5_000 {
+                if let Err(e) = sim.step_tick(&mut *ctrl) {
+                    panic!("{}: {e}", kind.name());
+                }
+            }
+        });
+        assert!(
+            sim.last_contact().count > 0,
+            "{}: the counted ticks should include contact",
+            kind.name()
+        );
+        assert_eq!(n, 0, "{}: {n} allocations in 5 000 ticks", kind.name());
+    }
+}
