@@ -70,7 +70,13 @@ fn column(csv: &str, name: &str) -> Vec<f64> {
         .position(|h| *h == name)
         .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
     lines
-        .map(|l| l.split(',').nth(c).unwrap_or("").parse().unwrap_or(f64::NAN))
+        .map(|l| {
+            l.split(',')
+                .nth(c)
+                .unwrap_or("")
+                .parse()
+                .unwrap_or(f64::NAN)
+        })
         .collect()
 }
 
@@ -107,7 +113,13 @@ fn results_do_not_depend_on_threads_or_shards() {
     // shards 1/3, 2/3, 3/3 merged = the whole sweep
     for k in 1..=3 {
         let shard = format!("{k}/3");
-        run(&["--shard", &shard, "--out", &out(&format!("s{k}")), "--no-plots"]);
+        run(&[
+            "--shard",
+            &shard,
+            "--out",
+            &out(&format!("s{k}")),
+            "--no-plots",
+        ]);
     }
     let o = mrimp(&[
         "sweep",
@@ -121,7 +133,14 @@ fn results_do_not_depend_on_threads_or_shards() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(read(&dir.join("merged/sweep.csv")), one, "merged shards");
     // the same shard twice is refused
-    let o = mrimp(&["sweep", "--merge", &out("s1"), &out("s1"), "--out", &out("bad")]);
+    let o = mrimp(&[
+        "sweep",
+        "--merge",
+        &out("s1"),
+        &out("s1"),
+        "--out",
+        &out("bad"),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("twice"));
 }
@@ -172,10 +191,18 @@ fn a_bad_path_is_an_input_error_naming_it() {
         &[("duration: 10.0", "duration: 0.2")],
         "sweep:\n  grid:\n    - parameter: environment[0].half_space.stifness\n      values: [1.0]\n",
     );
-    let o = mrimp(&["sweep", "robots/two_link.urdf", &s.to_string_lossy(), "--quiet"]);
+    let o = mrimp(&[
+        "sweep",
+        "robots/two_link.urdf",
+        &s.to_string_lossy(),
+        "--quiet",
+    ]);
     assert_eq!(o.status.code(), Some(3));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("stifness") && err.contains("sweep.parameter"), "{err}");
+    assert!(
+        err.contains("stifness") && err.contains("sweep.parameter"),
+        "{err}"
+    );
     // mrimp run refuses a grid sweep instead of silently running nothing
     let run_out = dir.join("run");
     let o = mrimp(&[

@@ -51,8 +51,14 @@ fn max_of(v: &serde_json::Value) -> f64 {
 }
 
 const EXACT: [(&str, &str); 3] = [
-    ("initial_parameter_scale: 1.1", "initial_parameter_scale: 1.0"),
-    ("- step: { amplitude: 4.0, start: 1.5 }\n  - step: { amplitude: 4.0, start: 1.5 }", "- none\n  - none"),
+    (
+        "initial_parameter_scale: 1.1",
+        "initial_parameter_scale: 1.0",
+    ),
+    (
+        "- step: { amplitude: 4.0, start: 1.5 }\n  - step: { amplitude: 4.0, start: 1.5 }",
+        "- none\n  - none",
+    ),
     ("duration: 10.0", "duration: 1.5"),
 ];
 
@@ -123,7 +129,13 @@ fn every_controller_runs_and_the_table_has_every_column() {
     let names: Vec<&str> = s.iter().filter_map(|r| r["controller"].as_str()).collect();
     assert_eq!(
         names,
-        ["paper", "paper_no_fuzzy", "voltage_no_adaptation", "slotine_li", "pd_gravity"]
+        [
+            "paper",
+            "paper_no_fuzzy",
+            "voltage_no_adaptation",
+            "slotine_li",
+            "pd_gravity"
+        ]
     );
     for name in &names {
         assert!(stdout.contains(name), "{name} not printed");

@@ -59,7 +59,8 @@ fn every_controller_kind_with_noise_allocates_nothing_per_tick() {
     let text = std::fs::read_to_string(root.join("scenarios/wall.yaml")).unwrap_or_default();
     // the wall where the tool arrives at ≈ 0.6 s, so that the counted ticks are in contact
     let text = text.replace("point: [1.29, 0.0, 0.0]", "point: [0.1, 0.0, 0.0]");
-    let mut f = mrimp::scenario::parse(&text, Path::new("wall.yaml")).unwrap_or_else(|e| panic!("{e}"));
+    let mut f =
+        mrimp::scenario::parse(&text, Path::new("wall.yaml")).unwrap_or_else(|e| panic!("{e}"));
     f.sensor_noise = Some(SensorNoiseFile {
         q: 1e-5,
         qd: 1e-3,
@@ -86,20 +87,23 @@ fn every_controller_kind_with_noise_allocates_nothing_per_tick() {
             current: vec![0.0; 2],
         };
         let mut sim = Simulator::new(plant, initial, 1).unwrap_or_else(|e| panic!("{e}"));
-        for _ in 0..8_000 {
+        for _ in 0..5_000 {
             sim.step_tick(&mut *ctrl)
                 .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
         }
+        let mut contact_ticks = 0u32;
         let n = count(|| {
             for _ in 0..5_000 {
-                if let Err(e) = sim.step_tick(&mut *ctrl) {
+                let tick =
+                    sim.step_tick_with(&mut *ctrl, |r| contact_ticks += u32::from(r.in_contact));
+                if let Err(e) = tick {
                     panic!("{}: {e}", kind.name());
                 }
             }
         });
         assert!(
-            sim.last_contact().count > 0,
-            "{}: the counted ticks should include contact",
+            contact_ticks > 100,
+            "{}: only {contact_ticks} of the counted ticks in contact",
             kind.name()
         );
         assert_eq!(n, 0, "{}: {n} allocations in 5 000 ticks", kind.name());

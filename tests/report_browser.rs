@@ -78,11 +78,20 @@ fn the_report_renders_in_chromium_with_every_figure() {
     let page = out.join("report.html");
     let html = std::fs::read_to_string(&page).unwrap_or_default();
     let pngs = std::fs::read_dir(out.join("figures"))
-        .map(|rd| rd.filter(|e| e.as_ref().is_ok_and(|e| e.path().extension().is_some_and(|x| x == "png"))).count())
+        .map(|rd| {
+            rd.filter(|e| {
+                e.as_ref()
+                    .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "png"))
+            })
+            .count()
+        })
         .unwrap_or(0);
     assert!(pngs >= 5, "only {pngs} figures written");
     assert_eq!(html.matches("<img ").count(), pngs);
-    assert!(html.contains("peak_contact_force_n"), "summary table missing");
+    assert!(
+        html.contains("peak_contact_force_n"),
+        "summary table missing"
+    );
     assert!(html.contains("cosine_blend"), "scenario text missing");
     // `mrimp report` on the same directory writes the same page
     let o = mrimp(&["report", &out.to_string_lossy()]);
@@ -120,7 +129,11 @@ fn the_report_renders_in_chromium_with_every_figure() {
         "chromium failed: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    assert_eq!(attribute(&dom, "data-figures"), Some(pngs), "figures in the DOM");
+    assert_eq!(
+        attribute(&dom, "data-figures"),
+        Some(pngs),
+        "figures in the DOM"
+    );
     assert_eq!(
         attribute(&dom, "data-figures-ok"),
         Some(pngs),
