@@ -3,7 +3,8 @@
 
 use std::time::Instant;
 
-use mrimp_control::{Controller, ImpedanceController};
+use mrimp_control::reference_model::ReferenceAxis;
+use mrimp_control::Controller;
 use mrimp_dynamics::Model;
 use mrimp_sim::{Plant, PlantState, Simulator, TickRecord};
 use serde::Serialize;
@@ -80,6 +81,70 @@ pub struct Summary {
     pub min_manipulability: Option<f64>,
     pub min_manipulability_time_s: Option<f64>,
     pub initial_manipulability: Option<f64>,
+    /// `controller.kind`.
+    pub controller: String,
+    /// RMS and max of x − x_m per task axis over t ≥ 1 s out of contact, with x the tool and
+    /// x_m the target impedance (eq. 26) driven by the true F_e (the same for every law).
+    pub target_error_rms_free_m: Vec<f64>,
+    pub target_error_max_free_m: Vec<f64>,
+    /// The same in contact.
+    pub target_error_rms_contact_m: Vec<f64>,
+    pub target_error_max_contact_m: Vec<f64>,
+    /// ∫ Σ max(0, v_i I_i) dt: electrical energy drawn by the motors, none recovered (J).
+    pub motor_energy_drawn_j: f64,
+    /// ∫ Σ v_i I_i dt (J).
+    pub motor_energy_net_j: f64,
+}
+
+/// Sums for the RMS and max of the target error, split by contact.
+struct ErrorStats {
+    sum2: [Vec<f64>; 2],
+    max: [Vec<f64>; 2],
+    count: [u64; 2],
+}
+
+impl ErrorStats {
+    fn new(m: usize) -> Self {
+        Self {
+            sum2: [vec![0.0; m], vec![0.0; m]],
+            max: [vec![0.0; m], vec![0.0; m]],
+            count: [0; 2],
+        }
+    }
+
+    fn add(&mut self, axis: usize, e: f64, contact: bool) {
+        let c = usize::from(contact);
+        self.sum2[c][axis] += e * e;
+        self.max[c][axis] = self.max[c][axis].max(e.abs());
+        if axis == 0 {
+            self.count[c] += 1;
+        }
+    }
+
+    /// NaN-free: 0 when there was no such sample.
+    fn rms(&self, contact: bool) -> Vec<f64> {
+        let c = usize::from(contact);
+        let k = self.count[c].max(1) as f64;
+        self.sum2[c].iter().map(|s| (s / k).sqrt()).collect()
+    }
+
+    fn max(&self, contact: bool) -> Vec<f64> {
+        self.max[c_index(contact)].clone()
+    }
+}
+
+/// NaN for the task rows that have no force-driven target (orientation, joint coordinates).
+fn position_rows_only(mut values: Vec<f64>, task_axes: &[usize]) -> Vec<f64> {
+    for (v, &a) in values.iter_mut().zip(task_axes) {
+        if a >= 3 {
+            *v = f64::NAN;
+        }
+    }
+    values
+}
+
+fn c_index(contact: bool) -> usize {
+    usize::from(contact)
 }
 
 /// A run is flagged as passing near a singularity when w falls below this fraction of w(0)
@@ -138,10 +203,6 @@ pub fn execute(
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult, RunError> {
     let started = Instant::now();
-    let built = setup::build(scenario, robot).map_err(RunError::Setup)?;
-    let mut ctrl: ImpedanceController = built
-        .controller()
-        .map_err(|e| RunError::Build(format!("controller: {e}")))?;
     let RunSetup {
         model,
         environment,
@@ -149,11 +210,33 @@ pub fn execute(
         tool,
         disturbances,
         q0,
+        controller,
+        posture,
         manipulability_threshold,
-        ..
-    } = built;
+    } = setup::build(scenario, robot).map_err(RunError::Setup)?;
     let n = model.nv();
-    let initial_estimates = ctrl.parameter_estimates().as_slice().to_vec();
+    // The target impedance (eq. 26) driven by the true F_e: every law is judged against it.
+    // Position rows only: orientation and joint rows have no force-driven target here, and
+    // their target errors are reported as NaN (null in JSON).
+    let task_axes = controller.task.axes.clone();
+    let target_trajectory = controller.trajectory.clone();
+    let mut target: Vec<(usize, ReferenceAxis)> = controller
+        .trajectory
+        .iter()
+        .zip(&controller.impedance)
+        .enumerate()
+        .filter(|(k, _)| task_axes[*k] < 3)
+        .map(|(k, (t, g))| (k, ReferenceAxis::new(*g, t, 0.0)))
+        .collect();
+    let mut ctrl = setup::control_law(
+        scenario,
+        &model,
+        controller,
+        posture,
+        manipulability_threshold,
+    )
+    .map_err(RunError::Setup)?;
+    let initial_estimates = ctrl.parameter_estimates().to_vec();
     let plant = Plant::new(model.clone(), environment, tool_frame, tool, disturbances)
         .map_err(|e| RunError::Build(e.to_string()))?;
     let initial = PlantState {
@@ -176,8 +259,23 @@ pub fn execute(
     let mut w_first: Option<f64> = None;
     let mut w_min: Option<(f64, f64)> = None;
     let report_every = (total_ticks / 100).max(1);
+    let mut errors = ErrorStats::new(m);
+    let mut energy_drawn = 0.0;
+    let mut energy_net = 0.0;
 
-    let outcome = sim.run(&mut ctrl, scenario.duration, |r: &TickRecord<'_>| {
+    let outcome = sim.run(&mut *ctrl, scenario.duration, |r: &TickRecord<'_>| {
+        let power: f64 = (0..r.current.len())
+            .map(|i| r.applied_voltage[i] * r.current[i])
+            .sum();
+        energy_net += power * period;
+        energy_drawn += power.max(0.0) * period;
+        for (k, axis) in target.iter_mut() {
+            let (k, a) = (*k, task_axes[*k]);
+            if r.time >= 1.0 {
+                errors.add(k, r.tool_position[a] - axis.position, r.in_contact);
+            }
+            axis.advance(&target_trajectory[k], r.time, period, r.contact_force[a]);
+        }
         if let Some(e0) = e_index {
             if r.time >= 1.0 {
                 for (k, em) in error_max.iter_mut().enumerate() {
@@ -266,7 +364,7 @@ pub fn execute(
             .collect(),
         adapted_parameters: ctrl.parameter_names().to_vec(),
         initial_parameter_estimates: initial_estimates,
-        final_parameter_estimates: ctrl.parameter_estimates().as_slice().to_vec(),
+        final_parameter_estimates: ctrl.parameter_estimates().to_vec(),
         final_eta_hat: ctrl.eta_estimate(),
         sim_time_s: s.simulated_time,
         steps: s.steps,
@@ -278,6 +376,13 @@ pub fn execute(
         min_manipulability: w_min.map(|w| w.0),
         min_manipulability_time_s: w_min.map(|w| w.1),
         initial_manipulability: w_first,
+        controller: scenario.controller.kind.name().to_string(),
+        target_error_rms_free_m: position_rows_only(errors.rms(false), &task_axes),
+        target_error_max_free_m: position_rows_only(errors.max(false), &task_axes),
+        target_error_rms_contact_m: position_rows_only(errors.rms(true), &task_axes),
+        target_error_max_contact_m: position_rows_only(errors.max(true), &task_axes),
+        motor_energy_drawn_j: energy_drawn,
+        motor_energy_net_j: energy_net,
     };
     if let (Some((w, t)), Some(w0)) = (w_min, w_first) {
         let limit = if manipulability_threshold > 0.0 {

@@ -2,9 +2,13 @@
 //! environment, tool, disturbances, initial state and controller configuration.
 
 use mrimp_contact::{ContactLaw, EnvShape, Environment, ToolShape};
+use mrimp_control::baselines::{
+    PdGravityConfig, PdGravityController, SlotineLiConfig, SlotineLiController,
+};
 use mrimp_control::{
-    axis as task_axis, AxisTrajectory, ImpedanceConfig, ImpedanceController, ImpedanceGains,
-    Leakage, Posture, Projection, TaskSpace, Variant,
+    axis as task_axis, AxisTrajectory, ConfigError, ControlLaw, ImpedanceConfig,
+    ImpedanceController, ImpedanceGains, Leakage, NoiseConfig, NoisyController, Posture,
+    Projection, TaskSpace, Variant,
 };
 use mrimp_dynamics::base_parameters::BaseParameters;
 use mrimp_dynamics::regressor::voltage_parameters;
@@ -15,7 +19,7 @@ use mrimp_sim::Disturbance;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::scenario::{
-    DisturbanceFile, ScenarioFile, ShapeFile, ToolFile, TrajectoryFile, VariantFile,
+    ControllerKind, DisturbanceFile, ScenarioFile, ShapeFile, ToolFile, TrajectoryFile, VariantFile,
 };
 
 /// A setup error: the scenario field it concerns and what is wrong.
@@ -402,5 +406,156 @@ fn controller_config(
             lower: p.lower,
             upper: p.upper,
         }),
+    })
+}
+
+/// A per-axis baseline gain: the given list (checked against m) or the default.
+fn axis_gains(
+    given: &Option<Vec<f64>>,
+    default: Vec<f64>,
+    field: &str,
+    m: usize,
+) -> Result<Vec<f64>, SetupError> {
+    match given {
+        None => Ok(default),
+        Some(v) if v.len() == m => {
+            for (k, x) in v.iter().enumerate() {
+                if !(x.is_finite() && *x >= 0.0) {
+                    return Err(err(
+                        &format!("{field}[{k}]"),
+                        format!("must be ≥ 0 and finite, got {x}"),
+                    ));
+                }
+            }
+            Ok(v.clone())
+        }
+        Some(v) => Err(err(
+            field,
+            format!("has {} entries for {m} task axes", v.len()),
+        )),
+    }
+}
+
+/// The control law of `controller.kind` on the nominal `model`, from the paper controller's
+/// configuration `cfg` (built by [`build`]), wrapped in the scenario's sensor noise if any.
+pub fn control_law(
+    f: &ScenarioFile,
+    model: &Model,
+    mut cfg: ImpedanceConfig,
+    posture: Option<Posture>,
+    manipulability_threshold: f64,
+) -> Result<Box<dyn ControlLaw>, SetupError> {
+    let c = &f.controller;
+    let m = cfg.task.axes.len();
+    let build_err = |e: ConfigError| err("controller", e.to_string());
+    // the paper's law and its switched-off forms, with the posture term and damping schedule
+    let impedance = |cfg: ImpedanceConfig| -> Result<Box<dyn ControlLaw>, SetupError> {
+        let mut law = ImpedanceController::new(model.clone(), cfg)
+            .and_then(|l| l.with_manipulability_threshold(manipulability_threshold))
+            .map_err(build_err)?;
+        if let Some(p) = &posture {
+            law = law.with_posture(p.clone()).map_err(build_err)?;
+        }
+        Ok(Box::new(law))
+    };
+    let baseline = matches!(
+        c.kind,
+        ControllerKind::SlotineLi | ControllerKind::PdGravity
+    );
+    if baseline && cfg.task.axes.iter().any(|&a| a >= 3) {
+        return Err(err(
+            "controller.kind",
+            format!(
+                "the baseline `{}` supports position task coordinates only (task.axes); \
+                 remove task.orientation and task.joints or use kind: paper",
+                c.kind.name()
+            ),
+        ));
+    }
+    let law: Box<dyn ControlLaw> = match c.kind {
+        ControllerKind::Paper => impedance(cfg)?,
+        ControllerKind::PaperNoFuzzy => {
+            cfg.fuzzy_enabled = false;
+            impedance(cfg)?
+        }
+        ControllerKind::VoltageNoAdaptation => {
+            cfg.fuzzy_enabled = false;
+            cfg.adaptation_enabled = false;
+            cfg.robust_enabled = false;
+            impedance(cfg)?
+        }
+        ControllerKind::SlotineLi => {
+            let b = &c.baseline;
+            let kd = axis_gains(
+                &b.kd,
+                c.impedance.damping.clone(),
+                "controller.baseline.kd",
+                m,
+            )?;
+            Box::new(
+                SlotineLiController::new(
+                    model.clone(),
+                    SlotineLiConfig {
+                        period: cfg.period,
+                        task: cfg.task,
+                        trajectory: cfg.trajectory,
+                        impedance: cfg.impedance,
+                        k1: cfg.k1,
+                        kd,
+                        gamma: b.gamma.unwrap_or(0.05),
+                        initial_parameter_scale: cfg.initial_parameter_scale,
+                        jacobian_damping: cfg.jacobian_damping,
+                        current_gain: b.current_gain,
+                        saturate: cfg.saturate,
+                    },
+                )
+                .map_err(build_err)?,
+            )
+        }
+        ControllerKind::PdGravity => {
+            let b = &c.baseline;
+            let kp = axis_gains(
+                &b.kp,
+                c.impedance.stiffness.clone(),
+                "controller.baseline.kp",
+                m,
+            )?;
+            let kd = axis_gains(
+                &b.kd,
+                c.impedance.damping.clone(),
+                "controller.baseline.kd",
+                m,
+            )?;
+            Box::new(
+                PdGravityController::new(
+                    model.clone(),
+                    PdGravityConfig {
+                        period: cfg.period,
+                        task: cfg.task,
+                        trajectory: cfg.trajectory,
+                        kp,
+                        kd,
+                        current_gain: b.current_gain,
+                        saturate: cfg.saturate,
+                    },
+                )
+                .map_err(build_err)?,
+            )
+        }
+    };
+    Ok(match f.sensor_noise {
+        Some(n) if n.q > 0.0 || n.qd > 0.0 || n.current > 0.0 || n.force > 0.0 => {
+            Box::new(NoisyController::new(
+                law,
+                NoiseConfig {
+                    q: n.q,
+                    qd: n.qd,
+                    current: n.current,
+                    force: n.force,
+                    seed: n.seed,
+                },
+            ))
+        }
+        _ => law,
     })
 }

@@ -5,18 +5,23 @@
 //! [`Measurement`] and writes the motor voltages that the plant holds until the next tick. It sees
 //! only measurements and its own nominal model — never the plant.
 
+pub mod baselines;
+pub mod estimates;
 pub mod fuzzy;
 pub mod impedance;
 pub mod linalg;
+pub mod noise;
 pub mod reference_model;
 pub mod signals;
 pub mod so3;
 pub mod trajectory;
 
+pub use estimates::{ControlLaw, Estimates};
 pub use impedance::{
     axis, ConfigError, ImpedanceConfig, ImpedanceController, Leakage, Posture, Projection,
     TaskSpace, Variant,
 };
+pub use noise::{NoiseConfig, NoisyController};
 pub use reference_model::ImpedanceGains;
 pub use signals::Signals;
 pub use trajectory::AxisTrajectory;
