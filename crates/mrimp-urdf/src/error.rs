@@ -97,7 +97,22 @@ pub enum ErrorKind {
         error: std::io::Error,
     },
 
+    /// The file is larger than the loader accepts.
+    #[error("the {what} is larger than {limit} bytes (the limit of the loader; no {what} needs that much)")]
+    TooLarge { what: &'static str, limit: u64 },
+
     // ---- URDF ------------------------------------------------------------------------------
+    /// The XML is not well-formed (or uses an entity the reader does not expand).
+    #[error("malformed XML at {pos}: {message}")]
+    XmlSyntax { pos: TextPos, message: String },
+    /// An element urdf-rs reads lacks a required attribute or child, or holds a malformed number.
+    #[error("{element} ({pos}): {problem}")]
+    XmlElement {
+        pos: TextPos,
+        /// e.g. `link 'link1' <inertial><mass>`.
+        element: String,
+        problem: String,
+    },
     /// urdf-rs could not parse the XML (or a required attribute/element is missing).
     #[error("malformed URDF: {message}")]
     Xml { message: String },
@@ -153,6 +168,16 @@ pub enum ErrorKind {
         /// e.g. `<inertial><mass value>`.
         field: String,
         value: f64,
+    },
+    /// A finite number beyond what any manipulator has (a units or typing error; such numbers
+    /// also wreck the floating-point dynamics).
+    #[error("{element} {field}: {} is beyond the plausible range ±{} {unit}", num(*.value), num(*.limit))]
+    OutOfRange {
+        element: String,
+        field: String,
+        value: f64,
+        limit: f64,
+        unit: &'static str,
     },
     /// A link with negative mass.
     #[error("link '{link}' <inertial><mass value>: mass {mass} is negative")]
@@ -237,7 +262,7 @@ pub enum ErrorKind {
         value: f64,
         origin: ValueOrigin,
         pos: Option<TextPos>,
-        /// `"> 0"` or `"≥ 0"`.
+        /// `"> 0 (in [1e-12, 1e12])"` or `"≥ 0 (0 or in [1e-12, 1e12])"`.
         constraint: &'static str,
     },
 }

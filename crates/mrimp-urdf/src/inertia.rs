@@ -4,6 +4,7 @@ use mrimp_dynamics::{Inertia, Transform};
 use nalgebra::Matrix3;
 
 use crate::error::{num, ErrorKind};
+use crate::urdf::{MAX_ANGLE, MAX_LENGTH, MAX_MASS, MAX_MOMENT};
 
 /// Relative tolerance of the checks on the principal moments.
 pub const INERTIA_TOLERANCE: f64 = 1e-9;
@@ -87,7 +88,47 @@ pub(crate) fn check_finite(link: &urdf_rs::Link) -> Result<(), ErrorKind> {
             });
         }
     }
+    let element = format!("link '{}'", link.name);
+    let bounds: [(&str, &[f64], f64, &str); 4] = [
+        ("<inertial><origin xyz>", &i.origin.xyz[..], MAX_LENGTH, "m"),
+        (
+            "<inertial><origin rpy>",
+            &i.origin.rpy[..],
+            MAX_ANGLE,
+            "rad",
+        ),
+        ("<inertial><mass value>", &[i.mass.value], MAX_MASS, "kg"),
+        (
+            "<inertial><inertia>",
+            &[t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz],
+            MAX_MOMENT,
+            "kg·m²",
+        ),
+    ];
+    for (field, values, limit, unit) in bounds {
+        in_range(&element, field, values, limit, unit)?;
+    }
     Ok(())
+}
+
+/// Every |value| must be at most `limit` (the plausibility bounds of [`crate::MAX_LENGTH`] …).
+pub(crate) fn in_range(
+    element: &str,
+    field: &str,
+    values: &[f64],
+    limit: f64,
+    unit: &'static str,
+) -> Result<(), ErrorKind> {
+    match values.iter().find(|v| v.abs() > limit) {
+        Some(&value) => Err(ErrorKind::OutOfRange {
+            element: element.to_owned(),
+            field: field.to_owned(),
+            value,
+            limit,
+            unit,
+        }),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]

@@ -66,7 +66,13 @@
 //! mrimp's default, `(0, 0, −9.81)` m/s².
 //!
 //! Rejected, each with an error naming the file and the element:
-//! unreadable files; malformed XML or a missing required URDF element/attribute; duplicate link
+//! unreadable files and files over [`MAX_FILE_BYTES`]; malformed XML (with line and column), a
+//! `<!DOCTYPE>` (so no entity is ever expanded), nesting deeper than [`MAX_DEPTH`], a missing
+//! required URDF element/attribute or a malformed number (with line, column and the element
+//! path, e.g. `link 'a' <inertial><mass>`, checked by a pass over the XML before urdf-rs);
+//! numbers beyond the plausibility bounds [`MAX_LENGTH`] (m), [`MAX_ANGLE`] (rad), [`MAX_MASS`]
+//! (kg), [`MAX_MOMENT`] (kg·m²), [`MAX_COEFFICIENT`] (`<dynamics>`), which are typing or unit
+//! errors that would also wreck the floating-point dynamics; duplicate link
 //! or joint names; a joint whose parent or child link does not exist; a link that is the child
 //! of two joints; a cycle; several root links, or none; `floating`, `planar` and `spherical`
 //! joints; a NaN or infinite number in an origin, axis, mass, inertia or `<dynamics>` (NaN also
@@ -82,6 +88,7 @@ mod inertia;
 mod motors;
 mod tree;
 mod urdf;
+mod xmlcheck;
 pub mod yaml;
 
 use std::path::{Path, PathBuf};
@@ -90,8 +97,14 @@ use mrimp_dynamics::Model;
 
 pub use error::{ErrorKind, LoadError, TextPos, ValueOrigin};
 pub use inertia::INERTIA_TOLERANCE;
-pub use motors::{parse_motors_str, sidecar_path_for};
-pub use urdf::parse_urdf_str;
+pub use motors::{parse_motors_str, sidecar_path_for, DRIVE_RANGE};
+pub use urdf::{parse_urdf_str, MAX_ANGLE, MAX_COEFFICIENT, MAX_LENGTH, MAX_MASS, MAX_MOMENT};
+pub use xmlcheck::MAX_DEPTH;
+
+/// The largest URDF or motor sidecar the loader reads (bytes). A URDF references its meshes
+/// instead of containing them, so real files are far below this; the limit keeps a wrong or
+/// hostile path (a log, a disk image, `/dev/zero`) from being read into memory.
+pub const MAX_FILE_BYTES: u64 = 32 * 1024 * 1024;
 
 /// A loaded robot: the model (with drives when a sidecar was read) and where it came from.
 #[derive(Clone, Debug)]
@@ -114,9 +127,30 @@ pub enum DriveRequirement {
     IfPresent,
 }
 
+/// Reads at most [`MAX_FILE_BYTES`] (also from pipes and devices, whose size is unknown).
+pub fn read_limited(path: &Path, what: &'static str) -> Result<String, LoadError> {
+    use std::io::Read;
+    let source = path.display().to_string();
+    let io = |error| LoadError::new(&source, ErrorKind::Io { what, error });
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut text = String::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(io)?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(LoadError::new(
+            &source,
+            ErrorKind::TooLarge {
+                what,
+                limit: MAX_FILE_BYTES,
+            },
+        ));
+    }
+    Ok(text)
+}
+
 fn read(path: &Path, what: &'static str) -> Result<String, LoadError> {
-    std::fs::read_to_string(path)
-        .map_err(|error| LoadError::new(&path.display().to_string(), ErrorKind::Io { what, error }))
+    read_limited(path, what)
 }
 
 /// Loads a URDF file into a model without drives.

@@ -29,6 +29,24 @@ const FIELDS: [(&str, &str, &str); 8] = [
     ("voltage_limit", "u_max", "> 0"),
 ];
 
+/// Largest drive value accepted, and the smallest of the strictly positive ones. Beyond them
+/// the derived quantities overflow or vanish (the reflected rotor inertia J_m/r² of r = 1e-300
+/// is infinite); no motor has an R, L, K_m, r or u_max outside [1e-12, 1e12] in SI units.
+pub const DRIVE_RANGE: (f64, f64) = (1e-12, 1e12);
+const POSITIVE_RANGE: &str = "> 0 (in [1e-12, 1e12])";
+const NON_NEGATIVE_RANGE: &str = "≥ 0 (0 or in [1e-12, 1e12])";
+
+/// The first value outside [`DRIVE_RANGE`] (zero allowed where `validate` allows it).
+fn plausible(values: &[f64; 8]) -> Result<(), (&'static str, f64)> {
+    let (low, high) = DRIVE_RANGE;
+    for ((field, _, _), &v) in FIELDS.iter().zip(values) {
+        if v != 0.0 && !(low..=high).contains(&v) {
+            return Err((field, v));
+        }
+    }
+    Ok(())
+}
+
 /// One block of drive data: a joint's entry or `defaults:`. Every field is optional here; the
 /// merge with `defaults:` decides what is missing.
 #[derive(Debug, Default, Deserialize)]
@@ -227,11 +245,15 @@ fn merge(joint: &str, entry: &DriveEntry, defaults: &DriveEntry) -> Result<Drive
         gear_ratio,
         voltage_limit,
     };
-    match drive.validate() {
+    match drive.validate().and_then(|()| plausible(&values)) {
         Ok(()) => Ok(drive),
         Err((field, value)) => {
             let k = FIELDS.iter().position(|(f, _, _)| *f == field).unwrap_or(0);
             let (_, symbol, constraint) = FIELDS[k];
+            let constraint = match constraint {
+                "> 0" => POSITIVE_RANGE,
+                _ => NON_NEGATIVE_RANGE,
+            };
             let (origin, pos) = origins[k];
             Err(ErrorKind::BadDrive {
                 joint: joint.to_owned(),

@@ -7,8 +7,19 @@ use nalgebra::Vector3;
 use urdf_rs::JointType;
 
 use crate::error::{ErrorKind, LoadError};
-use crate::inertia::{check_finite, link_inertia};
+use crate::inertia::{check_finite, in_range, link_inertia};
 use crate::tree::Tree;
+
+/// Largest |length| accepted in an `<origin xyz>` (m).
+pub const MAX_LENGTH: f64 = 1e3;
+/// Largest |angle| accepted in an `<origin rpy>` (rad).
+pub const MAX_ANGLE: f64 = 1e3;
+/// Largest mass accepted (kg).
+pub const MAX_MASS: f64 = 1e6;
+/// Largest |entry| of an inertia tensor accepted (kg·m²).
+pub const MAX_MOMENT: f64 = 1e6;
+/// Largest `<dynamics>` damping (N·m·s/rad) or friction (N·m) accepted.
+pub const MAX_COEFFICIENT: f64 = 1e9;
 
 /// Parses URDF text into a [`Model`] (without drives) and the loader's warnings.
 ///
@@ -17,6 +28,7 @@ use crate::tree::Tree;
 /// a frame named after it.
 pub fn parse_urdf_str(xml: &str, source: &str) -> Result<(Model, Vec<String>), LoadError> {
     let err = |kind| LoadError::new(source, kind);
+    crate::xmlcheck::check(xml).map_err(err)?;
     let robot = urdf_rs::read_from_string(xml).map_err(|e| {
         let message = e.to_string();
         let message = message
@@ -174,6 +186,21 @@ fn check_joint_finite(joint: &urdf_rs::Joint) -> Result<(), ErrorKind> {
             return Err(not_finite(field, v));
         }
     }
+    let element = format!("joint '{}'", joint.name);
+    let bounds: [(&str, &[f64], f64, &str); 4] = [
+        ("<origin xyz>", &joint.origin.xyz[..], MAX_LENGTH, "m"),
+        ("<origin rpy>", &joint.origin.rpy[..], MAX_ANGLE, "rad"),
+        (
+            "<dynamics damping>",
+            &[d.damping],
+            MAX_COEFFICIENT,
+            "N·m·s/rad",
+        ),
+        ("<dynamics friction>", &[d.friction], MAX_COEFFICIENT, "N·m"),
+    ];
+    for (field, values, limit, unit) in bounds {
+        in_range(&element, field, values, limit, unit)?;
+    }
     // Limits may be infinite (unlimited; URDF 1.2 writes omitted limits so), never NaN.
     for (field, v) in [
         ("<limit lower>", l.lower),
@@ -259,7 +286,10 @@ fn moving_joint(
     body_name: String,
 ) -> Result<Joint, ErrorKind> {
     let axis = Vector3::from(*joint.axis.xyz);
-    let norm = axis.norm();
+    // Scaled first: the squares of a large axis would overflow to an infinite norm.
+    let scale = axis.amax();
+    let axis = if scale > 0.0 { axis / scale } else { axis };
+    let norm = if scale > 1e-12 { axis.norm() } else { 0.0 };
     if norm < 1e-12 {
         return Err(ErrorKind::ZeroAxis {
             joint: joint.name.clone(),

@@ -26,9 +26,9 @@ fn unreadable_file() {
 #[test]
 fn malformed_xml() {
     let msg = urdf_error(r#"<robot name="x"><link name="a">"#);
-    assert_mentions(&msg, URDF, &["malformed URDF"]);
+    assert_mentions(&msg, URDF, &["malformed XML at line 1, column 32"]);
     let msg = urdf_error("");
-    assert_mentions(&msg, URDF, &["malformed URDF"]);
+    assert_mentions(&msg, URDF, &["malformed XML at line 1"]);
 }
 
 #[test]
@@ -37,14 +37,25 @@ fn missing_required_element_or_bad_joint_type() {
         r#"{}<joint name="j" type="fixed"><parent link="a"/></joint>"#,
         link("a", 1.0, "0 0 0")
     ));
-    assert_mentions(&urdf_error(&xml), URDF, &["malformed URDF", "child"]);
+    assert_mentions(
+        &urdf_error(&xml),
+        URDF,
+        &[
+            "joint 'j' (line 2",
+            "the required element <child> is missing",
+        ],
+    );
     let xml = robot(&format!(
         "{}{}{}",
         link("a", 1.0, "0 0 0"),
         link("b", 1.0, "0 0 0"),
         joint("j", "hinge", "a", "b", "")
     ));
-    assert_mentions(&urdf_error(&xml), URDF, &["malformed URDF", "hinge"]);
+    assert_mentions(
+        &urdf_error(&xml),
+        URDF,
+        &["joint 'j'", "type 'hinge' is not a URDF joint type"],
+    );
 }
 
 #[test]
