@@ -11,8 +11,9 @@ Units are SI throughout: m, kg, s, rad, N, N·m, V, A, Ω, H; angles in radians.
 Joint order is the model order: depth first from the root link, children in file order;
 fixed joints are merged into their parent body and are not joints of the model.
 
-Exit codes: 0 ok, 1 internal failure, 2 usage error, 3 input error (bad URDF, motor sidecar
-or states file). Errors are printed on stderr as `mrimp: error: <message>`.";
+Exit codes: 0 ok, 1 internal failure, 2 usage error, 3 input error (bad URDF, motor sidecar,
+scenario or states file), 4 `run`: the simulation stopped early. Errors are printed on stderr
+as `mrimp: error: <message>`. docs/cli.md lists every command and option.";
 
 /// Model-reference impedance control of electrically driven robot manipulators.
 #[derive(Debug, Parser)]
@@ -44,9 +45,15 @@ with a `sweep:` block runs once per value into sub-directories and adds
 sweep_summary.json and the overlays of Figs. 12–13. Every scenario field is documented in
 docs/scenario.md.
 
-Exit codes: 0 ok, 1 internal failure, 2 usage error, 3 input error (bad URDF, motor sidecar or
-scenario, or a scenario that does not fit the robot), 4 the simulation stopped early (the
-record up to then is written, and summary.json says why).";
+Outputs are written into a hidden staging directory next to the output directory
+(.NAME.partial-PID) and moved into place when complete, so a killed run never leaves a
+complete-looking summary.json; summary.json's status says whether the run finished or
+stopped early, and why. Everything in it is deterministic except wall_time_s.
+
+Exit codes: 0 ok, 1 internal failure, 2 usage error (also a non-empty --out DIR without
+the --overwrite flag), 3 input error (bad URDF, motor sidecar or scenario, or a scenario that does not
+fit the robot), 4 the simulation stopped early (the record up to then is written, and
+summary.json says why).";
 
 /// `mrimp run`.
 #[derive(Debug, Args)]
@@ -60,9 +67,14 @@ pub struct RunArgs {
     pub scenario: PathBuf,
 
     /// Output directory. Default: out/<scenario name>/, or out/<name>-2/, -3/, … when that
-    /// exists already (an earlier run is never overwritten unless named here).
+    /// exists already. A DIR named here that exists and is not empty is refused (exit 2)
+    /// unless --overwrite is given: an earlier run is never replaced silently.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+
+    /// Replace the --out directory if it exists (only once the new run's outputs are complete).
+    #[arg(long, requires = "out")]
+    pub overwrite: bool,
 
     /// Motor sidecar; default ROBOT.motors.yaml next to the URDF.
     #[arg(long, value_name = "FILE")]

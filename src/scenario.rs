@@ -330,10 +330,11 @@ pub struct SweepFile {
 
 /// Reads and validates a scenario file.
 pub fn load(path: &Path) -> Result<ScenarioFile, ScenarioError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+    // At most mrimp_urdf::MAX_FILE_BYTES: a wrong path (a log, /dev/zero) is not read whole.
+    let text = mrimp_urdf::read_limited(path, "scenario").map_err(|e| ScenarioError {
         file: path.to_path_buf(),
         field: String::new(),
-        message: format!("cannot read: {e}"),
+        message: e.kind().to_string(),
     })?;
     parse(&text, path)
 }
@@ -420,6 +421,14 @@ fn lookup_mut<'a>(
 
 type Invalid = (String, String);
 
+/// Most plant substeps per control tick (beyond, a tick costs seconds; use a shorter
+/// control_period instead).
+pub const MAX_SUBSTEPS: usize = 10_000;
+/// Most rows of the recorded time series, duration / record_period (the record is in memory).
+pub const MAX_RECORD_ROWS: f64 = 1e6;
+/// Most random configurations for the base-parameter identification.
+pub const MAX_SAMPLES: usize = 10_000;
+
 fn check(ok: bool, field: &str, message: impl Into<String>) -> Result<(), Invalid> {
     if ok {
         Ok(())
@@ -471,9 +480,18 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
         "name",
         "may contain only letters, digits, '-', '_' and '.' (it names the output directory)",
     )?;
+    check(
+        !f.name.starts_with('.'),
+        "name",
+        "must not start with '.' (it names the output directory: '.' and '..' would leave out/)",
+    )?;
     positive("duration", f.duration)?;
     positive("control_period", f.control_period)?;
-    check(f.substeps >= 1, "substeps", "must be ≥ 1")?;
+    check(
+        (1..=MAX_SUBSTEPS).contains(&f.substeps),
+        "substeps",
+        format!("must be in 1..={MAX_SUBSTEPS}, got {}", f.substeps),
+    )?;
     positive("record_period", f.record_period)?;
     check(
         multiple_of(f.record_period, f.control_period),
@@ -487,6 +505,15 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
         f.duration / f.control_period <= 1e9,
         "duration",
         "more than 10⁹ control ticks",
+    )?;
+    check(
+        f.duration / f.record_period <= MAX_RECORD_ROWS,
+        "record_period",
+        format!(
+            "{} s over a duration of {} s records more than {MAX_RECORD_ROWS:e} rows (the record \
+             is held in memory): choose a longer record_period",
+            f.record_period, f.duration
+        ),
     )?;
     if let Some(g) = &f.gravity {
         finite("gravity", g)?;
@@ -672,9 +699,9 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
         c.initial_parameter_scale,
     )?;
     check(
-        c.parameters.samples >= 4,
+        (4..=MAX_SAMPLES).contains(&c.parameters.samples),
         "controller.parameters.samples",
-        "must be ≥ 4",
+        format!("must be in 4..={MAX_SAMPLES}, got {}", c.parameters.samples),
     )?;
     non_negative("controller.jacobian_damping", c.jacobian_damping)?;
     non_negative("controller.leakage.parameters", c.leakage.parameters)?;

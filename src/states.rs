@@ -14,6 +14,7 @@
 
 use std::cell::RefCell;
 use std::fmt;
+use std::io::Read;
 use std::path::Path;
 
 use mrimp_dynamics::Model;
@@ -35,6 +36,8 @@ pub struct State {
 pub enum StatesError {
     #[error("{file}: cannot read the states file: {error}")]
     Io { file: String, error: std::io::Error },
+    #[error("{file}: the states file is larger than {limit} bytes (the limit of the reader)")]
+    TooLarge { file: String, limit: u64 },
     #[error("{0}")]
     Invalid(Box<InvalidStates>),
 }
@@ -116,15 +119,21 @@ pub fn read_states(path: &Path, model: &Model) -> Result<Vec<State>, StatesError
     } else {
         path.display().to_string()
     };
-    let text = if path == Path::new("-") {
-        std::io::read_to_string(std::io::stdin())
+    // At most MAX_FILE_BYTES, from a file or a pipe: a wrong path is not read whole.
+    let limit = mrimp_urdf::MAX_FILE_BYTES;
+    let mut text = String::new();
+    let read = if path == Path::new("-") {
+        std::io::stdin().take(limit + 1).read_to_string(&mut text)
     } else {
-        std::fs::read_to_string(path)
-    }
-    .map_err(|error| StatesError::Io {
+        std::fs::File::open(path).and_then(|f| f.take(limit + 1).read_to_string(&mut text))
+    };
+    read.map_err(|error| StatesError::Io {
         file: file.clone(),
         error,
     })?;
+    if text.len() as u64 > limit {
+        return Err(StatesError::TooLarge { file, limit });
+    }
     parse_states_str(&text, &file, model)
 }
 
@@ -529,3 +538,6 @@ mod tests {
         assert!(e.contains("s.json") && e.contains("line 1"), "{e}");
     }
 }
+
+#[cfg(test)]
+mod robust_tests;

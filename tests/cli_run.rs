@@ -155,6 +155,11 @@ fn a_run_that_blows_up_stops_names_the_cause_keeps_the_record_and_exits_4() {
         reason.contains("current") || reason.contains("NaN"),
         "{reason}"
     );
+    // The pre-run check names the cause and the step that would do.
+    assert!(
+        stderr.contains("likely cause") && stderr.contains("the armature needs a substep h <"),
+        "{stderr}"
+    );
     assert!(out.join("timeseries.csv").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -190,5 +195,168 @@ fn a_bad_scenario_exits_3_naming_the_field() {
         stderr.contains("task.frame") && stderr.contains("hand"),
         "{stderr}"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn run_ok(args: &[&str]) -> std::process::Output {
+    let o = mrimp(args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+/// Names in `dir` that start with '.' (staging leftovers).
+fn hidden_entries(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .map(|r| {
+            r.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.starts_with('.'))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+#[test]
+fn an_existing_output_directory_is_never_replaced_silently() {
+    let dir = temp_dir("overwrite");
+    let scenario = short_wall(&dir, 0.2, &[]);
+    let scenario = scenario.to_string_lossy();
+    let out = dir.join("out");
+    let out_s = out.to_string_lossy();
+    let base = [
+        "run",
+        "robots/two_link.urdf",
+        &scenario,
+        "--no-plots",
+        "--quiet",
+    ];
+    run_ok(&[&base[..], &["--out", &out_s]].concat());
+    let first = std::fs::read(out.join("timeseries.csv")).unwrap_or_default();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap_or_default();
+    // Again into the same directory: refused, nothing touched.
+    let o = mrimp(&[&base[..], &["--out", &out_s]].concat());
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("--overwrite") && stderr.contains("not empty"),
+        "{stderr}"
+    );
+    assert!(out.join("notes.txt").exists());
+    // With --overwrite: replaced whole (the old directory's files are gone).
+    run_ok(&[&base[..], &["--out", &out_s, "--overwrite"]].concat());
+    assert!(!out.join("notes.txt").exists());
+    assert_eq!(
+        std::fs::read(out.join("timeseries.csv")).unwrap_or_default(),
+        first
+    );
+    assert_eq!(summary(&out)["status"]["finished"], true);
+    assert!(
+        hidden_entries(&dir).is_empty(),
+        "{:?}",
+        hidden_entries(&dir)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn default_output_directories_get_fresh_names() {
+    let dir = temp_dir("fresh");
+    let scenario = short_wall(&dir, 0.1, &[]);
+    let urdf = root().join("robots/two_link.urdf");
+    for _ in 0..3 {
+        let o = Command::new(env!("CARGO_BIN_EXE_mrimp"))
+            .args([
+                "run",
+                &urdf.to_string_lossy(),
+                &scenario.to_string_lossy(),
+                "--no-plots",
+            ])
+            .current_dir(&dir)
+            .output();
+        let o = o.unwrap_or_else(|e| panic!("{e}"));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for name in ["wall", "wall-2", "wall-3"] {
+        let s = summary(&dir.join("out").join(name));
+        assert_eq!(s["status"]["finished"], true, "{name}");
+    }
+    assert!(hidden_entries(&dir.join("out")).is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_is_bit_for_bit_deterministic_apart_from_the_wall_time() {
+    let dir = temp_dir("determinism");
+    let scenario = short_wall(&dir, 0.5, &[]);
+    let scenario = scenario.to_string_lossy();
+    let mut outputs = Vec::new();
+    for k in 0..2 {
+        let out = dir.join(format!("out{k}"));
+        run_ok(&[
+            "run",
+            "robots/two_link.urdf",
+            &scenario,
+            "--no-plots",
+            "--quiet",
+            "--out",
+            &out.to_string_lossy(),
+        ]);
+        let csv = std::fs::read(out.join("timeseries.csv")).unwrap_or_default();
+        let text = std::fs::read_to_string(out.join("summary.json")).unwrap_or_default();
+        // wall_time_s is the one field that measures the machine, not the run.
+        let without: Vec<&str> = text
+            .lines()
+            .filter(|l| !l.contains("\"wall_time_s\""))
+            .collect();
+        assert_eq!(
+            text.lines().count(),
+            without.len() + 1,
+            "wall_time_s on one line"
+        );
+        outputs.push((csv, without.join("\n")));
+    }
+    assert!(!outputs[0].0.is_empty());
+    assert!(
+        outputs[0].0 == outputs[1].0,
+        "timeseries.csv differs between two runs"
+    );
+    assert_eq!(
+        outputs[0].1, outputs[1].1,
+        "summary.json differs between two runs"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_1e12_wall_with_a_coarse_step_stops_naming_the_contact_stiffness() {
+    let dir = temp_dir("stiff");
+    let scenario = short_wall(&dir, 3.5, &[("stiffness: 1.0e5", "stiffness: 1.0e12")]);
+    let out = dir.join("out");
+    let o = mrimp(&[
+        "run",
+        "robots/two_link.urdf",
+        &scenario.to_string_lossy(),
+        "--out",
+        &out.to_string_lossy(),
+        "--no-plots",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("stopped early")
+            && stderr.contains("likely cause")
+            && stderr.contains("step too coarse for the contact stiffness")
+            && stderr.contains("needs a substep h <"),
+        "{stderr}"
+    );
+    let s = summary(&out);
+    assert_eq!(s["status"]["finished"], false);
+    let t = s["status"]["last_good_time_s"].as_f64().unwrap_or(0.0);
+    assert!((2.5..3.5).contains(&t), "stopped at {t}");
     let _ = std::fs::remove_dir_all(&dir);
 }

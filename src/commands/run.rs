@@ -24,30 +24,58 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
         eprintln!("mrimp: warning: {w}");
     }
     let file = scenario::load(&args.scenario)?;
-    let out = match &args.out {
-        Some(dir) => dir.clone(),
-        None => fresh_directory(&Path::new("out").join(&file.name)),
+    let target = match &args.out {
+        Some(dir) => {
+            check_target(dir, args.overwrite)?;
+            dir.clone()
+        }
+        None => fresh_directory(&Path::new("out").join(&file.name))?,
     };
-    std::fs::create_dir_all(&out).map_err(Error::Output)?;
+    let staging = Staging::new(&target, args.out.is_none())?;
+    let result = run_into(args, &robot, &file, staging.path());
+    // Partial results of a run that stopped early are kept; a setup error leaves nothing.
+    match &result {
+        Ok(()) | Err(Error::Diverged(_)) => staging.commit()?,
+        Err(_) => staging.discard(),
+    }
+    if !args.quiet {
+        println!("  results in {}", target.display());
+    }
+    result
+}
+
+/// Simulates and writes every output into `out` (the staging directory).
+fn run_into(
+    args: &RunArgs,
+    robot: &mrimp_urdf::Robot,
+    file: &ScenarioFile,
+    out: &Path,
+) -> Result<(), Error> {
     let scenario_label = args.scenario.display().to_string();
     match file.sweep.clone() {
         None => {
-            let result = simulate(&file, &robot.model, &scenario_label, args.quiet)?;
-            write_outputs(&result, &file, &out, args.no_plots)?;
-            print_summary(&result, &out, args.quiet);
+            let result = simulate(file, &robot.model, &scenario_label, args.quiet)?;
+            write_outputs(&result, file, out, args.no_plots)?;
+            print_summary(&result, args.quiet);
             check_finished(&result)
         }
         Some(sweep) => {
             let mut results = Vec::new();
             for value in &sweep.values {
                 let variant =
-                    scenario::with_sweep_value(&file, &args.scenario, &sweep.parameter, *value)?;
+                    scenario::with_sweep_value(file, &args.scenario, &sweep.parameter, *value)?;
                 let label = format!("{}={}", sweep.parameter, value);
                 let dir = out.join(sanitize(&label));
                 std::fs::create_dir_all(&dir).map_err(Error::Output)?;
                 let result = simulate(&variant, &robot.model, &scenario_label, args.quiet)?;
                 write_outputs(&result, &variant, &dir, args.no_plots)?;
-                print_summary(&result, &dir, args.quiet);
+                print_summary(&result, args.quiet);
+                if !args.quiet {
+                    println!(
+                        "  in sub-directory {}",
+                        dir.strip_prefix(out).unwrap_or(&dir).display()
+                    );
+                }
                 results.push((label, result));
             }
             let summaries: Vec<_> = results
@@ -60,7 +88,7 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
             if !args.no_plots {
                 let refs: Vec<(String, &RunResult)> =
                     results.iter().map(|(l, r)| (l.clone(), r)).collect();
-                mrimp::plots::write_sweep_figures(&refs, &out)
+                mrimp::plots::write_sweep_figures(&refs, out)
                     .map_err(|e| Error::Internal(e.to_string()))?;
             }
             for (_, r) in &results {
@@ -104,23 +132,142 @@ fn simulate(
 fn check_finished(result: &RunResult) -> Result<(), Error> {
     match &result.summary.status.stopped_because {
         None => Ok(()),
-        Some(reason) => Err(Error::Diverged(format!(
-            "simulation of '{}' stopped early: {reason} (results up to t = {} s were written)",
-            result.summary.scenario, result.summary.status.last_good_time_s
-        ))),
+        Some(reason) => {
+            // The pre-run check of the substep against the fast modes usually knows why.
+            let cause = result
+                .summary
+                .warnings
+                .iter()
+                .find(|w| w.contains("stability limit"))
+                .map(|w| format!("; likely cause: {w}"))
+                .unwrap_or_default();
+            Err(Error::Diverged(format!(
+                "simulation of '{}' stopped early: {reason} (results up to t = {} s were \
+                 written){cause}",
+                result.summary.scenario, result.summary.status.last_good_time_s
+            )))
+        }
     }
 }
 
-/// `base`, or `base-2`, `base-3`, … if it exists already: a run never overwrites an earlier
-/// run's results unless `--out` names the directory explicitly.
-fn fresh_directory(base: &Path) -> PathBuf {
-    if !base.exists() {
-        return base.to_path_buf();
+/// `base`, or `base-2`, `base-3`, … if it exists already, created (empty) here so that two
+/// runs started together cannot pick the same name.
+fn fresh_directory(base: &Path) -> Result<PathBuf, Error> {
+    if let Some(parent) = base.parent() {
+        std::fs::create_dir_all(parent).map_err(Error::Output)?;
     }
-    (2..)
-        .map(|k| PathBuf::from(format!("{}-{k}", base.display())))
-        .find(|p| !p.exists())
-        .unwrap_or_else(|| base.to_path_buf())
+    for k in 1..10_000u32 {
+        let candidate = if k == 1 {
+            base.to_path_buf()
+        } else {
+            PathBuf::from(format!("{}-{k}", base.display()))
+        };
+        match std::fs::create_dir(&candidate) {
+            Ok(()) => return Ok(candidate),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(Error::Output(e)),
+        }
+    }
+    Err(Error::Usage(format!(
+        "{0} and {0}-2 … {0}-9999 all exist: clean up out/ or pass --out",
+        base.display()
+    )))
+}
+
+/// An explicitly named output directory may be new or empty; a non-empty one only with
+/// `--overwrite`.
+fn check_target(dir: &Path, overwrite: bool) -> Result<(), Error> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    if !dir.is_dir() {
+        return Err(Error::Usage(format!(
+            "--out {}: exists and is not a directory",
+            dir.display()
+        )));
+    }
+    let empty = std::fs::read_dir(dir)
+        .map_err(Error::Output)?
+        .next()
+        .is_none();
+    if empty || overwrite {
+        Ok(())
+    } else {
+        Err(Error::Usage(format!(
+            "--out {}: the directory exists and is not empty (an earlier run?); pass \
+             --overwrite to replace it, or choose another directory",
+            dir.display()
+        )))
+    }
+}
+
+/// The hidden directory `.NAME.partial-PID` next to the target that the outputs are written
+/// into; [`Staging::commit`] moves it into place, so the target only ever holds complete
+/// outputs (or, with --overwrite, the earlier run's until the new one is complete).
+struct Staging {
+    dir: PathBuf,
+    target: PathBuf,
+    /// The target is an empty directory reserved by [`fresh_directory`] for this run.
+    reserved: bool,
+}
+
+impl Staging {
+    fn new(target: &Path, reserved: bool) -> Result<Self, Error> {
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "out".to_owned());
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent).map_err(Error::Output)?;
+        let dir = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir(&dir).map_err(Error::Output)?;
+        Ok(Self {
+            dir,
+            target: target.to_path_buf(),
+            reserved,
+        })
+    }
+
+    fn path(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Moves the outputs into place. An empty target (a fresh name reserved by
+    /// [`fresh_directory`]) is replaced by the rename itself; a non-empty one (--overwrite) is
+    /// moved aside first and removed once the new outputs are in place.
+    fn commit(self) -> Result<(), Error> {
+        let mut old = None;
+        if self.target.exists() {
+            let empty = std::fs::read_dir(&self.target)
+                .map_err(Error::Output)?
+                .next()
+                .is_none();
+            if empty {
+                std::fs::remove_dir(&self.target).map_err(Error::Output)?;
+            } else {
+                let aside = self.dir.with_extension("old");
+                std::fs::rename(&self.target, &aside).map_err(Error::Output)?;
+                old = Some(aside);
+            }
+        }
+        std::fs::rename(&self.dir, &self.target).map_err(Error::Output)?;
+        if let Some(aside) = old {
+            std::fs::remove_dir_all(&aside).map_err(Error::Output)?;
+        }
+        Ok(())
+    }
+
+    fn discard(self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+        if self.reserved {
+            // The fresh name reserved for this run, still empty, is released.
+            let _ = std::fs::remove_dir(&self.target);
+        }
+    }
 }
 
 fn sanitize(label: &str) -> String {
@@ -175,7 +322,7 @@ fn fmt_opt(x: Option<f64>, unit: &str) -> String {
     x.map_or("none".to_string(), |v| format!("{v:.4} {unit}"))
 }
 
-fn print_summary(result: &RunResult, dir: &Path, quiet: bool) {
+fn print_summary(result: &RunResult, quiet: bool) {
     if quiet {
         return;
     }
@@ -233,5 +380,4 @@ fn print_summary(result: &RunResult, dir: &Path, quiet: bool) {
     for w in &s.warnings {
         println!("  warning: {w}");
     }
-    println!("  results in {}", dir.display());
 }

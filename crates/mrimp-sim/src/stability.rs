@@ -77,8 +77,11 @@ impl fmt::Display for StepWarning {
                 f,
                 "substep {substep:.3e} s is coarse for the drive of joint '{joint_name}' \
                  (L/R = {electrical_time_constant:.3e} s, fastest rate {rate:.1} 1/s, \
-                 h·rate = {h_rate:.3} > {ACCURACY_LIMIT}): {}; use more substeps per tick",
-                verdict(*unstable)
+                 h·rate = {h_rate:.3} > {ACCURACY_LIMIT}): {}; the armature needs a substep \
+                 h < {:.3e} s (stable below {:.3e} s): use more substeps per tick",
+                verdict(*unstable),
+                ACCURACY_LIMIT / rate,
+                RK4_REAL_AXIS_LIMIT / rate
             ),
             StepWarning::Contact {
                 shape,
@@ -93,8 +96,12 @@ impl fmt::Display for StepWarning {
                 f,
                 "substep {substep:.3e} s is coarse for contact with shape {shape} \
                  (K_e = {stiffness:.3e} N/m against {min_effective_mass:.3} kg, rate {rate:.1} \
-                 1/s, h·rate = {h_rate:.3} > {ACCURACY_LIMIT}): {}; use more substeps per tick",
-                verdict(*unstable)
+                 1/s, h·rate = {h_rate:.3} > {ACCURACY_LIMIT}): {}; step too coarse for the \
+                 contact stiffness: the contact frequency needs a substep h < {:.3e} s (stable \
+                 below {:.3e} s): use more substeps per tick",
+                verdict(*unstable),
+                ACCURACY_LIMIT / rate,
+                RK4_IMAGINARY_AXIS_LIMIT / rate
             ),
         }
     }
