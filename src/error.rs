@@ -6,13 +6,14 @@
 //! |---|---|
 //! | 0 ([`EXIT_OK`]) | success (also `--help` and `--version`) |
 //! | 1 ([`EXIT_INTERNAL`]) | internal failure: the output cannot be written, a computation produced a non-finite number from finite input, or a bug (a panic) |
-//! | 2 ([`EXIT_USAGE`]) | usage error: clap's parse errors (unknown option, missing argument, malformed `--gravity`), and an argument that does not fit the robot (`--frame` naming no frame of the model) |
-//! | 3 ([`EXIT_INPUT`]) | input error: a URDF, motor sidecar, scenario or states file that cannot be read or is invalid, or a scenario that does not fit the robot |
+//! | 2 ([`EXIT_USAGE`]) | usage error: clap's parse errors (unknown option, missing argument, malformed `--gravity`), an argument that does not fit the robot (`--frame` naming no frame of the model), and `run --out DIR` naming a non-empty directory without `--overwrite` |
+//! | 3 ([`EXIT_INPUT`]) | input error: a URDF, motor sidecar, scenario or states file that cannot be read, is larger than 32 MiB or is invalid, or a scenario that does not fit the robot |
 //! | 4 ([`EXIT_DIVERGED`]) | `run`: the simulation stopped early (non-finite or runaway state, controller failure); what was recorded up to then is written and `summary.json` says why |
 //!
 //! Every error except clap's own is printed on stderr as `mrimp: error: <message>`; the message
 //! names the file and the element (joint, link, field, state index) concerned. Clap prints its
-//! usage errors itself (`error: …` plus a usage line) and exits with 2.
+//! usage errors itself (`error: …` plus a usage line) and exits with 2. `docs/cli.md` has the
+//! same table.
 
 use mrimp_urdf::LoadError;
 
