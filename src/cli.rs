@@ -12,7 +12,8 @@ Joint order is the model order: depth first from the root link, children in file
 fixed joints are merged into their parent body and are not joints of the model.
 
 Exit codes: 0 ok, 1 internal failure, 2 usage error, 3 input error (bad URDF, motor sidecar,
-scenario or states file), 4 `run`: the simulation stopped early. Errors are printed on stderr
+scenario or states file), 4 `run`: the simulation stopped early (`sweep`: a run stopped
+early or failed), 130 `sweep`: interrupted by Ctrl-C. Errors are printed on stderr
 as `mrimp: error: <message>`. docs/cli.md lists every command and option.";
 
 /// Model-reference impedance control of electrically driven robot manipulators.
@@ -63,7 +64,10 @@ Controllers (controller.kind): paper, paper_no_fuzzy, voltage_no_adaptation, slo
 pd_gravity (docs/controller.md, Baselines). Writes compare.csv (peak and final contact force,
 RMS and max error against the target impedance in free motion and in contact, motor energy
 drawn, peak voltage, time at the voltage limit), compare.json (the full summaries) and the
-overlays compare_contact_force.png, compare_position.png.";
+overlays compare_contact_force.png, compare_position.png.
+
+Exit codes: 0 ok (also when a controller's run stops early: its row and compare.json say
+so), 1 internal failure, 2 usage error (an unknown or repeated controller), 3 input error.";
 
 /// `mrimp sweep`.
 #[derive(Debug, Args)]

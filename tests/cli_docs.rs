@@ -52,7 +52,7 @@ fn exit_codes(help: &str) -> BTreeSet<u8> {
     let para = para.split("\n\n").next().unwrap_or_default();
     para.split(|c: char| !c.is_ascii_digit())
         .filter_map(|w| w.parse().ok())
-        .filter(|c| *c <= 9)
+        .filter(|c| *c <= 9 || *c == 130)
         .collect()
 }
 
@@ -60,12 +60,16 @@ fn exit_codes(help: &str) -> BTreeSet<u8> {
 fn every_option_of_every_command_is_documented() {
     let docs = docs();
     let top = help(&["--help"]);
-    for command in ["inspect", "dynamics", "run"] {
+    for command in ["inspect", "dynamics", "run", "sweep", "compare", "report"] {
         assert!(top.contains(command), "{command} not in mrimp --help");
         let h = help(&[command, "--help"]);
         let documented = section(&docs, command);
         let opts = options(&h);
-        assert!(!opts.is_empty(), "{command}: no options parsed from\n{h}");
+        // `report` takes no options besides --help
+        assert!(
+            command == "report" || !opts.is_empty(),
+            "{command}: no options parsed from\n{h}"
+        );
         for o in opts {
             assert!(
                 documented.contains(&format!("`{o}")),
@@ -83,12 +87,17 @@ fn the_exit_codes_of_the_help_are_the_documented_ones() {
         .filter_map(|l| l.strip_prefix("| "))
         .filter_map(|l| l.split(' ').next()?.parse().ok())
         .collect();
-    assert_eq!(table, (0..=4).collect::<BTreeSet<u8>>());
+    assert_eq!(
+        table,
+        [0, 1, 2, 3, 4, 130].into_iter().collect::<BTreeSet<u8>>()
+    );
     for args in [
         &["--help"][..],
         &["inspect", "--help"],
         &["dynamics", "--help"],
         &["run", "--help"],
+        &["sweep", "--help"],
+        &["compare", "--help"],
     ] {
         let codes = exit_codes(&help(args));
         assert!(!codes.is_empty(), "{args:?}: no exit codes in the help");
