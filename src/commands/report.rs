@@ -8,7 +8,20 @@ use crate::error::Error;
 
 /// Writes `dir/report.html` and says where.
 pub fn write_report(dir: &std::path::Path, quiet: bool) -> Result<(), Error> {
-    let input = mrimp::report::collect(dir).map_err(Error::Usage)?;
+    write_report_titled(dir, None, quiet)
+}
+
+/// [`write_report`] with the page titled `title` instead of the directory's name (`run` writes
+/// its report in the staging directory, whose name is not the one the results end up in).
+pub fn write_report_titled(
+    dir: &std::path::Path,
+    title: Option<&str>,
+    quiet: bool,
+) -> Result<(), Error> {
+    let mut input = mrimp::report::collect(dir).map_err(Error::Usage)?;
+    if let Some(title) = title {
+        input.title = title.to_string();
+    }
     let page = mrimp::report::render(&input);
     let path = dir.join("report.html");
     write_atomic(&path, |w| w.write_all(page.as_bytes()))?;

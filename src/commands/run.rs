@@ -32,7 +32,7 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
         None => fresh_directory(&Path::new("out").join(&file.name))?,
     };
     let staging = Staging::new(&target, args.out.is_none())?;
-    let result = run_into(args, &robot, &file, staging.path());
+    let result = run_into(args, &robot, &file, staging.path(), &target);
     // Partial results of a run that stopped early are kept; a setup error leaves nothing.
     match &result {
         Ok(()) | Err(Error::Diverged(_)) => staging.commit()?,
@@ -44,12 +44,14 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
     result
 }
 
-/// Simulates and writes every output into `out` (the staging directory).
+/// Simulates and writes every output into `out` (the staging directory that becomes
+/// `target`).
 fn run_into(
     args: &RunArgs,
     robot: &mrimp_urdf::Robot,
     file: &ScenarioFile,
     out: &Path,
+    target: &Path,
 ) -> Result<(), Error> {
     let scenario_label = args.scenario.display().to_string();
     match file.sweep.clone() {
@@ -60,7 +62,8 @@ fn run_into(
             if args.report {
                 let text = std::fs::read_to_string(&args.scenario).unwrap_or_default();
                 write_atomic(&out.join("scenario.yaml"), |w| w.write_all(text.as_bytes()))?;
-                crate::commands::report::write_report(out, args.quiet)?;
+                let title = target.file_name().map(|n| n.to_string_lossy().into_owned());
+                crate::commands::report::write_report_titled(out, title.as_deref(), args.quiet)?;
             }
             check_finished(&result)
         }
