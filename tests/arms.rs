@@ -158,12 +158,24 @@ fn contact(robot_name: &str, shape: &str) {
             "{axis}: K_R(x_d − x_m) = {spring} N vs F_e = {f_e} N"
         );
     }
-    // the tool lags x_m by the tracking error e (≈ 1e-4 m along the normal here), which
-    // changes K_e·depth by ≈ K_e·|e|/(1 + K_e/K_R) ≈ 0.3 N of 8 N: hence 5 %
+    // At rest K_R (x_d − x_m) = F_e and F_e = K_e·depth(x) with x = x_m + e, so
+    // F_e = K_e (d − e_n) / (1 + K_e/K_R): the tool's tracking error e (x − x_m, the controller's
+    // own error) moves the force off the e = 0 value by exactly K_e e_n / (1 + K_e/K_R).
+    // Bound it with ‖e‖ ≥ |e_n| and allow 1 % for what is left of the transient.
+    let e_norm = (0..3)
+        .map(|k| last(&r, &format!("e[{k}]")).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let tracking = k_e * e_norm / (1.0 + k_e / k_r);
     let force = s.final_contact_force_n;
     assert!(
-        (force - expected).abs() < 0.05 * expected,
-        "‖F_e‖ = {force} N, analytic {expected} N"
+        (force - expected).abs() <= tracking + 0.01 * expected,
+        "‖F_e‖ = {force} N, analytic {expected} N, tracking allowance {tracking} N (‖e‖ = {e_norm} m)"
+    );
+    // and the tracking error itself is small: the allowance stays below 5 % of the force
+    assert!(
+        tracking < 0.05 * expected,
+        "‖e‖ = {e_norm} m at the end of the run"
     );
     assert_voltages_within_limits(robot_name, &r);
 }
