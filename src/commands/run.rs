@@ -35,11 +35,13 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
     let result = run_into(args, &robot, &file, staging.path(), &target);
     // Partial results of a run that stopped early are kept; a setup error leaves nothing.
     match &result {
-        Ok(()) | Err(Error::Diverged(_)) => staging.commit()?,
+        Ok(()) | Err(Error::Diverged(_)) => {
+            staging.commit()?;
+            if !args.quiet {
+                println!("  results in {}", target.display());
+            }
+        }
         Err(_) => staging.discard(),
-    }
-    if !args.quiet {
-        println!("  results in {}", target.display());
     }
     result
 }
