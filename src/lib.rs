@@ -2,6 +2,7 @@
 //! control live in the crates under `crates/`; this package only wires them together.
 
 pub mod compare;
+pub mod holding;
 pub mod plots;
 pub mod record;
 pub mod report;

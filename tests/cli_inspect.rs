@@ -368,3 +368,38 @@ fn help_describes_every_option_with_units() {
         assert!(help.contains(needle), "{needle} missing in\n{help}");
     }
 }
+
+/// A motor too weak for the arm's gravity load is named with the worst configuration; the
+/// shipped sidecar (stall 325 N·m against 161.9 N·m) gives no such warning.
+#[test]
+fn a_motor_that_cannot_hold_the_arm_is_named() {
+    let robot = root().join("robots/two_link.urdf");
+    let shipped = mrimp(&["inspect", path_str(&robot), "--gravity", "0,-9.81,0"]);
+    assert!(shipped.status.success(), "{}", text(&shipped.stderr));
+    assert!(!text(&shipped.stdout).contains("cannot hold"));
+
+    // u_max = 10 V: stall 0.26·10/(1.6·0.02) = 81.25 N·m, below the shoulder's 161.9 N·m and
+    // above the elbow's 29.4 N·m
+    let dir = TempDir::new("weak");
+    let sidecar = dir.write(
+        "weak.motors.yaml",
+        "defaults:\n  resistance: 1.6\n  inductance: 0.001\n  back_emf_constant: 0.26\n  \
+         torque_constant: 0.26\n  rotor_inertia: 0.0002\n  rotor_damping: 0.001\n  \
+         gear_ratio: 0.02\n  voltage_limit: 10.0\njoints:\n  shoulder: {}\n  elbow: {}\n",
+    );
+    let o = mrimp(&[
+        "inspect",
+        path_str(&robot),
+        "--motors",
+        path_str(&sidecar),
+        "--gravity",
+        "0,-9.81,0",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    let warnings: Vec<&str> = out.lines().filter(|l| l.contains("cannot hold")).collect();
+    assert_eq!(warnings.len(), 1, "{out}");
+    assert!(warnings[0].contains("joint 'shoulder'"), "{out}");
+    assert!(warnings[0].contains("161.86"), "{out}");
+    assert!(warnings[0].contains("81.25"), "{out}");
+}

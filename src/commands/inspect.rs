@@ -307,7 +307,12 @@ impl Report {
             frames,
             parameters,
             drives,
-            warnings: robot.warnings.clone(),
+            warnings: robot
+                .warnings
+                .iter()
+                .cloned()
+                .chain(mrimp::holding::holding_warnings(model))
+                .collect(),
         }
     }
 }
