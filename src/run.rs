@@ -200,6 +200,18 @@ fn columns(model: &Model, signals: &mrimp_control::Signals) -> Vec<(String, Stri
 pub fn execute(
     scenario: &ScenarioFile,
     robot: &Model,
+    progress: impl FnMut(f64),
+) -> Result<RunResult, RunError> {
+    execute_observed(scenario, robot, |_| {}, progress)
+}
+
+/// [`execute`], calling `on_warning` with each warning of the pre-run check (substep against
+/// the stiffest modes, [`mrimp_sim::stability`]) before the first tick, so that a user sees it
+/// before waiting for a run that will blow up. The same warnings are in the summary.
+pub fn execute_observed(
+    scenario: &ScenarioFile,
+    robot: &Model,
+    mut on_warning: impl FnMut(&str),
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult, RunError> {
     let started = Instant::now();
@@ -246,6 +258,12 @@ pub fn execute(
     };
     let mut sim = Simulator::new(plant, initial, scenario.substeps)
         .map_err(|e| RunError::Build(e.to_string()))?;
+    // A preflight that fails (period, joint count) is reported by `run` below with its error.
+    if let Ok(warnings) = sim.preflight(&*ctrl) {
+        for w in &warnings {
+            on_warning(&w.to_string());
+        }
+    }
 
     let period = scenario.control_period;
     let decimation = (scenario.record_period / period).round().max(1.0) as u64;

@@ -354,9 +354,75 @@ fn a_1e12_wall_with_a_coarse_step_stops_naming_the_contact_stiffness() {
             && stderr.contains("needs a substep h <"),
         "{stderr}"
     );
+    // The pre-run check warned before the run started, not only in the final error.
+    let warned = stderr.find("mrimp: warning: substep");
+    let stopped = stderr.find("stopped early");
+    assert!(
+        matches!((warned, stopped), (Some(w), Some(s)) if w < s),
+        "{stderr}"
+    );
     let s = summary(&out);
     assert_eq!(s["status"]["finished"], false);
     let t = s["status"]["last_good_time_s"].as_f64().unwrap_or(0.0);
     assert!((2.5..3.5).contains(&t), "stopped at {t}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_reference_through_a_singularity_without_damping_stops_naming_the_cause() {
+    // three_link: the reference pulls the tool along x beyond its reach; with an undamped
+    // inverse, q̇_r = J⁻¹ ẋ_r runs away (to ~1e5 rad/s) as J loses rank near t ≈ 0.46 s
+    let dir = temp_dir("singular");
+    let _ = std::fs::create_dir_all(&dir);
+    let mut text =
+        std::fs::read_to_string(root().join("scenarios/three_link_free.yaml")).unwrap_or_default();
+    for (a, b) in [
+        ("duration: 2.00", "duration: 1.00"),
+        (
+            "{ cosine_blend: { from: 0.7015, to: 0.6215, start: 0.00, duration: 1.50 } }",
+            "{ cosine_blend: { from: 0.7015, to: 1.2, start: 0.00, duration: 1.00 } }",
+        ),
+        (
+            "{ cosine_blend: { from: 0.0000, to: 0.1000, start: 0.00, duration: 1.50 } }",
+            "{ constant: { value: 0.0 } }",
+        ),
+        (
+            "{ cosine_blend: { from: 0.2218, to: 0.2818, start: 0.00, duration: 1.50 } }",
+            "{ constant: { value: 0.2218 } }",
+        ),
+        ("jacobian_damping: 0.01", "jacobian_damping: 0.0"),
+    ] {
+        assert!(text.contains(a), "{a} not in three_link_free.yaml");
+        text = text.replace(a, b);
+    }
+    let scenario = dir.join("scenario.yaml");
+    let _ = std::fs::write(&scenario, text);
+    let out = dir.join("out");
+    let o = mrimp(&[
+        "run",
+        "robots/three_link.urdf",
+        &scenario.to_string_lossy(),
+        "--out",
+        &out.to_string_lossy(),
+        "--no-plots",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{stderr}");
+    assert!(
+        stderr.contains("stopped early")
+            && stderr.contains("controller at t = ")
+            && stderr.contains("the reference rate q̇_r of joint 'elbow_pitch'")
+            && stderr.contains("near-singular")
+            && stderr.contains("likely cause: the reference x_d leaves the workspace"),
+        "{stderr}"
+    );
+    let s = summary(&out);
+    assert_eq!(s["status"]["finished"], false);
+    let t = s["status"]["last_good_time_s"].as_f64().unwrap_or(0.0);
+    assert!((0.3..0.6).contains(&t), "stopped at {t}");
+    // the record up to the stop is kept and finite
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap_or_default();
+    assert!(csv.lines().count() > 100, "{} lines", csv.lines().count());
+    assert!(!csv.contains("NaN"));
     let _ = std::fs::remove_dir_all(&dir);
 }

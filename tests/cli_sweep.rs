@@ -58,6 +58,18 @@ sweep:
         normal: [0.3, 0.05]
 ";
 
+/// Run indices in a directory's `sweep_traces.json`, each with samples of ‖F_e‖.
+fn traces(dir: &Path) -> Vec<u64> {
+    let v: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("sweep_traces.json"))).unwrap_or_default();
+    let runs = v.as_array().cloned().unwrap_or_default();
+    for r in &runs {
+        let force = r["force"].as_array().map_or(0, Vec::len);
+        assert!(force > 100, "{} force samples", force);
+    }
+    runs.iter().filter_map(|r| r["index"].as_u64()).collect()
+}
+
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -110,16 +122,16 @@ fn results_do_not_depend_on_threads_or_shards() {
     let p0 = column(&one, "initial_parameter_estimates[5]");
     assert!(((p0[0] / p0[1]) - scale[0] / scale[1]).abs() < 1e-12);
     assert!(dir.join("t1/sweep_contact_force.png").is_file());
-    // shards 1/3, 2/3, 3/3 merged = the whole sweep
+    assert_eq!(traces(&dir.join("t1")), vec![0, 1, 2, 3]);
+    // shards 1/3, 2/3, 3/3 merged = the whole sweep; the third without figures or traces
     for k in 1..=3 {
         let shard = format!("{k}/3");
-        run(&[
-            "--shard",
-            &shard,
-            "--out",
-            &out(&format!("s{k}")),
-            "--no-plots",
-        ]);
+        let target = out(&format!("s{k}"));
+        let mut args = vec!["--shard", shard.as_str(), "--out", target.as_str()];
+        if k == 3 {
+            args.push("--no-plots");
+        }
+        run(&args);
     }
     let o = mrimp(&[
         "sweep",
@@ -132,6 +144,15 @@ fn results_do_not_depend_on_threads_or_shards() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(read(&dir.join("merged/sweep.csv")), one, "merged shards");
+    // the merged figures are drawn from the traces of shards 1 (runs 0, 3) and 2 (run 1)
+    assert_eq!(traces(&dir.join("merged")), vec![0, 1, 3]);
+    assert!(dir.join("merged/sweep_contact_force.png").is_file());
+    assert!(dir.join("merged/sweep_position.png").is_file());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("1 of 3 directories have no sweep_traces.json"),
+        "{stderr}"
+    );
     // the same shard twice is refused
     let o = mrimp(&[
         "sweep",
@@ -147,14 +168,11 @@ fn results_do_not_depend_on_threads_or_shards() {
 
 #[test]
 fn the_stiffness_sweep_shows_the_stiffer_wall_pushing_back_harder() {
-    // Contact from ≈ 0.5 s: the wall moved to where the tool is after the start of the blend.
+    // The paper's wall (x_e = 1.29 m) run past the impact: contact at ≈ 2.81 s, peaks by 2.9 s.
     let dir = temp_dir("stiffness");
     let s = scenario(
         &dir,
-        &[
-            ("duration: 10.0", "duration: 1.5"),
-            ("point: [1.29, 0.0, 0.0]", "point: [0.1, 0.0, 0.0]"),
-        ],
+        &[("duration: 10.0", "duration: 3.5")],
         "sweep:\n  parameter: environment[0].half_space.stiffness\n  values: [2.0e4, 1.4e5]\n",
     );
     let out = dir.join("out");
@@ -170,14 +188,23 @@ fn the_stiffness_sweep_shows_the_stiffer_wall_pushing_back_harder() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = read(&out.join("sweep.csv"));
+    assert_eq!(column(&csv, "status.finished"), vec![1.0, 1.0]);
+    // Onset is geometry: the same approach reaches the same wall at the same time.
     let onset = column(&csv, "contact_onset_s");
-    assert!(onset.iter().all(|t| t.is_finite() && *t < 1.0), "{onset:?}");
-    // Against a stiffer wall the same approach gives a higher impact force (Fig. 12): for a
-    // mass hitting a spring at speed v the peak is v·√(K_e m), so the ratio is near
-    // √(1.4e5 / 2e4) = 2.65 (the controller's damping and the reference model shift it a bit).
+    assert!(
+        (2.7..2.9).contains(&onset[0]) && (onset[0] - onset[1]).abs() < 1e-3,
+        "{onset:?}"
+    );
+    // Fig. 12: against the stiffer wall the impact peak is higher and comes sooner. (Its size
+    // has no closed form here: the voltage limit and the controller shape the impact; the
+    // analytic steady state is checked in tests/wall.rs.)
     let peak = column(&csv, "peak_contact_force_n");
-    let ratio = peak[1] / peak[0];
-    assert!((2.0..2.9).contains(&ratio), "{peak:?}: ratio {ratio}");
+    let peak_time = column(&csv, "peak_contact_time_s");
+    assert!(peak[1] > peak[0], "peaks {peak:?}");
+    assert!(
+        peak_time[1] - onset[1] < peak_time[0] - onset[0],
+        "onset {onset:?}, peak times {peak_time:?}"
+    );
     // per-run time series were kept
     assert!(out.join("runs/00001/timeseries.csv").is_file());
     assert!(out.join("runs/00000/summary.json").is_file());

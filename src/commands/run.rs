@@ -5,7 +5,7 @@ use std::io::{BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use mrimp::run::{execute, RunResult};
+use mrimp::run::{execute_observed, RunResult};
 use mrimp::scenario::{self, ScenarioFile};
 use mrimp_urdf::DriveRequirement;
 
@@ -60,7 +60,7 @@ fn run_into(
         None => {
             let result = simulate(file, &robot.model, &scenario_label, args.quiet)?;
             write_outputs(&result, file, out, args.no_plots)?;
-            print_summary(&result, args.quiet);
+            print_summary(&result, &robot.model, args.quiet);
             if args.report {
                 let text = std::fs::read_to_string(&args.scenario).unwrap_or_default();
                 write_atomic(&out.join("scenario.yaml"), |w| w.write_all(text.as_bytes()))?;
@@ -83,7 +83,7 @@ fn run_into(
                 std::fs::create_dir_all(&dir).map_err(Error::Output)?;
                 let result = simulate(&variant, &robot.model, &scenario_label, args.quiet)?;
                 write_outputs(&result, &variant, &dir, args.no_plots)?;
-                print_summary(&result, args.quiet);
+                print_summary(&result, &robot.model, args.quiet);
                 if !args.quiet {
                     println!(
                         "  in sub-directory {}",
@@ -132,9 +132,14 @@ fn simulate(
         bar.set_message(format!("{} ({} s simulated)", file.name, file.duration));
         bar
     };
-    let result = execute(file, model, |fraction| {
-        bar.set_position((fraction * 1000.0) as u64)
-    })
+    // Pre-run warnings (a substep too coarse for the stiffest mode) go out before the first tick:
+    // the run may take a while and then blow up, and the user should not wait to learn why.
+    let result = execute_observed(
+        file,
+        model,
+        |w| bar.suspend(|| eprintln!("mrimp: warning: {w}")),
+        |fraction| bar.set_position((fraction * 1000.0) as u64),
+    )
     .map_err(|source| Error::Setup {
         file: label.to_string(),
         source,
@@ -147,12 +152,14 @@ fn check_finished(result: &RunResult) -> Result<(), Error> {
     match &result.summary.status.stopped_because {
         None => Ok(()),
         Some(reason) => {
-            // The pre-run check of the substep against the fast modes usually knows why.
-            let cause = result
-                .summary
-                .warnings
+            // The pre-run check of the substep against the fast modes usually knows why; else a
+            // reference that ran the task Jacobian into a singularity.
+            let warnings = &result.summary.warnings;
+            let cause = warnings
                 .iter()
                 .find(|w| w.contains("stability limit"))
+                .or_else(|| warnings.iter().find(|w| w.contains("singularity")))
+                .filter(|_| !reason.contains("likely cause"))
                 .map(|w| format!("; likely cause: {w}"))
                 .unwrap_or_default();
             Err(Error::Diverged(format!(
@@ -336,21 +343,34 @@ fn fmt_opt(x: Option<f64>, unit: &str) -> String {
     x.map_or("none".to_string(), |v| format!("{v:.4} {unit}"))
 }
 
-fn print_summary(result: &RunResult, quiet: bool) {
+/// Milli-units of a task coordinate for the terminal: mm for positions and prismatic joint
+/// rows, mrad for orientation and revolute joint rows.
+fn milli_unit(axis: &str, model: &mrimp_dynamics::Model) -> &'static str {
+    match axis.strip_prefix("q:") {
+        Some(joint) => match model.joint_index(joint).map(|i| model.joint(i).kind) {
+            Some(mrimp_dynamics::JointKind::Prismatic) => "mm",
+            _ => "mrad",
+        },
+        None if axis.starts_with('r') => "mrad",
+        None => "mm",
+    }
+}
+
+/// `x 0.123 mm, rx 0.456 mrad`: one entry per task coordinate, in milli-units.
+fn per_axis_milli(values: &[f64], axes: &[String], model: &mrimp_dynamics::Model) -> String {
+    values
+        .iter()
+        .zip(axes)
+        .map(|(v, a)| format!("{a} {:.3} {}", v * 1e3, milli_unit(a, model)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn print_summary(result: &RunResult, model: &mrimp_dynamics::Model, quiet: bool) {
     if quiet {
         return;
     }
     let s = &result.summary;
-    let mm: Vec<String> = s
-        .reference_error_max_abs_m
-        .iter()
-        .map(|e| format!("{:.3}", e * 1e3))
-        .collect();
-    let dev: Vec<String> = s
-        .final_xd_minus_xm_m
-        .iter()
-        .map(|e| format!("{:.3}", e * 1e3))
-        .collect();
     let volts: Vec<String> = s
         .max_abs_voltage_v
         .iter()
@@ -385,12 +405,17 @@ fn print_summary(result: &RunResult, quiet: bool) {
     );
     println!("  final contact force    {:.2} N", s.final_contact_force_n);
     println!(
-        "  max |e| (t ≥ 1 s)      [{}] mm ({})",
-        mm.join(", "),
-        s.task_axes.join(", ")
+        "  max |e| (t ≥ 1 s)      {}",
+        per_axis_milli(&s.reference_error_max_abs_m, &s.task_axes, model)
     );
-    println!("  final x_d − x_m        [{}] mm", dev.join(", "));
+    println!(
+        "  final x_d − x_m        {}",
+        per_axis_milli(&s.final_xd_minus_xm_m, &s.task_axes, model)
+    );
     println!("  max |v|                [{}] V", volts.join(", "));
+    if let (Some(w), Some(t)) = (s.min_manipulability, s.min_manipulability_time_s) {
+        println!("  min manipulability     {w:.3e} at {t:.4} s");
+    }
     for w in &s.warnings {
         println!("  warning: {w}");
     }

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 use indicatif::{ProgressBar, ProgressStyle};
+use mrimp::plots::RunTrace;
 use mrimp::run::{execute, RunResult};
 use mrimp::scenario::{self, ScenarioFile};
 use mrimp::sweep::{self, Row, SweepPoint};
@@ -21,6 +22,9 @@ use crate::error::Error;
 /// Overlay figures are drawn when a sweep (or shard) has at most this many runs: more lines
 /// are unreadable, and their records would have to stay in memory.
 pub const MAX_OVERLAY_RUNS: usize = 16;
+
+/// Decimated ‖F_e‖ and position of every run (`mrimp::plots::RunTrace`), for merged figures.
+pub const TRACES_FILE: &str = "sweep_traces.json";
 
 /// Set by Ctrl-C: no new run starts; runs in progress finish and are kept.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -135,6 +139,9 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
     };
     std::fs::create_dir_all(&out).map_err(Error::Output)?;
     let keep_records = !args.no_plots && scenarios.len() <= MAX_OVERLAY_RUNS;
+    // A decimated trace of each run, for the bands beyond the overlay limit and for the figures
+    // of a merge of shards (`sweep_traces.json`).
+    let keep_traces = !args.no_plots;
     let threads = args.threads.map_or(0, usize::from);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -148,6 +155,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         scenarios.len()
     ));
     let kept: Mutex<Vec<(usize, String, RunResult)>> = Mutex::new(Vec::new());
+    let traces: Mutex<Vec<RunTrace>> = Mutex::new(Vec::new());
     let label = scenario_path.display().to_string();
     let results: Vec<Option<Result<Row, Error>>> = pool.install(|| {
         scenarios
@@ -159,6 +167,13 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
                 let outcome = one_run(point, file, &robot.model, &out, args.timeseries, &label);
                 bar.inc(1);
                 Some(outcome.map(|(row, result)| {
+                    if keep_traces {
+                        if let (Some(trace), Ok(mut k)) =
+                            (RunTrace::from_result(point.index, &result), traces.lock())
+                        {
+                            k.push(trace);
+                        }
+                    }
                     if keep_records {
                         if let Ok(mut k) = kept.lock() {
                             k.push((point.index, point.label(), result));
@@ -229,6 +244,17 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         mrimp::plots::write_sweep_figures(&refs, &out)
             .map_err(|e| Error::Internal(e.to_string()))?;
     }
+    let mut traces = traces.into_inner().unwrap_or_default();
+    traces.sort_by_key(|t| t.index);
+    if keep_traces {
+        write_atomic(&out.join(TRACES_FILE), |w| {
+            serde_json::to_writer(&mut *w, &traces).map_err(std::io::Error::other)
+        })?;
+        if !keep_records && !traces.is_empty() {
+            mrimp::plots::write_sweep_envelopes(&traces, &out)
+                .map_err(|e| Error::Internal(e.to_string()))?;
+        }
+    }
     if !args.quiet {
         println!(
             "{}: {} of {} runs done ({finished} finished), table in {}",
@@ -237,9 +263,10 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
             scenarios.len(),
             out.join("sweep.csv").display()
         );
-        if !args.no_plots && !keep_records {
+        if keep_traces && !keep_records {
             println!(
-                "  no overlay figures: more than {MAX_OVERLAY_RUNS} runs (plot sweep.csv instead)"
+                "  more than {MAX_OVERLAY_RUNS} runs: the figures show the median, 5–95 % and \
+                 min–max bands instead of one line per run"
             );
         }
     }
@@ -420,6 +447,34 @@ fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Error> {
         serde_json::to_writer_pretty(&mut *w, &merged).map_err(std::io::Error::other)?;
         w.write_all(b"\n")
     })?;
+    // Figures: the bands over the traces of every shard that kept them.
+    let mut traces: Vec<RunTrace> = Vec::new();
+    let mut without_traces = 0usize;
+    for dir in dirs {
+        let path = dir.join(TRACES_FILE);
+        if !path.exists() {
+            without_traces += 1;
+            continue;
+        }
+        let shard: Vec<RunTrace> = serde_json::from_str(&read_text(&path)?)
+            .map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
+        traces.extend(shard);
+    }
+    if !traces.is_empty() {
+        traces.sort_by_key(|t| t.index);
+        write_atomic(&out.join(TRACES_FILE), |w| {
+            serde_json::to_writer(&mut *w, &traces).map_err(std::io::Error::other)
+        })?;
+        mrimp::plots::write_sweep_envelopes(&traces, out)
+            .map_err(|e| Error::Internal(e.to_string()))?;
+    }
+    if without_traces > 0 {
+        eprintln!(
+            "mrimp: warning: {without_traces} of {} directories have no {TRACES_FILE} (run with \
+             --no-plots?): their runs are not in the merged figures",
+            dirs.len()
+        );
+    }
     let missing = meta.total_runs - lines.len().min(meta.total_runs);
     println!(
         "merged {} runs of {} from {} directories into {}",

@@ -2,19 +2,23 @@
 //!
 //! [`write_run_figures`] draws one run (trajectory, contact force, voltages, reference errors,
 //! reference model, fuzzy parameters, η̂, P̂, currents); [`write_sweep_figures`] overlays the
-//! contact force and the position along the wall normal of several runs (Figs. 12–13).
+//! contact force and the position along the wall normal of several runs (Figs. 12–13);
+//! [`write_sweep_envelopes`] draws percentile bands instead when there are too many runs.
 //!
 //! A figure whose columns are not in the record (e.g. a controller without fuzzy signals) is
 //! skipped. Text uses DejaVu Sans embedded in the binary (`assets/fonts/`), so the figures
 //! render on a machine without fonts or font libraries.
 
 mod canvas;
+mod envelope;
 mod text;
 mod trajectory;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+
+pub use envelope::{write_sweep_envelopes, RunTrace, TRACE_SAMPLES};
 
 use ab_glyph::FontRef;
 use canvas::{palette, Figure, Line, Marker, Panel, Shape, Stroke, GREY, LIMIT_RED};

@@ -201,6 +201,10 @@ pub struct ImpedanceController {
     /// 1/row_scale: Λ of the consistent variant.
     lambda: DVector<f64>,
     voltage_limit: DVector<f64>,
+    /// |q̇_r,i| beyond which the reference is a runaway ([`REFERENCE_RATE_FACTOR`]).
+    qd_r_bound: Vec<f64>,
+    /// Manipulability at the first tick, w(0): the scale for "near-singular".
+    initial_manipulability: f64,
     // scratch, sized at construction
     x: DVector<f64>,
     xdot: DVector<f64>,
@@ -400,6 +404,17 @@ impl ImpedanceController {
             .iter()
             .map(|d| d.voltage_limit)
             .collect::<Vec<_>>();
+        let qd_r_bound = model
+            .drives()
+            .iter()
+            .map(|d| {
+                if d.back_emf_constant > 0.0 {
+                    REFERENCE_RATE_FACTOR * d.voltage_limit * d.gear_ratio / d.back_emf_constant
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect::<Vec<_>>();
         let reference = cfg
             .trajectory
             .iter()
@@ -444,6 +459,8 @@ impl ImpedanceController {
             ticks: 0,
             lambda: DVector::from_vec(lambda),
             voltage_limit: DVector::from_vec(voltage_limit),
+            qd_r_bound,
+            initial_manipulability: f64::NAN,
             x: DVector::zeros(m),
             xdot: DVector::zeros(m),
             jac: DMatrix::zeros(m, n),
@@ -648,6 +665,9 @@ impl ImpedanceController {
             }
         };
         self.last_manipulability = w;
+        if self.initial_manipulability.is_nan() {
+            self.initial_manipulability = w;
+        }
         self.last_damping = lambda;
         if !damped_right_inverse_apply(
             &self.jac,
@@ -669,6 +689,15 @@ impl ImpedanceController {
             }
             if !self.add_null_space_projection(lambda, false) {
                 return Err(singular(t));
+            }
+        }
+        // Near a singularity only: elsewhere a large q̇_r is the law's own transient (the paper
+        // variant's hard impacts), which the plant's runaway bounds judge.
+        if w < NEAR_SINGULAR_FRACTION * self.initial_manipulability {
+            if let Some(i) =
+                (0..n).find(|&i| self.qd_r[i].is_nan() || self.qd_r[i].abs() > self.qd_r_bound[i])
+            {
+                return Err(self.runaway_reference(t, i));
             }
         }
         self.jac_dot.mul_to(&self.qd_r, &mut self.task_tmp);
@@ -777,6 +806,44 @@ impl ImpedanceController {
             self.xr_ddot[r] = feed[k] - k1 * e_dot[k];
         }
         Ok(())
+    }
+}
+
+/// Near a singularity ([`NEAR_SINGULAR_FRACTION`]), a joint reference rate q̇_r (eq. 49) beyond
+/// this multiple of the drive's no-load speed `u_max r / K_b` stops the run: no drive can
+/// follow it, and it comes from a task Jacobian inverted with too little damping where it loses
+/// rank — a reference that leaves the workspace or crosses a singular configuration. A damped
+/// inverse scheduled on the manipulability keeps q̇_r within a few tens of no-load speeds even
+/// at w ≈ 0 (`tests/arms.rs`).
+pub const REFERENCE_RATE_FACTOR: f64 = 1000.0;
+
+/// "Near-singular": manipulability below this fraction of its value at the first tick (the
+/// summary's singularity warning uses the same 5 %).
+pub const NEAR_SINGULAR_FRACTION: f64 = 0.05;
+
+impl ImpedanceController {
+    fn runaway_reference(&self, t: f64, i: usize) -> ControlError {
+        let unit = match self.model.joint(i).kind {
+            mrimp_dynamics::JointKind::Prismatic => "m/s",
+            mrimp_dynamics::JointKind::Revolute => "rad/s",
+        };
+        ControlError {
+            time: t,
+            message: format!(
+                "the reference rate q̇_r of joint '{}' = {:.3e} {unit} is beyond \
+                 {REFERENCE_RATE_FACTOR}× its drive's no-load speed ({:.3} {unit}): the task \
+                 Jacobian is near-singular \
+                 (manipulability √det(J Jᵀ) = {:.3e}) and its inverse damped by λ = {:.3e}; \
+                 likely cause: the reference x_d leaves the workspace or crosses a singular \
+                 configuration; set controller.jacobian_damping > 0 with a \
+                 manipulability_threshold, or move the reference",
+                self.model.joint(i).name,
+                self.qd_r[i],
+                self.qd_r_bound[i] / REFERENCE_RATE_FACTOR,
+                self.last_manipulability,
+                self.last_damping
+            ),
+        }
     }
 }
 
