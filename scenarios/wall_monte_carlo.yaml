@@ -1,5 +1,5 @@
 # Robustness of the paper's Simulation 1 (scenarios/wall.yaml) over random cases: four wall
-# stiffnesses × 20 replicates, each with its own error on P̂(0), disturbance amplitude and onset,
+# stiffnesses × 20 replicates, each with its own error on every entry of P̂(0), disturbance amplitude and onset,
 # and sensor noise (docs/sweeps.md). Run with `mrimp sweep`; 80 runs of 10 s.
 name: wall_monte_carlo
 description: "Monte Carlo over P̂(0) error, disturbance and sensor noise on the paper's wall task"
@@ -45,6 +45,7 @@ controller:
   gamma_f: 0.8
   sigma_f: 0.55
   initial_parameter_scale: 1.1
+  initial_parameter_scales: [1.1, 1.1, 1.1, 1.1, 1.1, 1.1]   # one per adapted parameter (drawn below)
 sweep:
   grid:
     - parameter: environment[0].half_space.stiffness
@@ -53,7 +54,7 @@ sweep:
     runs: 20
     seed: 2026
     draws:
-      - parameter: controller.initial_parameter_scale    # P̂(0) between 0.8 P and 1.4 P
+      - parameter: controller.initial_parameter_scales   # each P̂_k(0) between 0.8 P_k and 1.4 P_k
         uniform: [0.8, 1.4]
       - parameter: disturbance[0].step.amplitude          # ±50 % of 4 V
         uniform: [0.5, 1.5]

@@ -398,6 +398,10 @@ pub struct ControllerFile {
     pub sigma_f: f64,
     /// P̂(0) = scale · P.
     pub initial_parameter_scale: f64,
+    /// Per adapted parameter: P̂_k(0) = s_k · P_k, replacing the common scale (one entry per
+    /// adapted parameter; the target of Monte Carlo draws on P̂(0)).
+    #[serde(default)]
+    pub initial_parameter_scales: Option<Vec<f64>>,
     #[serde(default)]
     pub parameters: ParametersFile,
     #[serde(default)]
@@ -619,6 +623,17 @@ pub fn with_values(
 pub fn value_at(base: &ScenarioFile, parameter: &str) -> Option<f64> {
     let mut tree = serde_json::to_value(base).ok()?;
     lookup_mut(&mut tree, parameter)?.as_f64()
+}
+
+/// The length of the list of numbers that `parameter` names (`None` for a single number, a
+/// missing field or a list of anything else).
+pub fn list_len_at(base: &ScenarioFile, parameter: &str) -> Option<usize> {
+    let mut tree = serde_json::to_value(base).ok()?;
+    let items = lookup_mut(&mut tree, parameter)?.as_array()?;
+    items
+        .iter()
+        .all(serde_json::Value::is_number)
+        .then_some(items.len())
 }
 
 /// Follows `a.b[2].c` into a JSON tree.
@@ -1012,6 +1027,9 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
         "controller.initial_parameter_scale",
         c.initial_parameter_scale,
     )?;
+    for (k, s) in c.initial_parameter_scales.iter().flatten().enumerate() {
+        positive(&format!("controller.initial_parameter_scales[{k}]"), *s)?;
+    }
     check(
         (4..=MAX_SAMPLES).contains(&c.parameters.samples),
         "controller.parameters.samples",

@@ -365,6 +365,19 @@ fn controller_config(
             ),
         ));
     }
+    if let Some(scales) = &c.initial_parameter_scales {
+        if scales.len() != parameters.rank() {
+            return Err(err(
+                "controller.initial_parameter_scales",
+                format!(
+                    "has {} entries, but {} parameters are adapted: {}",
+                    scales.len(),
+                    parameters.rank(),
+                    parameters.names.join("; ")
+                ),
+            ));
+        }
+    }
     let impedance = (0..axes.len())
         .map(|k| ImpedanceGains {
             mass: c.impedance.mass[k],
@@ -391,6 +404,7 @@ fn controller_config(
         gamma_f: c.gamma_f,
         sigma_f: c.sigma_f,
         initial_parameter_scale: c.initial_parameter_scale,
+        initial_parameter_scales: c.initial_parameter_scales.clone().unwrap_or_default(),
         parameters,
         jacobian_damping: c.jacobian_damping,
         saturate: c.saturate,
@@ -485,6 +499,14 @@ pub fn control_law(
             impedance(cfg)?
         }
         ControllerKind::SlotineLi => {
+            if c.initial_parameter_scales.is_some() {
+                return Err(err(
+                    "controller.initial_parameter_scales",
+                    "scales the voltage-level parameters that the paper's law adapts; \
+                     slotine_li adapts the inertial parameters (10 per body): use \
+                     initial_parameter_scale",
+                ));
+            }
             let b = &c.baseline;
             let kd = axis_gains(
                 &b.kd,

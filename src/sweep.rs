@@ -74,23 +74,30 @@ pub fn plan(
         if let Some(random) = &sweep.random {
             let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(random.seed, r));
             for (k, d) in random.draws.iter().enumerate() {
-                let x = match (d.uniform, d.normal) {
-                    (Some([lo, hi]), _) => lo + (hi - lo) * rng.random::<f64>(),
-                    (None, Some([mean, std])) => mean + std * standard_normal(&mut rng),
-                    (None, None) => 0.0,
+                // A path naming a list of numbers draws each entry independently, in order.
+                let targets: Vec<String> = match scenario::list_len_at(base, &d.parameter) {
+                    Some(len) => (0..len).map(|i| format!("{}[{i}]", d.parameter)).collect(),
+                    None => vec![d.parameter.clone()],
                 };
-                let value = if d.relative {
-                    let v0 =
-                        scenario::value_at(base, &d.parameter).ok_or_else(|| ScenarioError {
-                            file: path.to_path_buf(),
-                            field: format!("sweep.random.draws[{k}].parameter"),
-                            message: format!("'{}' is not a number of this scenario", d.parameter),
-                        })?;
-                    v0 * x
-                } else {
-                    x
-                };
-                set.push((d.parameter.clone(), value));
+                for target in targets {
+                    let x = match (d.uniform, d.normal) {
+                        (Some([lo, hi]), _) => lo + (hi - lo) * rng.random::<f64>(),
+                        (None, Some([mean, std])) => mean + std * standard_normal(&mut rng),
+                        (None, None) => 0.0,
+                    };
+                    let value = if d.relative {
+                        let v0 =
+                            scenario::value_at(base, &target).ok_or_else(|| ScenarioError {
+                                file: path.to_path_buf(),
+                                field: format!("sweep.random.draws[{k}].parameter"),
+                                message: format!("'{target}' is not a number of this scenario"),
+                            })?;
+                        v0 * x
+                    } else {
+                        x
+                    };
+                    set.push((target, value));
+                }
             }
         }
         draws.push(set);
@@ -373,6 +380,44 @@ mod tests {
         assert_eq!(f.disturbance.len(), 2);
         assert!(f.sweep.is_none());
         assert_eq!(f.controller.initial_parameter_scale, points[7].values[2].1);
+    }
+
+    #[test]
+    fn a_draw_on_a_list_draws_each_entry_independently() {
+        let mut base = wall();
+        base.controller.initial_parameter_scales = Some(vec![1.0; 6]);
+        let block = SweepFile {
+            random: Some(RandomFile {
+                runs: 3,
+                seed: 5,
+                draws: vec![DrawFile {
+                    parameter: "controller.initial_parameter_scales".into(),
+                    uniform: Some([0.8, 1.4]),
+                    normal: None,
+                    relative: true,
+                }],
+            }),
+            ..SweepFile::default()
+        };
+        let points = plan(&base, &block, Path::new("w.yaml")).unwrap();
+        assert_eq!(points.len(), 3);
+        for p in &points {
+            assert_eq!(p.values.len(), 6);
+            for (k, (path, v)) in p.values.iter().enumerate() {
+                assert_eq!(path, &format!("controller.initial_parameter_scales[{k}]"));
+                assert!((0.8..=1.4).contains(v), "{v}");
+            }
+            let f = scenario_for(&base, &block, p, Path::new("w.yaml")).unwrap();
+            let scales = f.controller.initial_parameter_scales.unwrap_or_default();
+            let drawn: Vec<f64> = p.values.iter().map(|(_, v)| *v).collect();
+            assert_eq!(scales, drawn);
+        }
+        // independent entries: no two equal within a run, and runs differ
+        let v0: Vec<f64> = points[0].values.iter().map(|(_, v)| *v).collect();
+        assert!(v0.windows(2).all(|w| w[0] != w[1]), "{v0:?}");
+        assert_ne!(points[0].values, points[1].values);
+        // without the list in the scenario the path names no number
+        assert!(plan(&wall(), &block, Path::new("w.yaml")).is_err());
     }
 
     #[test]

@@ -250,3 +250,79 @@ fn a_bad_path_is_an_input_error_naming_it() {
     assert_eq!(o.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&o.stderr).contains("sweep"));
 }
+
+#[test]
+fn monte_carlo_draws_every_entry_of_p_hat_0_on_its_own() {
+    // Appendix A's P of the wall scenario, in the generator's order (docs/reproduction.md).
+    const P: [f64; 6] = [0.061538, 0.430769, 1.815385, 0.369231, 1.661538, 13.307692];
+    let dir = temp_dir("p0");
+    let s = scenario(
+        &dir,
+        &[
+            ("duration: 10.0", "duration: 0.05"),
+            (
+                "initial_parameter_scale: 1.1",
+                "initial_parameter_scale: 1.1\n  initial_parameter_scales: [1, 1, 1, 1, 1, 1]",
+            ),
+        ],
+        "sweep:\n  random:\n    runs: 3\n    seed: 4\n    draws:\n      - parameter: controller.initial_parameter_scales\n        uniform: [0.7, 1.5]\n",
+    );
+    let out = dir.join("out");
+    let o = mrimp(&[
+        "sweep",
+        "robots/two_link.urdf",
+        &s.to_string_lossy(),
+        "--out",
+        &out.to_string_lossy(),
+        "--quiet",
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = read(&out.join("sweep.csv"));
+    for (k, p) in P.iter().enumerate() {
+        let drawn = column(&csv, &format!("controller.initial_parameter_scales[{k}]"));
+        let p0 = column(&csv, &format!("initial_parameter_estimates[{k}]"));
+        assert_eq!(drawn.len(), 3);
+        for r in 0..3 {
+            assert!((0.7..=1.5).contains(&drawn[r]), "{drawn:?}");
+            // P̂_k(0) = s_k·P_k: against the paper's P (given to 6 decimals) …
+            assert!(
+                (p0[r] / (drawn[r] * p) - 1.0).abs() < 1e-5,
+                "P̂_{k}(0) = {} for s = {} and P = {p}",
+                p0[r],
+                drawn[r]
+            );
+            // … and exactly between runs
+            let ratio = (p0[r] / p0[0]) / (drawn[r] / drawn[0]);
+            assert!((ratio - 1.0).abs() < 1e-12, "{ratio}");
+        }
+    }
+    // the entries are independent draws
+    let row0: Vec<f64> = (0..6)
+        .map(|k| column(&csv, &format!("controller.initial_parameter_scales[{k}]"))[0])
+        .collect();
+    assert!(row0.windows(2).all(|w| w[0] != w[1]), "{row0:?}");
+    // a list of the wrong length names the field and the adapted parameters
+    let bad = scenario(
+        &dir,
+        &[(
+            "initial_parameter_scale: 1.1",
+            "initial_parameter_scale: 1.1\n  initial_parameter_scales: [1, 1]",
+        )],
+        "",
+    );
+    let o = mrimp(&[
+        "run",
+        "robots/two_link.urdf",
+        &bad.to_string_lossy(),
+        "--out",
+        &dir.join("bad").to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("controller.initial_parameter_scales")
+            && err.contains("has 2 entries, but 6 parameters are adapted"),
+        "{err}"
+    );
+}

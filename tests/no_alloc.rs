@@ -161,6 +161,7 @@ fn ten_thousand_closed_loop_ticks_on_the_panda_allocate_nothing() {
         gamma_f: 0.8,
         sigma_f: 0.55,
         initial_parameter_scale: 1.0,
+        initial_parameter_scales: Vec::new(),
         parameters,
         jacobian_damping: 0.05,
         saturate: true,

@@ -593,10 +593,12 @@ fn parameters(run: &Run<'_>, scenario: &ScenarioFile) -> Option<Figure> {
     if names.is_empty() {
         return None;
     }
-    let scale = scenario.controller.initial_parameter_scale;
+    let common = scenario.controller.initial_parameter_scale;
+    let scales = scenario.controller.initial_parameter_scales.as_deref();
     let (t0, t1) = (run.t.first().copied().unwrap_or(0.0), run.t_end());
     let mut panels = Vec::new();
     for (k, col) in names.iter().enumerate() {
+        let scale = scales.and_then(|s| s.get(k)).copied().unwrap_or(common);
         let y = run.col(col)?;
         let unit = run
             .record()

@@ -127,6 +127,9 @@ pub struct ImpedanceConfig {
     pub sigma_f: f64,
     /// P̂(0) = scale·P(nominal), the paper's 1.1.
     pub initial_parameter_scale: f64,
+    /// Per adapted parameter, P̂_k(0) = s_k·P_k instead of the common scale (Monte Carlo
+    /// errors on P̂(0)); empty = every s_k is `initial_parameter_scale`.
+    pub initial_parameter_scales: Vec<f64>,
     /// Regrouped parameters to adapt (from the nominal model), e.g.
     /// `BaseParameters::voltage_regrouped(..).retain_nonzero(..)`.
     pub parameters: BaseParameters,
@@ -375,7 +378,8 @@ impl ImpedanceController {
             )));
         }
         let p_nominal = cfg.parameters.base_values(&voltage_parameters(&model));
-        let p_initial = &p_nominal * cfg.initial_parameter_scale;
+        let scales = initial_scales(&cfg, p_nominal.len())?;
+        let p_initial = p_nominal.component_mul(&scales);
         let (p_lower, p_upper) = match cfg.projection {
             Some(Projection { lower, upper }) => {
                 if !(lower.is_finite() && upper.is_finite() && 0.0 <= lower && lower < upper) {
@@ -573,7 +577,10 @@ impl ImpedanceController {
 
     /// P of the nominal model for the adapted parameters (P̂(0) / scale).
     pub fn nominal_parameters(&self) -> DVector<f64> {
-        &self.p_initial / self.cfg.initial_parameter_scale
+        match initial_scales(&self.cfg, self.p_initial.len()) {
+            Ok(scales) => self.p_initial.component_div(&scales),
+            Err(_) => &self.p_initial / self.cfg.initial_parameter_scale,
+        }
     }
 
     /// η̂ now.
@@ -845,6 +852,30 @@ impl ImpedanceController {
             ),
         }
     }
+}
+
+/// s_k of P̂_k(0) = s_k·P_k: the per-parameter scales, or the common one; each positive.
+fn initial_scales(cfg: &ImpedanceConfig, p: usize) -> Result<DVector<f64>, ConfigError> {
+    if cfg.initial_parameter_scales.is_empty() {
+        return Ok(DVector::from_element(p, cfg.initial_parameter_scale));
+    }
+    if cfg.initial_parameter_scales.len() != p {
+        return Err(ConfigError(format!(
+            "initial_parameter_scales has {} entries, but {p} parameters are adapted",
+            cfg.initial_parameter_scales.len()
+        )));
+    }
+    if let Some((k, s)) = cfg
+        .initial_parameter_scales
+        .iter()
+        .enumerate()
+        .find(|(_, s)| !(s.is_finite() && **s > 0.0))
+    {
+        return Err(ConfigError(format!(
+            "initial_parameter_scales[{k}] = {s} must be finite and > 0"
+        )));
+    }
+    Ok(DVector::from_column_slice(&cfg.initial_parameter_scales))
 }
 
 fn singular(t: f64) -> ControlError {
