@@ -97,7 +97,8 @@ pub struct SweepArgs {
     #[arg(long, value_name = "K/N", conflicts_with = "merge")]
     pub shard: Option<String>,
 
-    /// Join the outputs of shards (directories with sweep.csv and sweep.json) into --out.
+    /// Join the outputs of shards (directories with sweep.csv and sweep.json) into --out, with
+    /// the band figures drawn from their sweep_traces.json.
     #[arg(long, value_name = "DIRS", num_args = 1.., conflicts_with_all = ["urdf", "scenario"])]
     pub merge: Vec<PathBuf>,
 
@@ -105,7 +106,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub timeseries: bool,
 
-    /// Do not draw the overlay figures.
+    /// Do not draw the figures (nor write sweep_traces.json).
     #[arg(long)]
     pub no_plots: bool,
 
