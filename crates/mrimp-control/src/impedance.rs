@@ -411,13 +411,7 @@ impl ImpedanceController {
         let qd_r_bound = model
             .drives()
             .iter()
-            .map(|d| {
-                if d.back_emf_constant > 0.0 {
-                    REFERENCE_RATE_FACTOR * d.voltage_limit * d.gear_ratio / d.back_emf_constant
-                } else {
-                    f64::INFINITY
-                }
-            })
+            .map(|d| REFERENCE_RATE_FACTOR * d.no_load_speed())
             .collect::<Vec<_>>();
         let reference = cfg
             .trajectory

@@ -87,6 +87,16 @@ impl Drive {
         self.torque_constant * self.voltage_limit / (self.resistance * self.gear_ratio)
     }
 
+    /// Link-side no-load speed at the voltage limit, u_max r / K_b (rad/s or m/s); +inf without
+    /// back-EMF.
+    pub fn no_load_speed(&self) -> f64 {
+        if self.back_emf_constant > 0.0 {
+            self.voltage_limit * self.gear_ratio / self.back_emf_constant
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// Voltage per unit of link-side torque in steady state, `R K_m⁻¹ r` (V/(N·m)): the factor
     /// that turns torques into voltages in eqs. (27)–(30).
     #[inline]

@@ -76,13 +76,7 @@ impl RunawayBounds {
                 .collect(),
             velocity: drives
                 .iter()
-                .map(|d| {
-                    if d.back_emf_constant > 0.0 {
-                        velocity_factor * d.voltage_limit * d.gear_ratio / d.back_emf_constant
-                    } else {
-                        f64::INFINITY
-                    }
-                })
+                .map(|d| velocity_factor * d.no_load_speed())
                 .collect(),
         }
     }
