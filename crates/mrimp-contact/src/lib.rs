@@ -38,6 +38,14 @@
 //! with its axis along its **local z** axis. Tool ([`ToolShape`]): a point
 //! (default) or a small ball, with an offset pose on the tool frame.
 //!
+//! # Link shapes
+//!
+//! Contact on any link, not only the tool: [`LinkShape`] (box, cylinder, ball,
+//! capsule; the primitives of a URDF's `<collision>`) on a body, queried with
+//! [`link_contact`] against one environment shape. Same conventions (normal
+//! out of the environment, depth `> 0`, force of eq. (21) that never pulls);
+//! the supported pairs are listed in the [`link`] module.
+//!
 //! # The paper's wall
 //!
 //! Simulation 1 puts a wall at `x_e = 1.29 m` with `K_e = 1e5 N/m`; the
@@ -79,12 +87,14 @@ mod convert;
 pub mod environment;
 pub mod error;
 pub mod law;
+pub mod link;
 pub mod query;
 pub mod shapes;
 
 pub use environment::{ContactSummary, Environment, ShapeContact, ShapeId};
 pub use error::ContactError;
 pub use law::{ContactForce, ContactLaw, Wrench};
+pub use link::{link_contact, LinkContact, LinkGeometry, LinkShape};
 pub use query::{contact, Contact};
 pub use shapes::{EnvGeometry, EnvShape, ToolGeometry, ToolShape};
 

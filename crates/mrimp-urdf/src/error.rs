@@ -194,6 +194,14 @@ pub enum ErrorKind {
         /// Ascending.
         principal_moments: [f64; 3],
     },
+    /// A `<collision>` primitive with a zero or negative size.
+    #[error("link '{link}' {field}: {} must be > 0 (a collision primitive needs a positive size)", num(*.value))]
+    NonPositiveSize {
+        link: String,
+        /// e.g. `<collision><geometry><box size>`.
+        field: String,
+        value: f64,
+    },
     /// A moving joint with a zero axis.
     #[error("joint '{joint}' <axis xyz>: the axis is zero")]
     ZeroAxis { joint: String },

@@ -54,12 +54,19 @@
 //!   only) are the fixed base: they become frames with `body: None` and **their mass and inertia
 //!   are ignored**, as a fixed base's are in the dynamics.
 //! * **Warnings** (returned in [`Robot::warnings`], never printed): `<mimic>` joints (loaded as
-//!   independent joints), missing or zero-range `<limit>`s.
+//!   independent joints), missing or zero-range `<limit>`s, skipped collision meshes.
+//! * **Collision primitives** ([`Robot::collisions`], [`parse_urdf_with_collisions`]): each
+//!   link's `<collision>` box, cylinder, sphere or capsule with its `<origin>`, re-expressed in
+//!   the frame of the body the link belongs to (links merged through fixed joints keep theirs).
+//!   A `<mesh>` is skipped with a warning naming the link (meshes are unsupported for contact)
+//!   and its file is never opened. A size that is zero, negative or not finite is an error
+//!   naming the link and the field, e.g.
+//!   `robots/x.urdf: link 'forearm' <collision><geometry><cylinder radius>: -0.05 must be > 0`.
 //!
 //! # Limitations / ignored URDF fields
 //!
-//! Ignored (parsed by urdf-rs or skipped, never used): `<visual>` and `<collision>` (for now;
-//! mesh files are never opened), `<material>`, `<transmission>`, `<gazebo>`,
+//! Ignored (parsed by urdf-rs or skipped, never used): `<visual>` (mesh files are never
+//! opened), `<collision>` meshes (warned about), `<material>`, `<transmission>`, `<gazebo>`,
 //! `<safety_controller>`, `<calibration>`, the `<limit>` acceleration/deceleration/jerk of URDF
 //! 1.2, and the semantics of `<mimic>` (the joint stays independent and a warning names it).
 //! Numbers inside ignored elements are not checked. Gravity is not a URDF field: the model has
@@ -83,6 +90,7 @@
 //! no mass and no inertia about its axis (a massless link is fine where a fixed joint merges it
 //! into a body that has mass). The sidecar's errors are listed at [`parse_motors_str`].
 
+mod collision;
 mod error;
 mod inertia;
 mod motors;
@@ -95,10 +103,14 @@ use std::path::{Path, PathBuf};
 
 use mrimp_dynamics::Model;
 
+pub use collision::{CollisionGeometry, CollisionShape};
 pub use error::{ErrorKind, LoadError, TextPos, ValueOrigin};
 pub use inertia::INERTIA_TOLERANCE;
 pub use motors::{parse_motors_str, sidecar_path_for, DRIVE_RANGE};
-pub use urdf::{parse_urdf_str, MAX_ANGLE, MAX_COEFFICIENT, MAX_LENGTH, MAX_MASS, MAX_MOMENT};
+pub use urdf::{
+    parse_urdf_str, parse_urdf_with_collisions, ParsedUrdf, MAX_ANGLE, MAX_COEFFICIENT, MAX_LENGTH,
+    MAX_MASS, MAX_MOMENT,
+};
 pub use xmlcheck::MAX_DEPTH;
 
 /// The largest URDF or motor sidecar the loader reads (bytes). A URDF references its meshes
@@ -115,6 +127,8 @@ pub struct Robot {
     pub motors_path: Option<PathBuf>,
     /// Things the loader accepted but that deserve a look (e.g. `<mimic>` joints).
     pub warnings: Vec<String>,
+    /// The links' `<collision>` primitives in their bodies' frames (meshes skipped).
+    pub collisions: Vec<CollisionShape>,
 }
 
 /// Whether [`load_robot`] needs a motor sidecar.
@@ -156,12 +170,13 @@ fn read(path: &Path, what: &'static str) -> Result<String, LoadError> {
 /// Loads a URDF file into a model without drives.
 pub fn load_urdf(path: &Path) -> Result<Robot, LoadError> {
     let text = read(path, "URDF file")?;
-    let (model, warnings) = parse_urdf_str(&text, &path.display().to_string())?;
+    let parsed = parse_urdf_with_collisions(&text, &path.display().to_string())?;
     Ok(Robot {
-        model,
+        model: parsed.model,
         urdf_path: path.to_path_buf(),
         motors_path: None,
-        warnings,
+        warnings: parsed.warnings,
+        collisions: parsed.collisions,
     })
 }
 

@@ -6,6 +6,7 @@ use mrimp_dynamics::{
 use nalgebra::Vector3;
 use urdf_rs::JointType;
 
+use crate::collision::{link_collisions, CollisionShape};
 use crate::error::{ErrorKind, LoadError};
 use crate::inertia::{check_finite, in_range, link_inertia};
 use crate::tree::Tree;
@@ -27,6 +28,23 @@ pub const MAX_COEFFICIENT: f64 = 1e9;
 /// crate documentation), fixed joints are merged into their parent body, and every link becomes
 /// a frame named after it.
 pub fn parse_urdf_str(xml: &str, source: &str) -> Result<(Model, Vec<String>), LoadError> {
+    parse_urdf_with_collisions(xml, source).map(|p| (p.model, p.warnings))
+}
+
+/// What [`parse_urdf_with_collisions`] returns.
+#[derive(Clone, Debug)]
+pub struct ParsedUrdf {
+    pub model: Model,
+    pub warnings: Vec<String>,
+    /// The `<collision>` primitives of every link, in tree order (root first), each in its
+    /// body's frame (see [`CollisionShape`]).
+    pub collisions: Vec<CollisionShape>,
+}
+
+/// [`parse_urdf_str`] that also returns the links' `<collision>` primitives. Meshes are skipped
+/// with a warning (never opened); a zero, negative or non-finite size is an error naming the
+/// link and the field.
+pub fn parse_urdf_with_collisions(xml: &str, source: &str) -> Result<ParsedUrdf, LoadError> {
     let err = |kind| LoadError::new(source, kind);
     crate::xmlcheck::check(xml).map_err(err)?;
     let robot = urdf_rs::read_from_string(xml).map_err(|e| {
@@ -45,7 +63,7 @@ pub fn parse_urdf_str(xml: &str, source: &str) -> Result<(Model, Vec<String>), L
     build(&robot).map_err(err)
 }
 
-fn build(robot: &urdf_rs::Robot) -> Result<(Model, Vec<String>), ErrorKind> {
+fn build(robot: &urdf_rs::Robot) -> Result<ParsedUrdf, ErrorKind> {
     for link in &robot.links {
         check_finite(link)?;
     }
@@ -126,6 +144,13 @@ fn build(robot: &urdf_rs::Robot) -> Result<(Model, Vec<String>), ErrorKind> {
         }
     }
 
+    // Collision primitives in tree order: the root, then each joint's child.
+    let mut collisions = Vec::new();
+    let links = std::iter::once(tree.root).chain(tree.order.iter().map(|&j| tree.ends[j].1));
+    for l in links {
+        link_collisions(&robot.links[l], place[l], &mut collisions, &mut warnings)?;
+    }
+
     let mut builder = ModelBuilder::new(robot.name.clone(), robot.links[tree.root].name.clone());
     let body_names: Vec<(String, String)> = bodies
         .iter()
@@ -148,7 +173,11 @@ fn build(robot: &urdf_rs::Robot) -> Result<(Model, Vec<String>), ErrorKind> {
         }
         other => ErrorKind::Model(other),
     })?;
-    Ok((model, warnings))
+    Ok(ParsedUrdf {
+        model,
+        warnings,
+        collisions,
+    })
 }
 
 /// `Some(kind)` for a moving joint, `None` for a fixed one, an error for the unsupported types.
