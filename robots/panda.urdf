@@ -28,6 +28,10 @@
      panda_link7.
 
   Tool frames: panda_link8 (flange), panda_hand, panda_hand_tcp.
+
+  Collision primitives (<collision>, for link contacts, docs/scenario.md):
+  rough cylinders/boxes around each link, sized from the numbers above and
+  the published link geometry by eye; not an accurate hull.
 -->
 <robot name="panda">
 
@@ -38,7 +42,12 @@
       <mass value="0.629769"/>
       <inertia ixx="0.00315" ixy="8.2904e-07" ixz="0.00015" iyy="0.00388" iyz="8.2299e-06" izz="0.004285"/>
     </inertial>
-  </link>
+      <!-- collision (rough cylinders around the published link meshes): base -->
+    <collision>
+      <origin xyz="0 0 0.07" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.09" length="0.14"/></geometry>
+    </collision>
+</link>
 
   <joint name="panda_joint1" type="revolute">
     <parent link="panda_link0"/>
@@ -54,7 +63,12 @@
       <mass value="4.970684"/>
       <inertia ixx="0.70337" ixy="-0.000139" ixz="0.006772" iyy="0.70661" iyz="0.019169" izz="0.009117"/>
     </inertial>
-  </link>
+      <!-- collision: shoulder column below joint 2 -->
+    <collision>
+      <origin xyz="0 0 -0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.2"/></geometry>
+    </collision>
+</link>
 
   <joint name="panda_joint2" type="revolute">
     <parent link="panda_link1"/>
@@ -70,7 +84,12 @@
       <mass value="0.646926"/>
       <inertia ixx="0.007962" ixy="-0.003925" ixz="0.010254" iyy="0.02811" iyz="0.000704" izz="0.025995"/>
     </inertial>
-  </link>
+      <!-- collision: upper arm, first part (along -y of the link frame) -->
+    <collision>
+      <origin xyz="0 -0.06 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.12"/></geometry>
+    </collision>
+</link>
 
   <joint name="panda_joint3" type="revolute">
     <parent link="panda_link2"/>
@@ -86,7 +105,12 @@
       <mass value="3.228604"/>
       <inertia ixx="0.037242" ixy="-0.004761" ixz="-0.011396" iyy="0.036155" iyz="-0.012805" izz="0.01083"/>
     </inertial>
-  </link>
+      <!-- collision: upper arm, second part below joint 3 -->
+    <collision>
+      <origin xyz="0 0 -0.075" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.15"/></geometry>
+    </collision>
+</link>
 
   <joint name="panda_joint4" type="revolute">
     <parent link="panda_link3"/>
@@ -102,7 +126,12 @@
       <mass value="3.587895"/>
       <inertia ixx="0.025853" ixy="0.007796" ixz="-0.001332" iyy="0.019552" iyz="0.008641" izz="0.028323"/>
     </inertial>
-  </link>
+      <!-- collision: elbow -->
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.12"/></geometry>
+    </collision>
+</link>
 
   <joint name="panda_joint5" type="revolute">
     <parent link="panda_link4"/>
@@ -118,7 +147,12 @@
       <mass value="1.225946"/>
       <inertia ixx="0.035549" ixy="-0.002117" ixz="-0.004037" iyy="0.029474" iyz="0.000229" izz="0.008627"/>
     </inertial>
-  </link>
+      <!-- collision: forearm, from joint 5 back towards the elbow -->
+    <collision>
+      <origin xyz="0 0 -0.13" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.26"/></geometry>
+    </collision>
+</link>
 
   <joint name="panda_joint6" type="revolute">
     <parent link="panda_link5"/>
@@ -134,7 +168,12 @@
       <mass value="1.666555"/>
       <inertia ixx="0.001964" ixy="0.000109" ixz="-0.001158" iyy="0.004354" iyz="0.000341" izz="0.005433"/>
     </inertial>
-  </link>
+      <!-- collision: wrist -->
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.08"/></geometry>
+    </collision>
+</link>
 
   <joint name="panda_joint7" type="revolute">
     <parent link="panda_link6"/>
@@ -150,7 +189,12 @@
       <mass value="0.735522"/>
       <inertia ixx="0.012516" ixy="-0.000428" ixz="-0.001196" iyy="0.010027" iyz="-0.000741" izz="0.004815"/>
     </inertial>
-  </link>
+      <!-- collision: flange -->
+    <collision>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.08"/></geometry>
+    </collision>
+</link>
 
   <!-- flange frame, massless -->
   <joint name="panda_joint8" type="fixed">
@@ -174,7 +218,12 @@
       <mass value="0.73"/>
       <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.0025" iyz="0" izz="0.0017"/>
     </inertial>
-  </link>
+      <!-- collision: hand -->
+    <collision>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><box size="0.06 0.2 0.08"/></geometry>
+    </collision>
+</link>
 
   <!-- tool centre point between the fingertips -->
   <joint name="panda_hand_tcp_joint" type="fixed">

@@ -16,6 +16,8 @@
       onto the link's x) and forearm (a general rpy), so the loader must
       rotate the tensor into the link frame (I_link = R I R^T);
     - a massless tool frame `ee` on a fixed joint.
+    - <collision> primitives (for link contacts): the solids of the
+      inertias above (turret and upper-arm cylinders, forearm box).
 
   Zero configuration: the arm stretches horizontally along +x
   (upper_arm and forearm along x); gravity is expected along -z.
@@ -29,7 +31,12 @@
       <mass value="1.0"/>
       <inertia ixx="0.00243" ixy="0" ixz="0" iyy="0.00243" iyz="0" izz="0.0032"/>
     </inertial>
-  </link>
+      <!-- collision: the base cylinder (fixed base: never in link contacts) -->
+    <collision>
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.1"/></geometry>
+    </collision>
+</link>
 
   <joint name="base_yaw" type="revolute">
     <parent link="base_link"/>
@@ -48,7 +55,12 @@
       <mass value="2.5"/>
       <inertia ixx="0.012" ixy="0" ixz="0.001" iyy="0.013" iyz="0" izz="0.006"/>
     </inertial>
-  </link>
+      <!-- collision: the turret column up to the shoulder -->
+    <collision>
+      <origin xyz="0 0 0.075" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.15"/></geometry>
+    </collision>
+</link>
 
   <joint name="shoulder_pitch" type="revolute">
     <parent link="turret"/>
@@ -67,7 +79,12 @@
       <mass value="3.0"/>
       <inertia ixx="0.051825" ixy="0" ixz="0" iyy="0.051825" iyz="0" izz="0.0024"/>
     </inertial>
-  </link>
+      <!-- collision: the 0.45 m tube (r = 0.04 m) of the inertia, axis turned onto x -->
+    <collision>
+      <origin xyz="0.225 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.04" length="0.45"/></geometry>
+    </collision>
+</link>
 
   <joint name="elbow_pitch" type="revolute">
     <parent link="upper_arm"/>
@@ -86,7 +103,12 @@
       <mass value="1.5"/>
       <inertia ixx="0.0007625" ixy="0" ixz="0" iyy="0.0203125" iyz="0" izz="0.02045"/>
     </inertial>
-  </link>
+      <!-- collision: the 0.4 x 0.06 x 0.05 m box of the inertia, unrotated -->
+    <collision>
+      <origin xyz="0.2 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.4 0.06 0.05"/></geometry>
+    </collision>
+</link>
 
   <!-- tool frame at the tip of the forearm; massless -->
   <joint name="tool_joint" type="fixed">

@@ -2,6 +2,11 @@
 <!--
   ur5.urdf: Universal Robots UR5 (CB3), flattened for mrimp (no meshes).
 
+  Collision primitives (<collision>, for link contacts, docs/scenario.md):
+  rough cylinders around each link (upper arm and forearm tubes along the
+  DH a2/a3 segments, wrist housings), sized by eye from the published
+  dimensions; not an accurate hull.
+
   Sources of the numbers:
    - Kinematics: UR5 DH parameters (Universal Robots, "DH parameters for
      calculations of kinematics and dynamics"; also in ur_description
@@ -54,7 +59,12 @@
       <mass value="4.0"/>
       <inertia ixx="0.0044333316" ixy="0" ixz="0" iyy="0.0044333316" iyz="0" izz="0.0072"/>
     </inertial>
-  </link>
+      <!-- collision (rough, from the published UR5 dimensions): base -->
+    <collision>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.075" length="0.08"/></geometry>
+    </collision>
+</link>
 
   <joint name="shoulder_pan_joint" type="revolute">
     <parent link="base_link_inertia"/>
@@ -70,7 +80,12 @@
       <mass value="3.7"/>
       <inertia ixx="0.014972358333333331" ixy="0" ixz="0" iyy="0.014972358333333331" iyz="0" izz="0.01040625"/>
     </inertial>
-  </link>
+      <!-- collision: shoulder housing about the pan axis -->
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.135"/></geometry>
+    </collision>
+</link>
 
   <!-- alpha1 = pi/2 -->
   <joint name="shoulder_lift_joint" type="revolute">
@@ -87,7 +102,12 @@
       <mass value="8.393"/>
       <inertia ixx="0.13388583541666665" ixy="0" ixz="0" iyy="0.13388583541666665" iyz="0" izz="0.0151074"/>
     </inertial>
-  </link>
+      <!-- collision: upper arm tube, 0.425 m, offset 0.136 m along the lift axis -->
+    <collision>
+      <origin xyz="-0.2125 0 0.136" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.054" length="0.425"/></geometry>
+    </collision>
+</link>
 
   <!-- a2 = -0.425 -->
   <joint name="elbow_joint" type="revolute">
@@ -104,7 +124,12 @@
       <mass value="2.275"/>
       <inertia ixx="0.031216803515624995" ixy="0" ixz="0" iyy="0.031216803515624995" iyz="0" izz="0.004095"/>
     </inertial>
-  </link>
+      <!-- collision: forearm tube, 0.39225 m -->
+    <collision>
+      <origin xyz="-0.196125 0 0.02" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.04" length="0.39225"/></geometry>
+    </collision>
+</link>
 
   <!-- a3 = -0.39225, d4 = 0.10915 -->
   <joint name="wrist_1_joint" type="revolute">
@@ -121,7 +146,12 @@
       <mass value="1.219"/>
       <inertia ixx="0.002013889583333333" ixy="0" ixz="0" iyy="0.002013889583333333" iyz="0" izz="0.0021942"/>
     </inertial>
-  </link>
+      <!-- collision: wrist 1 housing -->
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.09"/></geometry>
+    </collision>
+</link>
 
   <!-- alpha4 = pi/2, d5 = 0.09465 (Rx(pi/2) applied to (0, 0, d5) gives (0, -d5, 0)) -->
   <joint name="wrist_2_joint" type="revolute">
@@ -138,7 +168,12 @@
       <mass value="1.219"/>
       <inertia ixx="0.0018310395833333333" ixy="0" ixz="0" iyy="0.0018310395833333333" iyz="0" izz="0.0021942"/>
     </inertial>
-  </link>
+      <!-- collision: wrist 2 housing -->
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.09"/></geometry>
+    </collision>
+</link>
 
   <!-- alpha5 = -pi/2, d6 = 0.0823; rpy (pi/2, pi, pi) as published, which is
        the same rotation as Rx(-pi/2) -->
@@ -156,7 +191,12 @@
       <mass value="0.1879"/>
       <inertia ixx="8.062475833333332e-05" ixy="0" ixz="0" iyy="8.062475833333332e-05" iyz="0" izz="0.0001321171875"/>
     </inertial>
-  </link>
+      <!-- collision: wrist 3 and flange -->
+    <collision>
+      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.0375" length="0.04"/></geometry>
+    </collision>
+</link>
 
   <!-- ROS-Industrial flange frame: x out of the flange -->
   <joint name="wrist_3-flange" type="fixed">

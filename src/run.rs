@@ -12,6 +12,7 @@ use serde::Serialize;
 use crate::record::Record;
 use crate::scenario::ScenarioFile;
 use crate::setup::{self, RunSetup, SetupError};
+use mrimp_urdf::CollisionShape;
 
 /// Why a run did not produce a complete result.
 #[derive(Debug)]
@@ -94,6 +95,20 @@ pub struct Summary {
     pub motor_energy_drawn_j: f64,
     /// ∫ Σ v_i I_i dt (J).
     pub motor_energy_net_j: f64,
+    /// Per link that touched the environment (`link_contacts`), at tick resolution: a
+    /// disturbance to the controller, not part of F_e above.
+    pub link_contacts: Vec<LinkContactSummary>,
+}
+
+/// One link's contact with the environment over a run.
+#[derive(Clone, Debug, Serialize)]
+pub struct LinkContactSummary {
+    pub link: String,
+    /// First tick at which it touched (s).
+    pub first_contact_s: f64,
+    /// Largest total normal force on it (N), and when.
+    pub peak_normal_force_n: f64,
+    pub peak_time_s: f64,
 }
 
 /// Sums for the RMS and max of the target error, split by contact.
@@ -200,6 +215,16 @@ fn columns(model: &Model, signals: &mrimp_control::Signals) -> Vec<(String, Stri
 pub fn execute(
     scenario: &ScenarioFile,
     robot: &Model,
+    progress: impl FnMut(f64),
+) -> Result<RunResult, RunError> {
+    execute_with_collisions(scenario, robot, &[], progress)
+}
+
+/// [`execute`] with the robot's `<collision>` primitives, for scenarios with `link_contacts`.
+pub fn execute_with_collisions(
+    scenario: &ScenarioFile,
+    robot: &Model,
+    collisions: &[CollisionShape],
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult, RunError> {
     let started = Instant::now();
@@ -213,7 +238,8 @@ pub fn execute(
         controller,
         posture,
         manipulability_threshold,
-    } = setup::build(scenario, robot).map_err(RunError::Setup)?;
+        link_contacts,
+    } = setup::build_with_collisions(scenario, robot, collisions).map_err(RunError::Setup)?;
     let n = model.nv();
     // The target impedance (eq. 26) driven by the true F_e: every law is judged against it.
     // Position rows only: orientation and joint rows have no force-driven target here, and
@@ -237,8 +263,16 @@ pub fn execute(
     )
     .map_err(RunError::Setup)?;
     let initial_estimates = ctrl.parameter_estimates().to_vec();
-    let plant = Plant::new(model.clone(), environment, tool_frame, tool, disturbances)
+    let mut plant = Plant::new(model.clone(), environment, tool_frame, tool, disturbances)
         .map_err(|e| RunError::Build(e.to_string()))?;
+    if let Some(links) = link_contacts {
+        plant = plant
+            .with_link_contacts(links)
+            .map_err(|e| RunError::Build(e.to_string()))?;
+    }
+    let link_names = plant.link_contacts().links().to_vec();
+    // (first contact, peak force, peak time) per link
+    let mut link_stats: Vec<Option<(f64, f64, f64)>> = vec![None; link_names.len()];
     let initial = PlantState {
         q: q0,
         qd: vec![0.0; n],
@@ -269,6 +303,14 @@ pub fn execute(
             .sum();
         energy_net += power * period;
         energy_drawn += power.max(0.0) * period;
+        for (stat, &f) in link_stats.iter_mut().zip(r.link_contact_forces) {
+            if f > 0.0 {
+                let s = stat.get_or_insert((r.time, f, r.time));
+                if f > s.1 {
+                    (s.1, s.2) = (f, r.time);
+                }
+            }
+        }
         for (k, axis) in target.iter_mut() {
             let (k, a) = (*k, task_axes[*k]);
             if r.time >= 1.0 {
@@ -383,6 +425,18 @@ pub fn execute(
         target_error_max_contact_m: position_rows_only(errors.max(true), &task_axes),
         motor_energy_drawn_j: energy_drawn,
         motor_energy_net_j: energy_net,
+        link_contacts: link_names
+            .iter()
+            .zip(&link_stats)
+            .filter_map(|(link, s)| {
+                s.map(|(first, peak, at)| LinkContactSummary {
+                    link: link.clone(),
+                    first_contact_s: first,
+                    peak_normal_force_n: peak,
+                    peak_time_s: at,
+                })
+            })
+            .collect(),
     };
     if let (Some((w, t)), Some(w0)) = (w_min, w_first) {
         let limit = if manipulability_threshold > 0.0 {

@@ -81,6 +81,10 @@ pub struct ScenarioFile {
     pub environment: Vec<ShapeFile>,
     #[serde(default)]
     pub tool: ToolFile,
+    /// Contact on links other than the tool (their URDF `<collision>` primitives against the
+    /// environment): `none` (default), `all`, or a list of link names.
+    #[serde(default)]
+    pub link_contacts: LinkContactsFile,
     /// φ(t) per joint (empty: none).
     #[serde(default)]
     pub disturbance: Vec<DisturbanceFile>,
@@ -224,6 +228,61 @@ pub enum ToolFile {
     Ball {
         radius: f64,
     },
+}
+
+/// Which links' collision primitives touch the environment (`docs/scenario.md`).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub enum LinkContactsFile {
+    /// No link contacts: only the tool touches the environment.
+    #[default]
+    None,
+    /// Every link with collision primitives, except those on the tool frame's body (the tool
+    /// shape stands for that end of the arm) and on the fixed base.
+    All,
+    /// These links (URDF link names).
+    Links(Vec<String>),
+}
+
+impl Serialize for LinkContactsFile {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            LinkContactsFile::None => s.serialize_str("none"),
+            LinkContactsFile::All => s.serialize_str("all"),
+            LinkContactsFile::Links(names) => names.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for LinkContactsFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = LinkContactsFile;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("`none`, `all` or a list of link names")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                match v {
+                    "none" => Ok(LinkContactsFile::None),
+                    "all" => Ok(LinkContactsFile::All),
+                    other => Err(E::custom(format!(
+                        "link_contacts: expected `none`, `all` or a list of link names, got '{other}'"
+                    ))),
+                }
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut names = Vec::new();
+                while let Some(n) = seq.next_element::<String>()? {
+                    names.push(n);
+                }
+                Ok(LinkContactsFile::Links(names))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// φ(t) of one joint (V), entering eq. (3) with its printed sign.
@@ -871,6 +930,17 @@ pub fn validate(f: &ScenarioFile) -> Result<(), Invalid> {
     }
     if let Some(seed) = &f.initial.ik_seed {
         finite("initial.ik_seed", seed)?;
+    }
+    if let LinkContactsFile::Links(names) = &f.link_contacts {
+        for (k, n) in names.iter().enumerate() {
+            let field = format!("link_contacts[{k}]");
+            check(!n.trim().is_empty(), &field, "must not be empty")?;
+            check(
+                !names[..k].contains(n),
+                &field,
+                format!("'{n}' is repeated"),
+            )?;
+        }
     }
     for (k, t) in f.trajectory.iter().enumerate() {
         let field = format!("trajectory[{k}]");

@@ -1,7 +1,7 @@
 //! From a validated scenario and a loaded robot to the typed pieces of a run: plant model,
 //! environment, tool, disturbances, initial state and controller configuration.
 
-use mrimp_contact::{ContactLaw, EnvShape, Environment, ToolShape};
+use mrimp_contact::{ContactLaw, EnvShape, Environment, LinkGeometry, LinkShape, ToolShape};
 use mrimp_control::baselines::{
     PdGravityConfig, PdGravityController, SlotineLiConfig, SlotineLiController,
 };
@@ -15,11 +15,13 @@ use mrimp_dynamics::regressor::voltage_parameters;
 use mrimp_dynamics::spatial::rotation_rpy;
 use mrimp_dynamics::Model;
 use mrimp_sim::ik::{solve_position, IkOptions};
-use mrimp_sim::Disturbance;
+use mrimp_sim::{Disturbance, LinkContacts, LinkShapeOnBody};
+use mrimp_urdf::{CollisionGeometry, CollisionShape};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::scenario::{
-    ControllerKind, DisturbanceFile, ScenarioFile, ShapeFile, ToolFile, TrajectoryFile, VariantFile,
+    ControllerKind, DisturbanceFile, LinkContactsFile, ScenarioFile, ShapeFile, ToolFile,
+    TrajectoryFile, VariantFile,
 };
 
 /// A setup error: the scenario field it concerns and what is wrong.
@@ -58,6 +60,8 @@ pub struct RunSetup {
     pub posture: Option<Posture>,
     /// w₀ of the manipulability-scheduled damping (0: constant).
     pub manipulability_threshold: f64,
+    /// The links' collision shapes of `link_contacts` (None for `none`).
+    pub link_contacts: Option<LinkContacts>,
 }
 
 impl RunSetup {
@@ -169,8 +173,19 @@ pub fn environment(f: &ScenarioFile) -> Result<Environment, SetupError> {
     Ok(env)
 }
 
-/// Builds every piece of a run. `robot` must carry drives.
+/// Builds every piece of a run. `robot` must carry drives. Without collision primitives, so a
+/// scenario with `link_contacts` other than `none` is an error: use [`build_with_collisions`].
 pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
+    build_with_collisions(f, robot, &[])
+}
+
+/// [`build`] with the robot's `<collision>` primitives ([`mrimp_urdf::Robot::collisions`]),
+/// used when the scenario turns link contacts on.
+pub fn build_with_collisions(
+    f: &ScenarioFile,
+    robot: &Model,
+    collisions: &[CollisionShape],
+) -> Result<RunSetup, SetupError> {
     let n = robot.nv();
     let gravity = f
         .gravity
@@ -274,6 +289,7 @@ pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
     };
     let q0 = initial_positions(f, &model, tool_frame, &position_axes)?;
     let environment = environment(f)?;
+    let link_contacts = link_contacts(f, &model, tool_frame, &environment, collisions)?;
     let controller = controller_config(f, &model, tool_frame, axes)?;
     let posture = f.controller.posture.as_ref().map(|p| Posture {
         joint_positions: p.joint_positions.clone().unwrap_or_else(|| q0.clone()),
@@ -289,7 +305,129 @@ pub fn build(f: &ScenarioFile, robot: &Model) -> Result<RunSetup, SetupError> {
         controller,
         posture,
         manipulability_threshold: f.controller.manipulability_threshold,
+        link_contacts,
     })
+}
+
+/// The link shapes `link_contacts` selects from the robot's collision primitives, checked
+/// against the environment (every pair must be one `mrimp_contact::link` supports).
+pub fn link_contacts(
+    f: &ScenarioFile,
+    model: &Model,
+    tool_frame: usize,
+    environment: &Environment,
+    collisions: &[CollisionShape],
+) -> Result<Option<LinkContacts>, SetupError> {
+    let field = "link_contacts";
+    let tool_body = model.frame(tool_frame).body;
+    let chosen: Vec<&CollisionShape> = match &f.link_contacts {
+        LinkContactsFile::None => return Ok(None),
+        LinkContactsFile::All => {
+            let c: Vec<&CollisionShape> = collisions
+                .iter()
+                .filter(|c| c.body.is_some() && c.body != tool_body)
+                .collect();
+            if c.is_empty() {
+                return Err(err(
+                    field,
+                    "all: the robot has no <collision> primitives (box, cylinder, sphere, capsule) on moving links other than the tool frame's body",
+                ));
+            }
+            c
+        }
+        LinkContactsFile::Links(names) => {
+            let mut c = Vec::new();
+            for (k, name) in names.iter().enumerate() {
+                let field = format!("link_contacts[{k}]");
+                let Some(frame) = model.frame_index(name) else {
+                    let links: Vec<&str> =
+                        model.frames().iter().map(|fr| fr.name.as_str()).collect();
+                    return Err(err(
+                        &field,
+                        format!(
+                            "'{name}' is not a link of the robot (links: {})",
+                            links.join(", ")
+                        ),
+                    ));
+                };
+                if model.frame(frame).body.is_none() {
+                    return Err(err(
+                        &field,
+                        format!("'{name}' is part of the fixed base: its contacts move no joint"),
+                    ));
+                }
+                let before = c.len();
+                c.extend(collisions.iter().filter(|s| s.link == *name));
+                if c.len() == before {
+                    return Err(err(
+                        &field,
+                        format!(
+                            "link '{name}' has no <collision> primitive (box, cylinder, sphere or capsule; meshes are skipped)"
+                        ),
+                    ));
+                }
+            }
+            c
+        }
+    };
+    let mut shapes = Vec::with_capacity(chosen.len());
+    for c in chosen {
+        let Some(s) =
+            link_shape_on_body(c).map_err(|e| err(field, format!("link '{}': {e}", c.link)))?
+        else {
+            continue;
+        };
+        let shape = s.shape;
+        for k in 0..environment.len() {
+            if let Some((env, _)) = environment.get(k) {
+                if !shape.supports(env) {
+                    return Err(err(
+                        field,
+                        format!(
+                            "link '{}': its {} collision primitive against environment[{k}] is not supported for link contact (supported: half-space and ball against every primitive, box and capsule against spheres only)",
+                            c.link,
+                            shape.kind()
+                        ),
+                    ));
+                }
+            }
+        }
+        shapes.push(s);
+    }
+    Ok(Some(LinkContacts::new(shapes)))
+}
+
+/// A URDF collision primitive as a link shape on its body (`None` on the fixed base).
+pub fn link_shape_on_body(
+    c: &CollisionShape,
+) -> Result<Option<LinkShapeOnBody>, mrimp_contact::ContactError> {
+    let Some(body) = c.body else {
+        return Ok(None);
+    };
+    let geometry = match c.geometry {
+        CollisionGeometry::Box { half_extents } => LinkGeometry::Cuboid { half_extents },
+        CollisionGeometry::Cylinder { radius, length } => LinkGeometry::Cylinder {
+            half_height: 0.5 * length,
+            radius,
+        },
+        CollisionGeometry::Sphere { radius } => LinkGeometry::Ball { radius },
+        CollisionGeometry::Capsule { radius, length } => LinkGeometry::Capsule {
+            half_height: 0.5 * length,
+            radius,
+        },
+    };
+    let x = &c.placement;
+    let rot =
+        UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(x.rot));
+    let offset = Isometry3::from_parts(
+        Translation3::from(x.trans),
+        UnitQuaternion::new_normalize(*rot.quaternion()),
+    );
+    Ok(Some(LinkShapeOnBody {
+        link: c.link.clone(),
+        body,
+        shape: LinkShape::new(geometry, offset)?,
+    }))
 }
 
 fn initial_positions(

@@ -207,3 +207,54 @@ fn ten_thousand_closed_loop_ticks_on_the_panda_allocate_nothing() {
     });
     assert_eq!(count, 0, "{count} allocations in 10 000 ticks");
 }
+
+/// Link contacts on (the shipped three-link scenario: the upper arm on its obstacle ball, the
+/// tool on its own ball): 5 000 ticks in link contact (10 000 substeps) allocate nothing.
+#[test]
+fn five_thousand_ticks_with_link_contacts_allocate_nothing() {
+    let f = mrimp::scenario::load(&root().join("scenarios/three_link_link_contact.yaml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let robot = mrimp_urdf::load_robot(
+        &root().join("robots/three_link.urdf"),
+        None,
+        mrimp_urdf::DriveRequirement::Required,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let s = mrimp::setup::build_with_collisions(&f, &robot.model, &robot.collisions)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let links = s
+        .link_contacts
+        .unwrap_or_else(|| panic!("link contacts are on"));
+    let mut ctrl =
+        ImpedanceController::new(s.model.clone(), s.controller).unwrap_or_else(|e| panic!("{e}"));
+    let plant = Plant::new(s.model, s.environment, s.tool_frame, s.tool, s.disturbances)
+        .and_then(|p| p.with_link_contacts(links))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let initial = PlantState {
+        q: s.q0,
+        qd: vec![0.0; 3],
+        current: vec![0.0; 3],
+    };
+    let mut sim = Simulator::new(plant, initial, 2).unwrap_or_else(|e| panic!("{e}"));
+    // the upper arm meets its obstacle at ≈ 0.83 s (control period 2e-4 s)
+    for _ in 0..4_500 {
+        sim.step_tick(&mut ctrl).unwrap_or_else(|e| panic!("{e}"));
+    }
+    let n = count(|| {
+        for _ in 0..5_000 {
+            if let Err(e) = sim.step_tick(&mut ctrl) {
+                panic!("{e}");
+            }
+        }
+    });
+    let mut ws = sim.plant().workspace();
+    let _ = sim
+        .plant()
+        .derivative(&mut ws, sim.time(), &sim.state(), &[0.0; 3])
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        ws.link_contacts().count() > 0,
+        "the counted ticks should end in link contact"
+    );
+    assert_eq!(n, 0, "{n} allocations in 5 000 ticks with link contacts");
+}

@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use mrimp::run::{execute, RunResult};
+use mrimp::run::{execute_with_collisions, RunResult};
 use mrimp::scenario::{self, ControllerKind};
 use mrimp_urdf::DriveRequirement;
 use rayon::prelude::*;
@@ -72,10 +72,11 @@ pub fn run(args: &CompareArgs) -> Result<(), Error> {
             .map(|kind| {
                 let mut f = base.clone();
                 f.controller.kind = *kind;
-                let r = execute(&f, &robot.model, |_| {}).map_err(|source| Error::Setup {
-                    file: format!("{label} (controller {})", kind.name()),
-                    source,
-                });
+                let r = execute_with_collisions(&f, &robot.model, &robot.collisions, |_| {})
+                    .map_err(|source| Error::Setup {
+                        file: format!("{label} (controller {})", kind.name()),
+                        source,
+                    });
                 bar.inc(1);
                 r
             })

@@ -5,7 +5,7 @@ use std::io::{BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use mrimp::run::{execute, RunResult};
+use mrimp::run::{execute_with_collisions, RunResult};
 use mrimp::scenario::{self, ScenarioFile};
 use mrimp_urdf::DriveRequirement;
 
@@ -58,7 +58,7 @@ fn run_into(
     let scenario_label = args.scenario.display().to_string();
     match file.sweep.clone() {
         None => {
-            let result = simulate(file, &robot.model, &scenario_label, args.quiet)?;
+            let result = simulate(file, robot, &scenario_label, args.quiet)?;
             write_outputs(&result, file, out, args.no_plots)?;
             print_summary(&result, args.quiet);
             if args.report {
@@ -81,7 +81,7 @@ fn run_into(
                 let label = format!("{}={}", sweep.parameter, value);
                 let dir = out.join(sanitize(&label));
                 std::fs::create_dir_all(&dir).map_err(Error::Output)?;
-                let result = simulate(&variant, &robot.model, &scenario_label, args.quiet)?;
+                let result = simulate(&variant, robot, &scenario_label, args.quiet)?;
                 write_outputs(&result, &variant, &dir, args.no_plots)?;
                 print_summary(&result, args.quiet);
                 if !args.quiet {
@@ -115,7 +115,7 @@ fn run_into(
 
 fn simulate(
     file: &ScenarioFile,
-    model: &mrimp_dynamics::Model,
+    robot: &mrimp_urdf::Robot,
     label: &str,
     quiet: bool,
 ) -> Result<RunResult, Error> {
@@ -132,7 +132,8 @@ fn simulate(
         bar.set_message(format!("{} ({} s simulated)", file.name, file.duration));
         bar
     };
-    let result = execute(file, model, |fraction| {
+    let (model, collisions) = (&robot.model, &robot.collisions);
+    let result = execute_with_collisions(file, model, collisions, |fraction| {
         bar.set_position((fraction * 1000.0) as u64)
     })
     .map_err(|source| Error::Setup {
@@ -384,6 +385,12 @@ fn print_summary(result: &RunResult, quiet: bool) {
         fmt_opt(s.peak_contact_time_s, "s")
     );
     println!("  final contact force    {:.2} N", s.final_contact_force_n);
+    for l in &s.link_contacts {
+        println!(
+            "  link contact           {}: first at {:.4} s, peak {:.2} N at {:.4} s (not in F_e)",
+            l.link, l.first_contact_s, l.peak_normal_force_n, l.peak_time_s
+        );
+    }
     println!(
         "  max |e| (t ≥ 1 s)      [{}] mm ({})",
         mm.join(", "),

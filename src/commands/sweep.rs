@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use mrimp::run::{execute, RunResult};
+use mrimp::run::{execute_with_collisions, RunResult};
 use mrimp::scenario::{self, ScenarioFile};
 use mrimp::sweep::{self, Row, SweepPoint};
 use mrimp_urdf::DriveRequirement;
@@ -156,7 +156,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
                 if interrupted() {
                     return None;
                 }
-                let outcome = one_run(point, file, &robot.model, &out, args.timeseries, &label);
+                let outcome = one_run(point, file, &robot, &out, args.timeseries, &label);
                 bar.inc(1);
                 Some(outcome.map(|(row, result)| {
                     if keep_records {
@@ -275,15 +275,17 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
 fn one_run(
     point: &SweepPoint,
     file: &ScenarioFile,
-    model: &mrimp_dynamics::Model,
+    robot: &mrimp_urdf::Robot,
     out: &Path,
     timeseries: bool,
     label: &str,
 ) -> Result<(Row, RunResult), Error> {
-    let result = execute(file, model, |_| {}).map_err(|source| Error::Setup {
-        file: format!("{label} (run {}: {})", point.index, point.label()),
-        source,
-    })?;
+    let result = execute_with_collisions(file, &robot.model, &robot.collisions, |_| {}).map_err(
+        |source| Error::Setup {
+            file: format!("{label} (run {}: {})", point.index, point.label()),
+            source,
+        },
+    )?;
     if timeseries {
         let dir = out.join("runs").join(format!("{:05}", point.index));
         std::fs::create_dir_all(&dir).map_err(Error::Output)?;

@@ -47,6 +47,7 @@ use nalgebra::{Isometry3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuater
 use crate::bounds::{cholesky_solve, ShapeBound, BOUND_MARGIN};
 use crate::disturbance::Disturbance;
 use crate::error::SimError;
+use crate::link_contact::{LinkContacts, LinkWorkspace};
 use crate::state::PlantState;
 
 /// Optional terms of the plant.
@@ -143,6 +144,7 @@ pub struct Workspace {
     tool_point: Point3<f64>,
     tool_velocity: Vector3<f64>,
     jacobian_valid: bool,
+    links: LinkWorkspace,
 }
 
 impl Workspace {
@@ -159,6 +161,11 @@ impl Workspace {
     /// Contact summary of the last contact evaluation.
     pub fn contact_summary(&self) -> &ContactSummary {
         &self.summary
+    }
+
+    /// Link contacts of the last derivative evaluation (see [`crate::link_contact`]).
+    pub fn link_contacts(&self) -> &LinkWorkspace {
+        &self.links
     }
 }
 
@@ -180,6 +187,8 @@ pub struct Plant {
     /// Conservative world-frame bounds of the shapes, to skip the contact query when the tool
     /// is certainly clear of every shape.
     bounds: Vec<ShapeBound>,
+    /// Collision shapes of links other than the tool (none by default).
+    links: LinkContacts,
 }
 
 impl Plant {
@@ -244,7 +253,22 @@ impl Plant {
             needs_velocity,
             point_at_origin,
             bounds,
+            links: LinkContacts::none(),
         })
+    }
+
+    /// The same plant with contact on links ([`crate::link_contact`]): every shape is tested
+    /// against the environment at each evaluation and its force enters `τ` through the body's
+    /// point Jacobian. Not part of the measured contact force.
+    pub fn with_link_contacts(mut self, mut links: LinkContacts) -> Result<Self, SimError> {
+        links.check(&self.model, &self.environment)?;
+        self.links = links;
+        Ok(self)
+    }
+
+    /// The link shapes (empty unless [`Plant::with_link_contacts`]).
+    pub fn link_contacts(&self) -> &LinkContacts {
+        &self.links
     }
 
     /// The same plant with other [`PlantOptions`].
@@ -304,6 +328,7 @@ impl Plant {
             tool_point: Point3::origin(),
             tool_velocity: Vector3::zeros(),
             jacobian_valid: false,
+            links: self.links.workspace(n),
         }
     }
 
@@ -493,6 +518,16 @@ impl Plant {
             }
             ws.tau[i] = tau;
         }
+        // Contact on other links (crate::link_contact): τ += Σ J_pᵀ F; nothing without shapes.
+        let links = &mut ws.links;
+        self.links.add_torques(
+            &self.model,
+            &self.environment,
+            &ws.data,
+            qd,
+            links,
+            &mut ws.tau,
+        )?;
         // D(q) + diag(J_m/r²), factored in place (CRBA rewrites all of it next time).
         mass_matrix_from_kinematics(&self.model, &mut ws.data);
         let m = &mut ws.data.mass_matrix;

@@ -54,6 +54,9 @@ pub struct TickRecord<'a> {
     pub contact_count: usize,
     /// Deepest penetration at t_k (m), 0 without contact.
     pub max_depth: f64,
+    /// Per link with collision shapes ([`crate::LinkContacts::links`] order): the total normal
+    /// force on it at t_k (N). Empty without link contacts. Not part of `contact_force`.
+    pub link_contact_forces: &'a [f64],
     /// The controller's `signals().values()` after this tick's update.
     pub signals: &'a [f64],
     /// Contact events detected in `(t_{k−1}, t_k]` (substep resolution), oldest first.

@@ -479,6 +479,7 @@ impl Simulator {
             in_contact: self.sample.in_contact(),
             contact_count: self.sample.count,
             max_depth: self.sample.max_depth,
+            link_contact_forces: self.ws.link_contacts().normal_forces(),
             signals: controller.signals().values(),
             events: &self.events[self.events_reported..],
         };
