@@ -360,3 +360,39 @@ fn a_1e12_wall_with_a_coarse_step_stops_naming_the_contact_stiffness() {
     assert!((2.5..3.5).contains(&t), "stopped at {t}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Link contacts through the binary: the three-link scenario's upper arm is reported in
+/// `summary.json` (`link_contacts`) and on the terminal, apart from the tool's F_e.
+#[test]
+fn link_contacts_are_reported_in_the_summary_and_on_the_terminal() {
+    let dir = temp_dir("link-contacts");
+    let out = dir.join("out");
+    let out_s = out.to_string_lossy();
+    let o = run_ok(&[
+        "run",
+        "robots/three_link.urdf",
+        "scenarios/three_link_link_contact.yaml",
+        "--no-plots",
+        "--out",
+        &out_s,
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("link contact"))
+        .unwrap_or_else(|| panic!("no link contact line in\n{stdout}"));
+    assert!(
+        line.contains("upper_arm") && line.contains("not in F_e"),
+        "{line}"
+    );
+    let s = summary(&out);
+    let links = s["link_contacts"].as_array().cloned().unwrap_or_default();
+    let upper = links
+        .iter()
+        .find(|l| l["link"] == "upper_arm")
+        .unwrap_or_else(|| panic!("no upper_arm in {links:?}"));
+    let peak = upper["peak_normal_force_n"].as_f64().unwrap_or(0.0);
+    let first = upper["first_contact_s"].as_f64().unwrap_or(-1.0);
+    assert!(peak > 1.0 && (0.0..2.0).contains(&first), "{upper}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -14,6 +14,10 @@
 //! `F_e` the force on the environment), `v_applied` the commanded voltage clipped to `±u_max`,
 //! and `φ(t)` a [`Disturbance`] entering with the sign printed in eq. (3). See [`plant`].
 //!
+//! Links other than the tool may touch the environment too ([`link_contact`]: the URDF's
+//! collision primitives, each force applied through its body's point Jacobian). Those forces
+//! are disturbances to the controller: the measured contact force stays the tool's.
+//!
 //! # Simulation
 //!
 //! [`Simulator`] calls the [`mrimp_control::Controller`] once per period, holds its voltage
