@@ -14,6 +14,10 @@
 //! `F_e` the force on the environment), `v_applied` the commanded voltage clipped to `±u_max`,
 //! and `φ(t)` a [`Disturbance`] entering with the sign printed in eq. (3). See [`plant`].
 //!
+//! Links other than the tool may touch the environment too ([`link_contact`]: the URDF's
+//! collision primitives, each force applied through its body's point Jacobian). Those forces
+//! are disturbances to the controller: the measured contact force stays the tool's.
+//!
 //! # Simulation
 //!
 //! [`Simulator`] calls the [`mrimp_control::Controller`] once per period, holds its voltage
@@ -43,6 +47,7 @@ pub mod disturbance;
 pub mod error;
 pub mod ik;
 pub mod integrator;
+pub mod link_contact;
 pub mod plant;
 pub mod record;
 pub mod simulator;
@@ -53,6 +58,7 @@ pub mod summary;
 pub use disturbance::Disturbance;
 pub use error::{Quantity, SimError};
 pub use integrator::Rk4;
+pub use link_contact::{LinkContacts, LinkShapeOnBody, LinkWorkspace};
 pub use plant::{ContactSample, Plant, PlantOptions, StateDerivative, Workspace};
 pub use record::{ContactEvent, ContactEventKind, TickRecord};
 pub use simulator::{substeps_for, RunawayBounds, Simulator, DEFAULT_EVENT_CAPACITY};
