@@ -1,5 +1,7 @@
-//! Closed-loop benchmarks (docs/benchmarks.md): one control tick of the paper's controller, one
-//! plant tick, and the whole 10 s wall scenario (CSV and JSON included, figures excluded).
+//! Closed-loop benchmarks (docs/benchmarks.md): one control tick of the paper's controller and
+//! one RK4 substep of the plant on the two-link arm, UR5 and Panda, one closed-loop tick, the
+//! whole 10 s wall scenario and a 10 s Panda contact run (CSV and JSON included, figures
+//! excluded).
 
 use std::path::Path;
 
@@ -7,7 +9,7 @@ use divan::{black_box, Bencher};
 use mrimp::scenario::{self, ScenarioFile};
 use mrimp::setup;
 use mrimp_control::{Controller, ImpedanceController, Measurement};
-use mrimp_sim::{Plant, PlantState, Simulator};
+use mrimp_sim::{Plant, PlantState, Rk4, Simulator};
 
 fn main() {
     divan::main();
@@ -17,10 +19,12 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn wall() -> (ScenarioFile, mrimp_dynamics::Model) {
-    let f = scenario::load(&root().join("scenarios/wall.yaml")).unwrap_or_else(|e| panic!("{e}"));
+/// A scenario file and its robot.
+fn load(scenario: &str, robot: &str) -> (ScenarioFile, mrimp_dynamics::Model) {
+    let f =
+        scenario::load(&root().join("scenarios").join(scenario)).unwrap_or_else(|e| panic!("{e}"));
     let robot = mrimp_urdf::load_robot(
-        &root().join("robots/two_link.urdf"),
+        &root().join("robots").join(robot),
         None,
         mrimp_urdf::DriveRequirement::Required,
     )
@@ -28,20 +32,54 @@ fn wall() -> (ScenarioFile, mrimp_dynamics::Model) {
     (f, robot.model)
 }
 
-/// The controller's update alone, at states along a recorded wall run.
-#[divan::bench]
-fn controller_update(b: Bencher) {
-    let (f, model) = wall();
+fn wall() -> (ScenarioFile, mrimp_dynamics::Model) {
+    load("wall.yaml", "two_link.urdf")
+}
+
+/// The arms of the per-robot benchmarks and the contact scenario each one runs.
+const ARMS: [&str; 3] = ["two_link", "ur5", "panda"];
+
+fn arm(name: &str) -> (ScenarioFile, mrimp_dynamics::Model) {
+    match name {
+        "two_link" => wall(),
+        "ur5" => load("ur5_tilted_plane.yaml", "ur5.urdf"),
+        "panda" => load("panda_tilted_plane.yaml", "panda.urdf"),
+        _ => panic!("unknown arm {name}"),
+    }
+}
+
+/// A joint-space state near the scenario's start: q(0) + δ, q̇ and I_a of a moving arm.
+fn state_near(q0: &[f64], k: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let n = q0.len();
+    let wave = |i: usize, a: f64| a * ((i + k) as f64 * 0.7).sin();
+    let q = (0..n).map(|i| q0[i] + wave(i, 0.01)).collect();
+    let qd = (0..n).map(|i| wave(i + 1, 0.3)).collect();
+    let current = (0..n).map(|i| wave(i + 2, 2.0)).collect();
+    (q, qd, current)
+}
+
+/// One tick of the paper's controller (its `paper` or `consistent` variant as the scenario
+/// says: two-link arm `wall.yaml`, m = n = 2; UR5 and Panda `*_tilted_plane.yaml`, position and
+/// orientation, the Panda with its null-space posture term), measurement times advancing by T.
+#[divan::bench(args = ARMS)]
+fn controller_update(b: Bencher, arm_name: &str) {
+    let (f, model) = arm(arm_name);
     let s = setup::build(&f, &model).unwrap_or_else(|e| panic!("{e}"));
-    let mut ctrl =
-        ImpedanceController::new(s.model.clone(), s.controller).unwrap_or_else(|e| panic!("{e}"));
-    let q = s.q0.clone();
-    let (qd, current) = (vec![0.1, -0.2], vec![5.0, -1.0]);
-    let mut v = vec![0.0; 2];
+    let mut ctrl = setup::control_law(
+        &f,
+        &s.model,
+        s.controller,
+        s.posture,
+        s.manipulability_threshold,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let (q, qd, current) = state_near(&s.q0, 0);
+    let mut v = vec![0.0; q.len()];
     let mut k = 0u64;
+    let period = f.control_period;
     b.bench_local(|| {
         let m = Measurement {
-            time: k as f64 * 1e-4,
+            time: k as f64 * period,
             q: &q,
             qd: &qd,
             current: &current,
@@ -50,6 +88,39 @@ fn controller_update(b: Bencher) {
         k += 1;
         ctrl.update(&m, &mut v).unwrap_or_else(|e| panic!("{e}"));
         black_box(v[0])
+    });
+}
+
+/// One RK4 substep of the plant (four derivative evaluations: RNEA bias, D(q), Cholesky,
+/// contact, armature circuits) with the voltage held, cycling through 64 states near q(0);
+/// the contact scenarios' shapes are present but not touched at these states.
+#[divan::bench(args = ARMS)]
+fn plant_substep(b: Bencher, arm_name: &str) {
+    let (f, model) = arm(arm_name);
+    let s = setup::build(&f, &model).unwrap_or_else(|e| panic!("{e}"));
+    let n = s.q0.len();
+    let plant = Plant::new(s.model, s.environment, s.tool_frame, s.tool, s.disturbances)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut ws = plant.workspace();
+    let states: Vec<Vec<f64>> = (0..64)
+        .map(|k| {
+            let (q, qd, current) = state_near(&s.q0, k);
+            [q, qd, current].concat()
+        })
+        .collect();
+    let voltage = vec![3.0; n];
+    let h = f.control_period / f.substeps as f64;
+    let mut rk4 = Rk4::new(3 * n);
+    let mut z = vec![0.0; 3 * n];
+    let mut k = 0usize;
+    b.bench_local(|| {
+        z.copy_from_slice(&states[k % states.len()]);
+        k += 1;
+        rk4.step(0.0, h, &mut z, |_, t, z, dz| {
+            plant.derivative_into(&mut ws, t, z, &voltage, dz)
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        black_box(z[0])
     });
 }
 
@@ -79,10 +150,26 @@ fn closed_loop_tick(b: Bencher) {
 #[divan::bench(sample_count = 10, sample_size = 1)]
 fn wall_scenario_10s(b: Bencher) {
     let (f, model) = wall();
-    let dir = std::env::temp_dir().join(format!("mrimp-bench-{}", std::process::id()));
+    run_and_write(b, &f, &model, "wall");
+}
+
+/// A 10 s contact run of the 7-joint Panda: `scenarios/panda_tilted_plane.yaml` (5 kHz, two
+/// RK4 substeps per tick, position + orientation task with the posture term, pressing on a
+/// tilted plane) with its duration set to 10 s; CSV and JSON written, figures excluded.
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn panda_contact_10s(b: Bencher) {
+    let (mut f, model) = arm("panda");
+    f.duration = 10.0;
+    run_and_write(b, &f, &model, "panda");
+}
+
+/// Runs `f` and writes its CSV and JSON into a temporary directory, per iteration.
+fn run_and_write(b: Bencher, f: &ScenarioFile, model: &mrimp_dynamics::Model, tag: &str) {
+    let dir = std::env::temp_dir().join(format!("mrimp-bench-{tag}-{}", std::process::id()));
     let _ = std::fs::create_dir_all(&dir);
     b.bench_local(|| {
-        let r = mrimp::run::execute(&f, &model, |_| {}).unwrap_or_else(|e| panic!("{e}"));
+        let r = mrimp::run::execute(f, model, |_| {}).unwrap_or_else(|e| panic!("{e}"));
+        assert!(r.summary.status.finished, "{:?}", r.summary.status);
         let mut csv = std::io::BufWriter::new(
             std::fs::File::create(dir.join("timeseries.csv")).unwrap_or_else(|e| panic!("{e}")),
         );

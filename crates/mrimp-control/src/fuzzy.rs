@@ -22,7 +22,8 @@ fn normalised_memberships(x: f64, sigma: f64) -> [f64; 3] {
     let k = 1.0 / (2.0 * sigma * sigma);
     let logs = CENTRES.map(|c| -(x - c) * (x - c) * k);
     let max = logs[0].max(logs[1]).max(logs[2]);
-    let w = logs.map(|l| (l - max).exp());
+    // exp(0) = 1 exactly: the largest membership needs no exp (two per input, not three)
+    let w = logs.map(|l| if l == max { 1.0 } else { (l - max).exp() });
     let sum = w[0] + w[1] + w[2];
     w.map(|wi| wi / sum)
 }

@@ -21,12 +21,13 @@
 use mrimp_dynamics::base_parameters::BaseParameters;
 use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
 use mrimp_dynamics::kinematics::frame_placement;
-use mrimp_dynamics::regressor::{voltage_parameters, voltage_regressor};
+use mrimp_dynamics::regressor::{slotine_li_regressor, voltage_parameters};
 use mrimp_dynamics::{Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
+use crate::adapted::AdaptedColumns;
 use crate::fuzzy::{self, RULES};
-use crate::linalg::{damped_right_inverse_apply, manipulability};
+use crate::linalg::GramFactor;
 use crate::reference_model::{ImpedanceGains, ReferenceAxis, ReferenceOrientation};
 use crate::so3;
 use crate::trajectory::AxisTrajectory;
@@ -191,11 +192,11 @@ pub struct ImpedanceController {
     p_initial: DVector<f64>,
     p_lower: DVector<f64>,
     p_upper: DVector<f64>,
-    /// ψ̂ (n × 27), row i = joint i.
-    psi: DMatrix<f64>,
+    /// ψ̂ (n × 27), row-major: joint i's 27 centres at `27 i..27 (i + 1)`.
+    psi: Vec<f64>,
     eta: f64,
-    /// Voltage history for v(t − ε): column k mod d.
-    history: DMatrix<f64>,
+    /// Voltage history for v(t − ε), n × d column-major: column k mod d at `n (k mod d)..`.
+    history: Vec<f64>,
     delay_ticks: usize,
     ticks: usize,
     /// 1/row_scale: Λ of the consistent variant.
@@ -217,10 +218,16 @@ pub struct ImpedanceController {
     task_tmp2: DVector<f64>,
     joint_tmp: DVector<f64>,
     joint_tmp2: DVector<f64>,
-    jjt: DMatrix<f64>,
-    solve_tmp: DVector<f64>,
-    y_reduced: DMatrix<f64>,
-    y_fuzzy: DMatrix<f64>,
+    /// This tick's factor of J Jᵀ (+ λ²), shared by w and every inverse.
+    gram: GramFactor,
+    /// (x_d, ẋ_d, ẍ_d) per task row at this tick's t.
+    desired: Vec<(f64, f64, f64)>,
+    /// ẍ_m per position/joint task row at this tick's t (the reference model's first stage).
+    xm_ddot: Vec<f64>,
+    /// Fuzzy basis Y_im (n × 27), row-major like `psi`.
+    y_fuzzy: Vec<f64>,
+    /// The adapted columns of Y_v, read from the Slotine-Li regressor.
+    adapted: AdaptedColumns,
     mu_hat: DVector<f64>,
     v1: DVector<f64>,
     p_rate: DVector<f64>,
@@ -234,7 +241,6 @@ pub struct ImpedanceController {
     last_manipulability: f64,
     last_damping: f64,
     min_manipulability: (f64, f64),
-    jjt_w: DMatrix<f64>,
     null_tmp: DVector<f64>,
 }
 
@@ -389,6 +395,7 @@ impl ImpedanceController {
             ),
         };
         let data = Data::new(&model);
+        let adapted = AdaptedColumns::new(&data.voltage_layout, &cfg.parameters.independent, n);
         let lambda = data
             .voltage_layout
             .row_scale
@@ -437,9 +444,9 @@ impl ImpedanceController {
             p_initial,
             p_lower,
             p_upper,
-            psi: DMatrix::zeros(n, RULES),
+            psi: vec![0.0; n * RULES],
             eta: 0.0,
-            history: DMatrix::zeros(n, delay_ticks),
+            history: vec![0.0; n * delay_ticks],
             delay_ticks,
             ticks: 0,
             lambda: DVector::from_vec(lambda),
@@ -459,10 +466,11 @@ impl ImpedanceController {
             task_tmp2: DVector::zeros(m),
             joint_tmp: DVector::zeros(n),
             joint_tmp2: DVector::zeros(n),
-            jjt: DMatrix::zeros(m, m),
-            solve_tmp: DVector::zeros(m),
-            y_reduced: DMatrix::zeros(n, p),
-            y_fuzzy: DMatrix::zeros(n, RULES),
+            gram: GramFactor::new(m),
+            desired: vec![(0.0, 0.0, 0.0); m],
+            xm_ddot: vec![0.0; m],
+            y_fuzzy: vec![0.0; n * RULES],
+            adapted,
             mu_hat: DVector::zeros(n),
             v1: DVector::zeros(n),
             p_rate: DVector::zeros(p),
@@ -479,7 +487,6 @@ impl ImpedanceController {
             last_manipulability: f64::NAN,
             last_damping: 0.0,
             min_manipulability: (f64::INFINITY, 0.0),
-            jjt_w: DMatrix::zeros(m, m),
             null_tmp: DVector::zeros(n),
             model,
             cfg,
@@ -564,9 +571,9 @@ impl ImpedanceController {
         self.eta
     }
 
-    /// ψ̂ now (n × 27).
-    pub fn fuzzy_centres(&self) -> &DMatrix<f64> {
-        &self.psi
+    /// ψ̂ now (n × 27; allocates).
+    pub fn fuzzy_centres(&self) -> DMatrix<f64> {
+        DMatrix::from_row_slice(self.model.nv(), RULES, &self.psi)
     }
 
     /// Steps 1–4: task errors and joint reference velocities/accelerations.
@@ -576,35 +583,47 @@ impl ImpedanceController {
         frame_jacobian_time_derivative(&self.model, &mut self.data, m.q, m.qd, frame);
         let placement = frame_placement(&self.model, &self.data, frame);
         let n = self.model.nv();
-        for (r, &a) in self.cfg.task.axes.iter().enumerate() {
-            if a < axis::ORIENTATION {
-                self.x[r] = placement.trans[a];
-                for c in 0..n {
-                    self.jac[(r, c)] = self.data.jacobian[(3 + a, c)];
-                    self.jac_dot[(r, c)] = self.data.jacobian_dot[(3 + a, c)];
-                }
-            } else if a < axis::JOINT {
-                // angular rows: ω = J_ω q̇ (world); x is filled in by the orientation block
-                for c in 0..n {
-                    self.jac[(r, c)] = self.data.jacobian[(a - axis::ORIENTATION, c)];
-                    self.jac_dot[(r, c)] = self.data.jacobian_dot[(a - axis::ORIENTATION, c)];
-                }
-            } else {
-                let j = a - axis::JOINT;
-                self.x[r] = m.q[j];
-                for c in 0..n {
-                    self.jac[(r, c)] = if c == j { 1.0 } else { 0.0 };
-                    self.jac_dot[(r, c)] = 0.0;
+        let rows = self.x.len();
+        {
+            let jac = self.jac.as_mut_slice();
+            let jac_dot = self.jac_dot.as_mut_slice();
+            let full = self.data.jacobian.as_slice();
+            let full_dot = self.data.jacobian_dot.as_slice();
+            for (r, &a) in self.cfg.task.axes.iter().enumerate() {
+                if a < axis::JOINT {
+                    // position rows: the linear rows 3 + a; angular rows: ω = J_ω q̇ (world),
+                    // x is filled in by the orientation block
+                    let src = if a < axis::ORIENTATION {
+                        self.x[r] = placement.trans[a];
+                        3 + a
+                    } else {
+                        a - axis::ORIENTATION
+                    };
+                    for c in 0..n {
+                        jac[r + c * rows] = full[src + 6 * c];
+                        jac_dot[r + c * rows] = full_dot[src + 6 * c];
+                    }
+                } else {
+                    let j = a - axis::JOINT;
+                    self.x[r] = m.q[j];
+                    for c in 0..n {
+                        jac[r + c * rows] = if c == j { 1.0 } else { 0.0 };
+                        jac_dot[r + c * rows] = 0.0;
+                    }
                 }
             }
         }
-        self.joint_tmp.copy_from_slice(m.qd);
-        self.jac.mul_to(&self.joint_tmp, &mut self.xdot);
+        mat_vec(&self.jac, m.qd, self.xdot.as_mut_slice());
         let orientation_rows = self
             .orientation
             .as_ref()
             .map_or(usize::MAX..usize::MAX, |o| o.row..o.row + 3);
-        for r in 0..self.x.len() {
+        for r in 0..rows {
+            let traj = &self.cfg.trajectory[r];
+            // x_d(t) once per tick: ẍ_m, the first RK4 stage of the reference model and the
+            // signals share it
+            let desired = traj.eval(t);
+            self.desired[r] = desired;
             if orientation_rows.contains(&r) {
                 continue;
             }
@@ -617,9 +636,9 @@ impl ImpedanceController {
                 0.0
             };
             let reference = &self.reference[r];
-            let traj = &self.cfg.trajectory[r];
             let (x_m, xm_dot) = (reference.position, reference.velocity);
-            let xm_ddot = reference.acceleration(traj, t, x_m, xm_dot, force);
+            let xm_ddot = reference.acceleration_at(desired, x_m, xm_dot, force);
+            self.xm_ddot[r] = xm_ddot;
             let k1 = self.cfg.k1[r];
             let e = self.x[r] - x_m;
             let e_dot = self.xdot[r] - xm_dot;
@@ -631,7 +650,8 @@ impl ImpedanceController {
         if self.orientation.is_some() {
             self.orientation_block(t, &placement.rot)?;
         }
-        let w = manipulability(&self.jac, &mut self.jjt_w);
+        // one factorisation of J Jᵀ serves w and, undamped, every inverse of this tick
+        let w = self.gram.factor_plain(&self.jac);
         if w < self.min_manipulability.0 {
             self.min_manipulability = (w, t);
         }
@@ -649,70 +669,58 @@ impl ImpedanceController {
         };
         self.last_manipulability = w;
         self.last_damping = lambda;
-        if !damped_right_inverse_apply(
-            &self.jac,
-            &self.xr_dot,
-            lambda,
-            &mut self.jjt,
-            &mut self.solve_tmp,
-            &mut self.qd_r,
-        ) {
-            return Err(ControlError {
-                time: t,
-                message: "task Jacobian is singular (set jacobian_damping > 0)".into(),
-            });
+        if !self.gram.set_damping(&self.jac, lambda) {
+            return Err(singular(t));
         }
+        self.gram
+            .apply(&self.jac, self.xr_dot.as_slice(), self.qd_r.as_mut_slice());
         if let Some(posture) = &self.posture {
             // q̇_r += (1 − J⁺J) z, z = −k_p (q − q_p)
             for i in 0..n {
                 self.null_tmp[i] = -posture.gain * (m.q[i] - posture.joint_positions[i]);
             }
-            if !self.add_null_space_projection(lambda, false) {
-                return Err(singular(t));
-            }
+            self.add_null_space_projection(false);
         }
-        self.jac_dot.mul_to(&self.qd_r, &mut self.task_tmp);
-        self.task_tmp2.copy_from(&self.xr_ddot);
-        self.task_tmp2 -= &self.task_tmp;
-        if !damped_right_inverse_apply(
+        // q̈_r = J⁺(ẍ_r − J̇ q̇_r)
+        mat_vec(
+            &self.jac_dot,
+            self.qd_r.as_slice(),
+            self.task_tmp.as_mut_slice(),
+        );
+        for r in 0..rows {
+            self.task_tmp2[r] = self.xr_ddot[r] - self.task_tmp[r];
+        }
+        self.gram.apply(
             &self.jac,
-            &self.task_tmp2,
-            lambda,
-            &mut self.jjt,
-            &mut self.solve_tmp,
-            &mut self.qdd_r,
-        ) {
-            return Err(singular(t));
-        }
+            self.task_tmp2.as_slice(),
+            self.qdd_r.as_mut_slice(),
+        );
         if let Some(posture) = &self.posture {
             // q̈_r += (1 − J⁺J) ż, ż = −k_p q̇
             for i in 0..n {
                 self.null_tmp[i] = -posture.gain * m.qd[i];
             }
-            if !self.add_null_space_projection(lambda, true) {
-                return Err(singular(t));
-            }
+            self.add_null_space_projection(true);
         }
-        for i in 0..self.model.nv() {
+        for i in 0..n {
             self.s[i] = m.qd[i] - self.qd_r[i];
         }
         Ok(())
     }
 
     /// Adds (1 − J⁺J) `null_tmp` to q̇_r (`acceleration` false) or q̈_r (true), J⁺ the damped
-    /// right inverse.
-    fn add_null_space_projection(&mut self, lambda: f64, acceleration: bool) -> bool {
-        self.jac.mul_to(&self.null_tmp, &mut self.task_tmp);
-        if !damped_right_inverse_apply(
+    /// right inverse of this tick's factor.
+    fn add_null_space_projection(&mut self, acceleration: bool) {
+        mat_vec(
             &self.jac,
-            &self.task_tmp,
-            lambda,
-            &mut self.jjt,
-            &mut self.solve_tmp,
-            &mut self.joint_tmp,
-        ) {
-            return false;
-        }
+            self.null_tmp.as_slice(),
+            self.task_tmp.as_mut_slice(),
+        );
+        self.gram.apply(
+            &self.jac,
+            self.task_tmp.as_slice(),
+            self.joint_tmp.as_mut_slice(),
+        );
         let target = if acceleration {
             &mut self.qdd_r
         } else {
@@ -721,7 +729,6 @@ impl ImpedanceController {
         for i in 0..target.len() {
             target[i] += self.null_tmp[i] - self.joint_tmp[i];
         }
-        true
     }
 
     /// Errors and references of the orientation rows (`docs/controller.md` §5), with
@@ -787,6 +794,43 @@ fn singular(t: f64) -> ControlError {
     }
 }
 
+/// `out = A x` for A (rows × cols, column-major).
+#[inline]
+fn mat_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+    let rows = a.nrows();
+    let a = a.as_slice();
+    for (r, o) in out.iter_mut().enumerate().take(rows) {
+        let mut s = 0.0;
+        for (c, xc) in x.iter().enumerate() {
+            s += a[r + c * rows] * xc;
+        }
+        *o = s;
+    }
+}
+
+/// `out = Aᵀ x` for A (rows × cols, column-major).
+#[inline]
+fn mat_tr_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+    let rows = a.nrows();
+    for (col, o) in a.as_slice().chunks_exact(rows).zip(out.iter_mut()) {
+        let mut s = 0.0;
+        for (ac, xc) in col.iter().zip(x) {
+            s += ac * xc;
+        }
+        *o = s;
+    }
+}
+
+/// Euclidean norm.
+#[inline]
+fn norm(x: &[f64]) -> f64 {
+    let mut s = 0.0;
+    for v in x {
+        s += v * v;
+    }
+    s.sqrt()
+}
+
 impl Controller for ImpedanceController {
     fn num_joints(&self) -> usize {
         self.model.nv()
@@ -802,8 +846,8 @@ impl Controller for ImpedanceController {
         let dt = self.cfg.period;
         self.references(m)?;
 
-        // 5. Y(q, q̇, q̇_r, q̈_r) reduced to the adapted parameters
-        voltage_regressor(
+        // 5. Y(q, q̇, q̇_r, q̈_r) (eq. 51): its adapted columns, from Y_SL
+        slotine_li_regressor(
             &self.model,
             &mut self.data,
             m.q,
@@ -811,26 +855,25 @@ impl Controller for ImpedanceController {
             self.qd_r.as_slice(),
             self.qdd_r.as_slice(),
         );
-        self.cfg
-            .parameters
-            .reduce_into(&self.data.voltage_regressor, &mut self.y_reduced);
+        let y_sl = self.data.regressor.as_slice();
+        let (qd_r, qdd_r) = (self.qd_r.as_slice(), self.qdd_r.as_slice());
 
         // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε)
         let slot = self.ticks % self.delay_ticks;
         for i in 0..n {
             if self.cfg.fuzzy_enabled {
-                let mut row = [0.0; RULES];
+                let row = &mut self.y_fuzzy[RULES * i..RULES * (i + 1)];
                 fuzzy::basis(
                     m.current[i],
                     m.qd[i],
-                    self.history[(i, slot)],
+                    self.history[i + n * slot],
                     self.cfg.sigma_f,
-                    &mut row,
+                    row,
                 );
+                let psi = &self.psi[RULES * i..RULES * (i + 1)];
                 let mut mu = 0.0;
-                for l in 0..RULES {
-                    self.y_fuzzy[(i, l)] = row[l];
-                    mu += row[l] * self.psi[(i, l)];
+                for (y, p) in row.iter().zip(psi) {
+                    mu += y * p;
                 }
                 self.mu_hat[i] = mu;
             } else {
@@ -844,9 +887,13 @@ impl Controller for ImpedanceController {
         match self.cfg.variant {
             Variant::Paper => {
                 // J(q̇ − q̇_r) = Ξ; v₁ = η̂² Jᵀ J Ξ / (η̂ ‖J Ξ‖ + δ e^{−σt})
-                self.jac.mul_to(&self.xi, &mut self.task_tmp);
-                let norm = self.task_tmp.norm();
-                self.jac.tr_mul_to(&self.task_tmp, &mut self.joint_tmp);
+                mat_vec(&self.jac, self.xi.as_slice(), self.task_tmp.as_mut_slice());
+                let norm = norm(self.task_tmp.as_slice());
+                mat_tr_vec(
+                    &self.jac,
+                    self.task_tmp.as_slice(),
+                    self.joint_tmp.as_mut_slice(),
+                );
                 let gain = if self.cfg.robust_enabled {
                     self.eta * self.eta / (self.eta * norm + decay)
                 } else {
@@ -854,20 +901,26 @@ impl Controller for ImpedanceController {
                 };
                 for i in 0..n {
                     self.v1[i] = gain * self.joint_tmp[i];
-                }
-                for i in 0..n {
                     self.joint_tmp2[i] = self.cfg.k2[i] * self.xi[i];
                 }
             }
             Variant::Consistent => {
                 // Λ⁻¹ Jᵀ k₂ J s  and  v₁ = Λ⁻¹ η̂² Jᵀ J s / (η̂ ‖J s‖ + δ e^{−σt})
-                self.jac.mul_to(&self.s, &mut self.task_tmp);
-                let norm = self.task_tmp.norm();
+                mat_vec(&self.jac, self.s.as_slice(), self.task_tmp.as_mut_slice());
+                let norm = norm(self.task_tmp.as_slice());
                 for r in 0..self.task_tmp.len() {
                     self.task_tmp2[r] = self.cfg.k2[r] * self.task_tmp[r];
                 }
-                self.jac.tr_mul_to(&self.task_tmp2, &mut self.joint_tmp2);
-                self.jac.tr_mul_to(&self.task_tmp, &mut self.joint_tmp);
+                mat_tr_vec(
+                    &self.jac,
+                    self.task_tmp2.as_slice(),
+                    self.joint_tmp2.as_mut_slice(),
+                );
+                mat_tr_vec(
+                    &self.jac,
+                    self.task_tmp.as_slice(),
+                    self.joint_tmp.as_mut_slice(),
+                );
                 let gain = if self.cfg.robust_enabled {
                     self.eta * self.eta / (self.eta * norm + decay)
                 } else {
@@ -879,7 +932,14 @@ impl Controller for ImpedanceController {
                 }
             }
         }
-        self.y_reduced.mul_to(&self.p_hat, &mut self.joint_tmp);
+        // Y_b P̂
+        self.adapted.times(
+            y_sl,
+            qd_r,
+            qdd_r,
+            self.p_hat.as_slice(),
+            self.joint_tmp.as_mut_slice(),
+        );
         for i in 0..n {
             let mut v = self.joint_tmp[i] - self.joint_tmp2[i] + self.mu_hat[i] - self.v1[i];
             if self.cfg.saturate {
@@ -896,7 +956,7 @@ impl Controller for ImpedanceController {
         }
 
         // 8. adaptation laws (63)–(65), explicit Euler over the tick
-        let weighted_norm = self.task_tmp.norm();
+        let weighted_norm = norm(self.task_tmp.as_slice());
         if self.cfg.adaptation_enabled {
             // error weights per joint row: Ξ_i (paper) or Λ_ii s_i (consistent)
             for i in 0..n {
@@ -905,19 +965,27 @@ impl Controller for ImpedanceController {
                     Variant::Consistent => self.lambda[i] * self.s[i],
                 };
             }
-            self.y_reduced.tr_mul_to(&self.joint_tmp2, &mut self.p_rate);
+            self.adapted.transpose_times(
+                y_sl,
+                qd_r,
+                qdd_r,
+                self.joint_tmp2.as_slice(),
+                self.p_rate.as_mut_slice(),
+            );
             for k in 0..self.p_hat.len() {
                 let leak = self.cfg.leakage.parameters * (self.p_hat[k] - self.p_initial[k]);
                 let rate = -self.cfg.gamma[k] * (self.p_rate[k] + leak);
                 self.p_hat[k] = (self.p_hat[k] + dt * rate).clamp(self.p_lower[k], self.p_upper[k]);
             }
             if self.cfg.fuzzy_enabled {
+                let (gamma_f, leak_f) = (self.cfg.gamma_f, self.cfg.leakage.fuzzy);
                 for i in 0..n {
                     let w = self.joint_tmp2[i];
-                    for l in 0..RULES {
-                        let leak = self.cfg.leakage.fuzzy * self.psi[(i, l)];
-                        self.psi[(i, l)] -=
-                            dt * self.cfg.gamma_f * (w * self.y_fuzzy[(i, l)] + leak);
+                    let psi = &mut self.psi[RULES * i..RULES * (i + 1)];
+                    let y = &self.y_fuzzy[RULES * i..RULES * (i + 1)];
+                    for (p, yl) in psi.iter_mut().zip(y) {
+                        let leak = leak_f * *p;
+                        *p -= dt * gamma_f * (w * yl + leak);
                     }
                 }
             }
@@ -930,39 +998,39 @@ impl Controller for ImpedanceController {
         }
 
         // voltage history for v(t − ε): slot now holds v(t), read again d ticks later
-        for i in 0..n {
-            self.history[(i, slot)] = voltages[i];
-        }
+        self.history[n * slot..n * (slot + 1)].copy_from_slice(&voltages[..n]);
         self.ticks += 1;
 
         // signals at t (before the reference model moves on)
         let idx = &self.idx;
+        let values = self.signals.values_mut();
         for r in 0..self.x.len() {
-            let (x_d, _, _) = self.cfg.trajectory[r].eval(t);
-            self.signals.set(idx.x + r, self.x[r]);
-            self.signals.set(idx.x_d + r, x_d);
             let x_m = match &self.orientation {
                 Some(o) if (o.row..o.row + 3).contains(&r) => o.x_m[r - o.row],
                 _ => self.reference[r].position,
             };
-            self.signals.set(idx.x_m + r, x_m);
-            self.signals.set(idx.e + r, self.e[r]);
-            self.signals.set(idx.xi + r, self.xi[r]);
+            values[idx.x + r] = self.x[r];
+            values[idx.x_d + r] = self.desired[r].0;
+            values[idx.x_m + r] = x_m;
+            values[idx.e + r] = self.e[r];
+            values[idx.xi + r] = self.xi[r];
         }
         for i in 0..n {
-            self.signals.set(idx.mu_hat + i, self.mu_hat[i]);
-            self.signals.set(idx.psi_norm + i, self.psi.row(i).norm());
-            for l in 0..RULES {
-                self.signals.set(idx.psi + RULES * i + l, self.psi[(i, l)]);
+            let psi = &self.psi[RULES * i..RULES * (i + 1)];
+            let mut sq = 0.0;
+            for p in psi {
+                sq += p * p;
             }
-            self.signals.set(idx.v1 + i, self.v1[i]);
-            self.signals.set(idx.qd_r + i, self.qd_r[i]);
+            values[idx.mu_hat + i] = self.mu_hat[i];
+            values[idx.psi_norm + i] = sq.sqrt();
+            values[idx.psi + RULES * i..idx.psi + RULES * (i + 1)].copy_from_slice(psi);
+            values[idx.v1 + i] = self.v1[i];
+            values[idx.qd_r + i] = self.qd_r[i];
         }
-        self.signals.set(idx.eta_hat, self.eta);
-        self.signals
-            .set(idx.manipulability, self.last_manipulability);
-        self.signals.set(idx.damping, self.last_damping);
-        self.signals.set_slice(idx.p_hat, self.p_hat.as_slice());
+        values[idx.eta_hat] = self.eta;
+        values[idx.manipulability] = self.last_manipulability;
+        values[idx.damping] = self.last_damping;
+        values[idx.p_hat..idx.p_hat + self.p_hat.len()].copy_from_slice(self.p_hat.as_slice());
 
         for r in 0..self.reference.len() {
             let a = self.cfg.task.axes[r];
@@ -974,7 +1042,11 @@ impl Controller for ImpedanceController {
             } else {
                 0.0
             };
-            self.reference[r].advance(&self.cfg.trajectory[r], t, dt, force);
+            // the first RK4 stage is this tick's ẍ_m (same state, time and force)
+            let traj = &self.cfg.trajectory[r];
+            let mid = traj.eval(t + 0.5 * dt);
+            let end = traj.eval(t + dt);
+            self.reference[r].advance_sampled(self.xm_ddot[r], mid, end, dt, force);
         }
         if let Some(o) = self.orientation.as_mut() {
             let row = o.row;

@@ -5,6 +5,7 @@
 //! [`Measurement`] and writes the motor voltages that the plant holds until the next tick. It sees
 //! only measurements and its own nominal model — never the plant.
 
+mod adapted;
 pub mod baselines;
 pub mod estimates;
 pub mod fuzzy;

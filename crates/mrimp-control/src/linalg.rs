@@ -106,6 +106,144 @@ pub fn manipulability(j: &DMatrix<f64>, jjt: &mut DMatrix<f64>) -> f64 {
     w
 }
 
+/// Lower triangle of `J Jᵀ + λ² 1` for J (m×n, column-major slice), into `out` (m×m).
+#[inline]
+fn gram_lower(j: &[f64], m: usize, n: usize, lambda: f64, out: &mut [f64]) {
+    for r in 0..m {
+        for c in 0..=r {
+            let mut s = 0.0;
+            for k in 0..n {
+                s += j[r + k * m] * j[c + k * m];
+            }
+            out[r + c * m] = s + if r == c { lambda * lambda } else { 0.0 };
+        }
+    }
+}
+
+/// In-place Cholesky of the lower triangle of `a` (m×m, column-major). Returns (whether every
+/// pivot was positive and finite, the product of the pivots' square roots — 0 as soon as a
+/// pivot is not positive).
+#[inline]
+fn cholesky_lower(a: &mut [f64], m: usize) -> (bool, f64) {
+    let mut ok = true;
+    let mut w = 1.0;
+    for c in 0..m {
+        let mut d = a[c + c * m];
+        for k in 0..c {
+            d -= a[c + k * m] * a[c + k * m];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return (false, 0.0);
+        }
+        ok &= d.is_finite();
+        let l = d.sqrt();
+        w *= l;
+        a[c + c * m] = l;
+        for r in c + 1..m {
+            let mut s = a[r + c * m];
+            for k in 0..c {
+                s -= a[r + k * m] * a[c + k * m];
+            }
+            a[r + c * m] = s / l;
+        }
+    }
+    (ok, w)
+}
+
+/// One tick's factorisation of the task Jacobian's Gram matrix, shared by the manipulability
+/// and every damped inverse of the tick (q̇_r, q̈_r and the null-space terms all use the same
+/// `J Jᵀ + λ²`): [`manipulability`] and [`damped_right_inverse_apply`] without re-forming or
+/// re-factoring it per call.
+#[derive(Clone, Debug)]
+pub struct GramFactor {
+    m: usize,
+    /// Cholesky factor of J Jᵀ (lower triangle).
+    plain: Vec<f64>,
+    /// Cholesky factor of J Jᵀ + λ² (lower triangle), when λ > 0.
+    damped: Vec<f64>,
+    damped_in_use: bool,
+    ok: bool,
+    y: Vec<f64>,
+}
+
+impl GramFactor {
+    /// Buffers for m task rows.
+    pub fn new(m: usize) -> Self {
+        Self {
+            m,
+            plain: vec![0.0; m * m],
+            damped: vec![0.0; m * m],
+            damped_in_use: false,
+            ok: false,
+            y: vec![0.0; m],
+        }
+    }
+
+    /// Factors `J Jᵀ` and returns Yoshikawa's w = √det(J Jᵀ) (0 when singular to rounding),
+    /// as [`manipulability`] does.
+    pub fn factor_plain(&mut self, j: &DMatrix<f64>) -> f64 {
+        let (m, n) = j.shape();
+        debug_assert_eq!(m, self.m);
+        gram_lower(j.as_slice(), m, n, 0.0, &mut self.plain);
+        let (ok, w) = cholesky_lower(&mut self.plain, m);
+        self.ok = ok;
+        self.damped_in_use = false;
+        w
+    }
+
+    /// Chooses the damping λ of this tick's inverses: for λ = 0 the factor of
+    /// [`GramFactor::factor_plain`] is reused, otherwise `J Jᵀ + λ²` is factored. Returns false
+    /// when the matrix to invert is not positive definite.
+    pub fn set_damping(&mut self, j: &DMatrix<f64>, lambda: f64) -> bool {
+        if lambda == 0.0 {
+            self.damped_in_use = false;
+            return self.ok;
+        }
+        let (m, n) = j.shape();
+        gram_lower(j.as_slice(), m, n, lambda, &mut self.damped);
+        let (ok, _) = cholesky_lower(&mut self.damped, m);
+        self.damped_in_use = true;
+        self.ok = ok;
+        ok
+    }
+
+    /// `out = Jᵀ (J Jᵀ + λ² 1)⁻¹ rhs` with the factor of [`GramFactor::set_damping`] (which must
+    /// have returned true).
+    pub fn apply(&mut self, j: &DMatrix<f64>, rhs: &[f64], out: &mut [f64]) {
+        let (m, n) = j.shape();
+        let a = if self.damped_in_use {
+            &self.damped
+        } else {
+            &self.plain
+        };
+        let y = &mut self.y;
+        y.copy_from_slice(rhs);
+        for i in 0..m {
+            let mut s = y[i];
+            for k in 0..i {
+                s -= a[i + k * m] * y[k];
+            }
+            y[i] = s / a[i + i * m];
+        }
+        for i in (0..m).rev() {
+            let mut s = y[i];
+            for k in i + 1..m {
+                s -= a[k + i * m] * y[k];
+            }
+            y[i] = s / a[i + i * m];
+        }
+        let js = j.as_slice();
+        for (c, o) in out.iter_mut().enumerate().take(n) {
+            let col = &js[c * m..(c + 1) * m];
+            let mut s = 0.0;
+            for (jr, yr) in col.iter().zip(y.iter()) {
+                s += jr * yr;
+            }
+            *o = s;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -147,5 +285,56 @@ mod tests {
         assert!((manipulability(&j, &mut jjt) - 1.5).abs() < 1e-14);
         let singular = DMatrix::from_row_slice(2, 3, &[1.0, 2.0, 0.0, 2.0, 4.0, 0.0]);
         assert!(manipulability(&singular, &mut jjt) < 1e-7);
+    }
+
+    /// The shared factorisation against the per-call functions on random J, with and without
+    /// damping, m ≤ n.
+    #[test]
+    fn gram_factor_matches_the_per_call_inverse_and_manipulability() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for trial in 0..200 {
+            let n = 1 + trial % 7;
+            let m = 1 + (trial / 7) % n;
+            let j = DMatrix::from_fn(m, n, |_, _| next());
+            let rhs = DVector::from_fn(m, |_, _| next());
+            let lambda = if trial % 3 == 0 {
+                0.0
+            } else {
+                0.05 * (1.0 + next())
+            };
+            let mut f = GramFactor::new(m);
+            let w = f.factor_plain(&j);
+            let mut jjt = DMatrix::zeros(m, m);
+            let w_ref = manipulability(&j, &mut jjt);
+            assert!(
+                (w - w_ref).abs() <= 1e-14 * w_ref.max(1e-300),
+                "{w} vs {w_ref}"
+            );
+            let ok = f.set_damping(&j, lambda);
+            let (mut y, mut out_ref) = (DVector::zeros(m), DVector::zeros(n));
+            let ok_ref =
+                damped_right_inverse_apply(&j, &rhs, lambda, &mut jjt, &mut y, &mut out_ref);
+            assert_eq!(ok, ok_ref);
+            if !ok {
+                continue;
+            }
+            let mut out = vec![0.0; n];
+            f.apply(&j, rhs.as_slice(), &mut out);
+            let scale = out_ref.amax().max(1.0);
+            for c in 0..n {
+                assert!(
+                    (out[c] - out_ref[c]).abs() <= 1e-12 * scale,
+                    "trial {trial}: {} vs {}",
+                    out[c],
+                    out_ref[c]
+                );
+            }
+        }
     }
 }

@@ -47,7 +47,15 @@ impl ReferenceAxis {
         xd: f64,
         force: f64,
     ) -> f64 {
-        let (x_d, xd_d, xdd_d) = trajectory.eval(t);
+        self.acceleration_at(trajectory.eval(t), x, xd, force)
+    }
+
+    /// [`ReferenceAxis::acceleration`] with the trajectory sample `(x_d, ẋ_d, ẍ_d)` at that
+    /// time already evaluated (the controller evaluates x_d once per time instant and shares
+    /// it between ẍ_m, the signals and the RK4 stages).
+    #[inline]
+    pub fn acceleration_at(&self, desired: (f64, f64, f64), x: f64, xd: f64, force: f64) -> f64 {
+        let (x_d, xd_d, xdd_d) = desired;
         let g = &self.gains;
         xdd_d + (g.damping * (xd_d - xd) + g.stiffness * (x_d - x) - force) / g.mass
     }
@@ -55,14 +63,30 @@ impl ReferenceAxis {
     /// Advances (x_m, ẋ_m) from t to t + dt by classical RK4 with F_e held (zero-order hold,
     /// like the voltages).
     pub fn advance(&mut self, trajectory: &AxisTrajectory, t: f64, dt: f64, force: f64) {
+        let a1 = self.acceleration(trajectory, t, self.position, self.velocity, force);
+        let mid = trajectory.eval(t + 0.5 * dt);
+        let end = trajectory.eval(t + dt);
+        self.advance_sampled(a1, mid, end, dt, force);
+    }
+
+    /// [`ReferenceAxis::advance`] from the first stage's ẍ_m = `a1` (at the current state and
+    /// time t) and the trajectory samples at `t + dt/2` and `t + dt`; the same arithmetic.
+    #[inline]
+    pub fn advance_sampled(
+        &mut self,
+        a1: f64,
+        mid: (f64, f64, f64),
+        end: (f64, f64, f64),
+        dt: f64,
+        force: f64,
+    ) {
         let (x, v) = (self.position, self.velocity);
-        let a1 = self.acceleration(trajectory, t, x, v, force);
         let (x2, v2) = (x + 0.5 * dt * v, v + 0.5 * dt * a1);
-        let a2 = self.acceleration(trajectory, t + 0.5 * dt, x2, v2, force);
+        let a2 = self.acceleration_at(mid, x2, v2, force);
         let (x3, v3) = (x + 0.5 * dt * v2, v + 0.5 * dt * a2);
-        let a3 = self.acceleration(trajectory, t + 0.5 * dt, x3, v3, force);
+        let a3 = self.acceleration_at(mid, x3, v3, force);
         let (x4, v4) = (x + dt * v3, v + dt * a3);
-        let a4 = self.acceleration(trajectory, t + dt, x4, v4, force);
+        let a4 = self.acceleration_at(end, x4, v4, force);
         self.position = x + dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
         self.velocity = v + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
     }

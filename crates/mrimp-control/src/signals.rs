@@ -48,6 +48,12 @@ impl Signals {
         &self.units
     }
 
+    /// All values, to overwrite in place (the layout stays fixed).
+    #[inline]
+    pub fn values_mut(&mut self) -> &mut [f64] {
+        &mut self.values
+    }
+
     #[inline]
     pub fn values(&self) -> &[f64] {
         &self.values

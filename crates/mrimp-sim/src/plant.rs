@@ -35,7 +35,9 @@
 //!
 //! `v_applied` is the commanded voltage clipped to `±u_max` ([`Plant::clip_voltages`]).
 
-use mrimp_contact::{ContactError, ContactSummary, Environment, ToolShape, Wrench};
+use mrimp_contact::{
+    ContactError, ContactLaw, ContactSummary, EnvGeometry, Environment, ToolShape, Wrench,
+};
 use mrimp_dynamics::crba::mass_matrix_from_kinematics;
 use mrimp_dynamics::energy::mechanical_energy;
 use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
@@ -180,6 +182,77 @@ pub struct Plant {
     /// Conservative world-frame bounds of the shapes, to skip the contact query when the tool
     /// is certainly clear of every shape.
     bounds: Vec<ShapeBound>,
+    /// Every shape as a closed-form half-space, when every shape is one (the paper's wall):
+    /// the contact without a parry query per stage.
+    planes: Option<Vec<Plane>>,
+}
+
+/// A half-space of the environment in world coordinates with its law, for
+/// [`plane_wrench`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Plane {
+    point: Vector3<f64>,
+    normal: Vector3<f64>,
+    law: ContactLaw,
+}
+
+impl Plane {
+    /// The half-space `id` of `env` in world coordinates, None for another shape.
+    fn of(env: &Environment, id: usize) -> Option<Self> {
+        let (shape, law) = env.get(id)?;
+        let EnvGeometry::HalfSpace { outward_normal } = *shape.geometry() else {
+            return None;
+        };
+        let pose = shape.pose();
+        Some(Self {
+            point: pose.translation.vector,
+            normal: pose.rotation * outward_normal.into_inner(),
+            law: *law,
+        })
+    }
+}
+
+/// [`Environment::wrench`] for an environment of half-spaces only, in closed form: the same
+/// signed distance `n·((c − p₀) − r n)` of the tool ball's deepest point that the general
+/// query evaluates, the force `max(0, K_e depth − B_e v·n)·n` at that point and its moment
+/// about the tool frame's origin `reference`. None when a result is not finite, so that the
+/// general query reports the error.
+#[inline]
+fn plane_wrench(
+    planes: &[Plane],
+    center: &Vector3<f64>,
+    radius: f64,
+    reference: &Vector3<f64>,
+    velocity: &Vector3<f64>,
+) -> Option<ContactSummary> {
+    let mut summary = ContactSummary {
+        wrench: Wrench::zero(Point3::from(*reference)),
+        count: 0,
+        max_depth: 0.0,
+    };
+    for plane in planes {
+        let n = &plane.normal;
+        let deepest = (center - plane.point) - n * radius;
+        let depth = -n.dot(&deepest);
+        if !depth.is_finite() {
+            return None;
+        }
+        if depth <= 0.0 {
+            continue;
+        }
+        let point = center + n * -radius;
+        let normal_velocity = velocity.dot(n);
+        if !(normal_velocity.is_finite() && point.iter().all(|x| x.is_finite())) {
+            return None;
+        }
+        let magnitude = plane.law.normal_force(depth, -normal_velocity);
+        let force = n * magnitude;
+        summary.wrench.force += force;
+        summary.wrench.torque += (point - reference).cross(&force);
+        summary.max_depth = summary.max_depth.max(depth);
+        summary.count += 1;
+    }
+    Some(summary)
 }
 
 impl Plant {
@@ -231,9 +304,13 @@ impl Plant {
             .filter_map(|id| environment.get(id))
             .map(|(shape, _)| ShapeBound::new(shape))
             .collect();
+        let planes = (0..environment.len())
+            .map(|id| Plane::of(&environment, id))
+            .collect::<Option<Vec<_>>>();
         let options = PlantOptions::default();
         let terms = drive_terms(&model, &options);
         Ok(Self {
+            planes,
             model,
             environment,
             tool_frame,
@@ -422,10 +499,23 @@ impl Plant {
             ws.tau_contact.fill(0.0);
             return Ok(());
         }
-        let iso = self.isometry(&frame_pose);
-        ws.summary = self
-            .environment
-            .wrench(&self.tool, &iso, &ws.tool_velocity)?;
+        let closed_form = self.planes.as_ref().and_then(|planes| {
+            plane_wrench(
+                planes,
+                &center,
+                radius,
+                &frame_pose.trans,
+                &ws.tool_velocity,
+            )
+        });
+        ws.summary = match closed_form {
+            Some(summary) => summary,
+            None => {
+                let iso = self.isometry(&frame_pose);
+                self.environment
+                    .wrench(&self.tool, &iso, &ws.tool_velocity)?
+            }
+        };
         if ws.summary.count == 0 {
             ws.tau_contact.fill(0.0);
             return Ok(());
@@ -603,4 +693,82 @@ fn drive_terms(model: &Model, options: &PlantOptions) -> Vec<DriveTerms> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mrimp_contact::EnvShape;
+
+    /// xorshift in [-1, 1): enough for random poses, no extra dependency.
+    fn uniform(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+
+    /// The closed-form half-space wrench against the general (parry) query, on random planes,
+    /// tool balls, poses and velocities, in and out of contact.
+    #[test]
+    fn closed_form_half_spaces_match_the_general_query() {
+        let mut st = 0x9e37_79b9_7f4a_7c15u64;
+        let mut in_contact = 0;
+        for trial in 0..2000 {
+            let mut r = || uniform(&mut st);
+            let mut env = Environment::new();
+            for _ in 0..1 + trial % 3 {
+                let normal = Vector3::new(r(), r(), r());
+                let point = Point3::new(r(), r(), r()) * 0.3;
+                let law = ContactLaw::new(1e5 * (1.5 + r()), 50.0 * (1.0 + r())).unwrap();
+                env.push(EnvShape::half_space(point, normal).unwrap(), law);
+            }
+            let planes: Vec<Plane> = (0..env.len())
+                .map(|id| Plane::of(&env, id).unwrap())
+                .collect();
+            let radius = if trial % 2 == 0 {
+                0.0
+            } else {
+                0.05 * (1.0 + r())
+            };
+            let rotation = UnitQuaternion::from_euler_angles(3.0 * r(), 1.5 * r(), 3.0 * r());
+            let offset = Vector3::new(r(), r(), r()) * 0.1 * (trial % 4 / 2) as f64;
+            let tool = if radius > 0.0 {
+                ToolShape::ball(radius, Isometry3::translation(offset.x, offset.y, offset.z))
+            } else {
+                ToolShape::point_at(Isometry3::translation(offset.x, offset.y, offset.z))
+            }
+            .unwrap();
+            let pose =
+                Isometry3::from_parts(Translation3::new(0.3 * r(), 0.3 * r(), 0.3 * r()), rotation);
+            let velocity = Vector3::new(r(), r(), r());
+            let reference = pose.translation.vector;
+            let center = tool.center(&pose).coords;
+            let general = env.wrench(&tool, &pose, &velocity).unwrap();
+            let fast = plane_wrench(&planes, &center, radius, &reference, &velocity).unwrap();
+            assert_eq!(fast.count, general.count, "trial {trial}");
+            in_contact += usize::from(fast.count > 0);
+            let close = |a: &Vector3<f64>, b: &Vector3<f64>, scale: f64| {
+                (a - b).amax() <= 1e-12 * scale.max(1.0)
+            };
+            let scale = general.wrench.force.amax();
+            assert!(
+                close(&fast.wrench.force, &general.wrench.force, scale),
+                "trial {trial}: {:?} vs {:?}",
+                fast.wrench.force,
+                general.wrench.force
+            );
+            assert!(
+                close(&fast.wrench.torque, &general.wrench.torque, scale),
+                "trial {trial}: {:?} vs {:?}",
+                fast.wrench.torque,
+                general.wrench.torque
+            );
+            assert!(
+                (fast.max_depth - general.max_depth).abs() <= 1e-15,
+                "trial {trial}"
+            );
+        }
+        assert!(in_contact > 500, "{in_contact} trials in contact");
+    }
 }

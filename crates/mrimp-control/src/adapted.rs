@@ -1,0 +1,162 @@
+//! The adapted columns of the voltage-level regressor Y_v (eq. 51) read straight from the
+//! Slotine-Li regressor: the controller needs only `Y_b P̂` (eq. 53) and `Y_bᵀ w` (eq. 63), so
+//! the full n × (10n + 2g) Y_v of [`mrimp_dynamics::regressor::voltage_regressor`] — every body
+//! column row-scaled by `c_i/κ`, the drive columns filled from q̇_r and q̈_r — is never formed.
+
+use mrimp_dynamics::regressor::VoltageLayout;
+use mrimp_dynamics::spatial::PARAMS_PER_BODY;
+
+/// Where one adapted column of Y_v comes from (the layout of
+/// [`mrimp_dynamics::regressor::VoltageLayout`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Column {
+    /// Body column c of the Slotine-Li regressor Y_SL, row i scaled by `c_i/κ`.
+    Body(usize),
+    /// Rotor-inertia parameter of drive group g: q̈_r,i on the rows of the group.
+    Inertia(usize),
+    /// Damping/back-EMF parameter of drive group g: q̇_r,i on the rows of the group.
+    Damping(usize),
+}
+
+/// The adapted columns (`BaseParameters::independent`) of Y_v, in order.
+#[derive(Clone, Debug)]
+pub(crate) struct AdaptedColumns {
+    columns: Vec<Column>,
+    row_scale: Vec<f64>,
+    group_of_joint: Vec<usize>,
+}
+
+impl AdaptedColumns {
+    /// For the columns `independent` of Y_v of a model with `n` joints and this layout.
+    pub(crate) fn new(layout: &VoltageLayout, independent: &[usize], n: usize) -> Self {
+        let body = PARAMS_PER_BODY * n;
+        let columns = independent
+            .iter()
+            .map(|&c| {
+                if c < body {
+                    Column::Body(c)
+                } else if c < body + layout.num_groups {
+                    Column::Inertia(c - body)
+                } else {
+                    Column::Damping(c - body - layout.num_groups)
+                }
+            })
+            .collect();
+        Self {
+            columns,
+            row_scale: layout.row_scale.clone(),
+            group_of_joint: layout.group_of_joint.clone(),
+        }
+    }
+
+    /// Entry i of column k of Y_v, from Y_SL (n × 10n, column-major) and q̇_r, q̈_r; the same
+    /// product `c_i/κ · Y_SL` that `voltage_regressor` forms.
+    #[inline]
+    fn entry(
+        &self,
+        k: usize,
+        i: usize,
+        n: usize,
+        y_sl: &[f64],
+        qd_r: &[f64],
+        qdd_r: &[f64],
+    ) -> f64 {
+        match self.columns[k] {
+            Column::Body(c) => self.row_scale[i] * y_sl[n * c + i],
+            Column::Inertia(g) if self.group_of_joint[i] == g => qdd_r[i],
+            Column::Damping(g) if self.group_of_joint[i] == g => qd_r[i],
+            _ => 0.0,
+        }
+    }
+
+    /// `out = Y_b p` (n).
+    pub(crate) fn times(
+        &self,
+        y_sl: &[f64],
+        qd_r: &[f64],
+        qdd_r: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = out.len();
+        out.fill(0.0);
+        for (k, &pk) in p.iter().enumerate() {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o += self.entry(k, i, n, y_sl, qd_r, qdd_r) * pk;
+            }
+        }
+    }
+
+    /// `out = Y_bᵀ w` (one entry per adapted parameter).
+    pub(crate) fn transpose_times(
+        &self,
+        y_sl: &[f64],
+        qd_r: &[f64],
+        qdd_r: &[f64],
+        w: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = w.len();
+        for (k, o) in out.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (i, wi) in w.iter().enumerate() {
+                s += self.entry(k, i, n, y_sl, qd_r, qdd_r) * wi;
+            }
+            *o = s;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mrimp_dynamics::base_parameters::BaseParameters;
+    use mrimp_dynamics::random::{random_model, random_state, rng, RandomModelSpec};
+    use mrimp_dynamics::regressor::{slotine_li_regressor, voltage_parameters, voltage_regressor};
+    use mrimp_dynamics::Data;
+    use nalgebra::DMatrix;
+
+    /// Against the reduced copy of the full Y_v (`voltage_regressor` + `reduce_into`) and its
+    /// dense products, on random chains and trees with shared and distinct drives.
+    #[test]
+    fn adapted_columns_match_the_reduced_voltage_regressor() {
+        for seed in 0..12u64 {
+            let spec = RandomModelSpec {
+                distinct_drives: seed % 2 == 1,
+                branching: if seed % 3 == 0 { 0.3 } else { 0.0 },
+                ..RandomModelSpec::chain(1 + (seed as usize) % 7)
+            };
+            let model = random_model(spec, seed);
+            let n = model.nv();
+            let base = BaseParameters::voltage_regrouped(&model, 30, seed)
+                .retain_nonzero(&voltage_parameters(&model), 1e-12);
+            let mut data = Data::new(&model);
+            let cols = AdaptedColumns::new(&data.voltage_layout, &base.independent, n);
+            let mut r = rng(100 + seed);
+            for _ in 0..10 {
+                let (q, qd, _) = random_state(&model, &mut r);
+                let (_, qd_r, qdd_r) = random_state(&model, &mut r);
+                let (w, p, _) = random_state(&model, &mut r);
+                let p: Vec<f64> = (0..base.rank()).map(|k| p[k % n] + k as f64).collect();
+                voltage_regressor(&model, &mut data, &q, &qd, &qd_r, &qdd_r);
+                let mut reduced = DMatrix::zeros(n, base.rank());
+                base.reduce_into(&data.voltage_regressor, &mut reduced);
+                let yp_ref = &reduced * nalgebra::DVector::from_column_slice(&p);
+                let ytw_ref = reduced.transpose() * nalgebra::DVector::from_column_slice(&w);
+                slotine_li_regressor(&model, &mut data, &q, &qd, &qd_r, &qdd_r);
+                let y_sl = data.regressor.as_slice();
+                let mut yp = vec![0.0; n];
+                cols.times(y_sl, &qd_r, &qdd_r, &p, &mut yp);
+                let mut ytw = vec![0.0; base.rank()];
+                cols.transpose_times(y_sl, &qd_r, &qdd_r, &w, &mut ytw);
+                let scale = reduced.amax().max(1.0) * (p.len() as f64 + 10.0);
+                for i in 0..n {
+                    assert!((yp[i] - yp_ref[i]).abs() <= 1e-13 * scale, "seed {seed}");
+                }
+                for k in 0..base.rank() {
+                    assert!((ytw[k] - ytw_ref[k]).abs() <= 1e-13 * scale, "seed {seed}");
+                }
+            }
+        }
+    }
+}
