@@ -44,7 +44,9 @@ use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
 use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
 use mrimp_dynamics::rnea::rnea;
 use mrimp_dynamics::{Data, Model, Transform};
-use nalgebra::{Isometry3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{
+    Isometry3, Matrix3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
 
 use crate::bounds::{cholesky_solve, ShapeBound, BOUND_MARGIN};
 use crate::disturbance::Disturbance;
@@ -468,7 +470,12 @@ impl Plant {
         full: bool,
     ) -> Result<(), ContactError> {
         let model = &self.model;
-        let frame_pose = frame_placement(model, &ws.data, self.tool_frame);
+        let frame_pose = if self.point_at_origin {
+            // only the origin matters (see `isometry`): skip the frame's rotation product
+            tool_origin(model, &ws.data, self.tool_frame)
+        } else {
+            frame_placement(model, &ws.data, self.tool_frame)
+        };
         let offset = &self.tool.offset().translation.vector;
         let center = if self.point_at_origin {
             frame_pose.trans
@@ -649,6 +656,24 @@ impl Plant {
             translation,
             UnitQuaternion::new_normalize(*rotation.quaternion()),
         )
+    }
+}
+
+/// The world origin of frame `frame_id` with an identity rotation: the translation of
+/// [`frame_placement`], the same arithmetic, without the rotation product.
+#[inline]
+fn tool_origin(model: &Model, data: &Data, frame_id: usize) -> Transform {
+    let frame = model.frame(frame_id);
+    let trans = match frame.body {
+        Some(b) => {
+            let x = &data.world_x_body[b];
+            x.rot * frame.placement.trans + x.trans
+        }
+        None => frame.placement.trans,
+    };
+    Transform {
+        rot: Matrix3::identity(),
+        trans,
     }
 }
 
