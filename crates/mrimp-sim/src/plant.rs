@@ -43,7 +43,7 @@ use mrimp_dynamics::energy::mechanical_energy;
 use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
 use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
 use mrimp_dynamics::rnea::rnea;
-use mrimp_dynamics::{Data, Model, Transform};
+use mrimp_dynamics::{Data, JointKind, Model, Transform};
 use nalgebra::{
     Isometry3, Matrix3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
 };
@@ -515,6 +515,7 @@ impl Plant {
                 &ws.tool_velocity,
             )
         });
+        let closed_form_point = closed_form.is_some() && self.point_at_origin && radius == 0.0;
         ws.summary = match closed_form {
             Some(summary) => summary,
             None => {
@@ -525,6 +526,19 @@ impl Plant {
         };
         if ws.summary.count == 0 {
             ws.tau_contact.fill(0.0);
+            return Ok(());
+        }
+        if !ws.jacobian_valid && closed_form_point {
+            // A point tool at the frame origin: every force acts at the origin, so the torque
+            // is exactly zero and Jᵀ w_tool needs only the linear rows of J.
+            linear_rows_transpose_times(
+                model,
+                &ws.data,
+                self.tool_frame,
+                &frame_pose.trans,
+                &ws.summary.wrench.force,
+                &mut ws.tau_contact,
+            );
             return Ok(());
         }
         if !ws.jacobian_valid {
@@ -659,6 +673,35 @@ impl Plant {
     }
 }
 
+/// `out = J_linᵀ f` for the linear rows of frame `frame_id`'s world-aligned Jacobian at the
+/// kinematics in `data`, with `origin` the frame's world origin: the columns of
+/// [`frame_jacobian_from_kinematics`] (`a_j × (p − o_j)` revolute, `a_j` prismatic, zero off
+/// the frame's ancestors) with the same arithmetic.
+#[inline]
+fn linear_rows_transpose_times(
+    model: &Model,
+    data: &Data,
+    frame_id: usize,
+    origin: &Vector3<f64>,
+    force: &Vector3<f64>,
+    out: &mut [f64],
+) {
+    out.fill(0.0);
+    let Some(body) = model.frame(frame_id).body else {
+        return;
+    };
+    for &j in model.ancestors(body) {
+        let x = &data.world_x_body[j];
+        let joint = model.joint(j);
+        let axis = x.rot * joint.axis;
+        let lin = match joint.kind {
+            JointKind::Revolute => axis.cross(&(origin - x.trans)),
+            JointKind::Prismatic => axis,
+        };
+        out[j] = lin.x * force.x + lin.y * force.y + lin.z * force.z;
+    }
+}
+
 /// The world origin of frame `frame_id` with an identity rotation: the translation of
 /// [`frame_placement`], the same arithmetic, without the rotation product.
 #[inline]
@@ -731,6 +774,42 @@ mod tests {
         *state ^= *state >> 7;
         *state ^= *state << 17;
         (*state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+
+    /// `J_linᵀ f` against the full Jacobian's `Jᵀ [0; f]` on random trees with prismatic
+    /// joints, at random configurations.
+    #[test]
+    fn linear_rows_match_the_full_jacobian() {
+        use mrimp_dynamics::random::{random_model, random_state, rng, RandomModelSpec};
+        for seed in 0..20u64 {
+            let spec = RandomModelSpec {
+                branching: 0.3,
+                prismatic: 0.2,
+                ..RandomModelSpec::chain(1 + seed as usize % 8)
+            };
+            let model = random_model(spec, seed);
+            let frame = model.frames().len() - 1;
+            let mut data = Data::new(&model);
+            let mut r = rng(seed);
+            let mut st = seed + 1;
+            for _ in 0..20 {
+                let (q, _, _) = random_state(&model, &mut r);
+                forward_kinematics(&model, &mut data, &q);
+                frame_jacobian_from_kinematics(&model, &mut data, frame);
+                let f = Vector3::new(uniform(&mut st), uniform(&mut st), uniform(&mut st)) * 100.0;
+                let origin = frame_placement(&model, &data, frame).trans;
+                let mut out = vec![1.0; model.nv()];
+                linear_rows_transpose_times(&model, &data, frame, &origin, &f, &mut out);
+                for (c, o) in out.iter().enumerate() {
+                    let col = data.jacobian.column(c);
+                    let full = col[3] * f.x + col[4] * f.y + col[5] * f.z;
+                    assert!(
+                        (o - full).abs() <= 1e-13 * f.amax(),
+                        "seed {seed}: {o} vs {full}"
+                    );
+                }
+            }
+        }
     }
 
     /// The closed-form half-space wrench against the general (parry) query, on random planes,
