@@ -2,7 +2,9 @@
 //!
 //! Every algorithm writes its result into a documented field here and allocates nothing.
 
-use nalgebra::{DMatrix, DVector, Matrix6xX, SMatrix};
+use nalgebra::{DMatrix, DVector, Matrix6xX};
+
+use crate::articulated::ArticulatedInertia;
 
 use crate::model::Model;
 use crate::planar::PlanarBody;
@@ -38,11 +40,16 @@ pub struct Data {
     pub coriolis: DMatrix<f64>,
     /// Composite inertias (CRBA) in world coordinates.
     pub(crate) composite: Vec<Inertia>,
-    /// Articulated-body inertias (ABA) as 6×6 matrices, body coordinates.
-    pub(crate) ab_inertia: Vec<SMatrix<f64, 6, 6>>,
-    /// ABA bias forces, body coordinates.
-    pub(crate) ab_bias: Vec<nalgebra::Vector6<f64>>,
-    pub(crate) ab_u: Vec<nalgebra::Vector6<f64>>,
+    /// Articulated-body inertias (ABA), world coordinates.
+    pub(crate) ab_inertia: Vec<ArticulatedInertia>,
+    /// ABA bias forces, world coordinates.
+    pub(crate) ab_bias: Vec<Force>,
+    /// ABA's U_i = I_A,i S_i, world coordinates.
+    pub(crate) ab_u: Vec<Force>,
+    /// ABA's body velocities, velocity-product and total accelerations, world coordinates.
+    pub(crate) ab_v: Vec<Motion>,
+    pub(crate) ab_c: Vec<Motion>,
+    pub(crate) ab_a: Vec<Motion>,
     pub(crate) ab_d: Vec<f64>,
     pub(crate) ab_uu: Vec<f64>,
     /// Frame Jacobian (6×n, rows: angular then linear, world-aligned) from
@@ -83,9 +90,12 @@ impl Data {
             mass_matrix: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
             composite: vec![Inertia::ZERO; n],
-            ab_inertia: vec![SMatrix::zeros(); n],
-            ab_bias: vec![nalgebra::Vector6::zeros(); n],
-            ab_u: vec![nalgebra::Vector6::zeros(); n],
+            ab_inertia: vec![ArticulatedInertia::default(); n],
+            ab_bias: vec![Force::ZERO; n],
+            ab_u: vec![Force::ZERO; n],
+            ab_v: vec![Motion::ZERO; n],
+            ab_c: vec![Motion::ZERO; n],
+            ab_a: vec![Motion::ZERO; n],
             ab_d: vec![0.0; n],
             ab_uu: vec![0.0; n],
             jacobian: Matrix6xX::zeros(n),

@@ -1,5 +1,6 @@
 //! Every fast path against the general code: models whose joints turn or slide along ±x, ±y,
-//! ±z (the coordinate-axis path) give the same results as the same models with the fast
+//! ±z (the coordinate-axis path), half of them placed by turns of multiples of π/2 (the
+//! signed-permutation placement path), give the same results as the same models with the fast
 //! paths switched off. (The planar path has its own comparison in `planar.rs`.)
 
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -10,8 +11,8 @@ use crate::spatial::rotation_rpy;
 use crate::{aba, coriolis, crba, jacobian, kinematics, regressor, rnea};
 use crate::{Data, Frame, Joint, JointKind, JointLimits, Model, ModelBuilder, Transform};
 
-/// A random tree with coordinate axes of both signs, some prismatic joints and rotated
-/// placements.
+/// A random tree with coordinate axes of both signs, some prismatic joints, rotated placements
+/// (half of them signed permutations) and rotated inertial frames.
 fn coordinate_axis_model(n: usize, seed: u64) -> Model {
     let mut r = rng(seed);
     let mut b = ModelBuilder::new("coordinate_axes", "base");
@@ -23,11 +24,17 @@ fn coordinate_axis_model(n: usize, seed: u64) -> Model {
         };
         let mut axis = Vector3::zeros();
         axis[r.random_range(0..3)] = if r.random_bool(0.5) { 1.0 } else { -1.0 };
-        let rpy = [
-            r.random_range(-3.0..3.0),
-            r.random_range(-1.5..1.5),
-            r.random_range(-3.0..3.0),
-        ];
+        // half the placements are turns by multiples of π/2 (signed permutations, the
+        // placement-permutation path), the others general rotations
+        let rpy = if r.random_bool(0.5) {
+            [0, 1, 2].map(|_| f64::from(r.random_range(-2i32..=2)) * std::f64::consts::FRAC_PI_2)
+        } else {
+            [
+                r.random_range(-3.0..3.0),
+                r.random_range(-1.5..1.5),
+                r.random_range(-3.0..3.0),
+            ]
+        };
         let offset = Vector3::new(
             r.random_range(-0.5..0.5),
             r.random_range(-0.5..0.5),
@@ -76,6 +83,12 @@ fn coordinate_axis_path_equals_general_path() {
     for (k, n) in [1, 2, 4, 7, 12].into_iter().enumerate() {
         let fast = coordinate_axis_model(n, 70 + k as u64);
         let general = fast.clone().without_fast_paths();
+        if n >= 4 {
+            assert!(
+                fast.placement_permutations() > 0,
+                "n = {n}: no permutation placement"
+            );
+        }
         let tool = fast.frame_index("tool").expect("tool frame");
         let (mut df, mut dg) = (Data::new(&fast), Data::new(&general));
         let mut r = rng(3);

@@ -10,17 +10,15 @@ use crate::spatial::{Motion, Transform};
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
     assert_eq!(q.len(), model.nv(), "q has the wrong length");
     for (i, joint) in model.joints().iter().enumerate() {
-        let rot = model.joint_rotation(i, q[i]);
         let trans = model.joint_translation(i, q[i]);
         // Field-wise stores: building a `Transform` temporary and copying it made the copy's
         // 16-byte loads straddle the temporary's 8-byte stores (a store-forwarding stall that
         // cost a third of forward kinematics).
-        let (world_rot, world_trans) = match joint.parent {
-            Some(p) => {
-                let parent = &data.world_x_body[p];
-                (parent.rot * rot, parent.rot * trans + parent.trans)
-            }
-            None => (rot, trans),
+        let parent = joint.parent.map(|p| &data.world_x_body[p]);
+        let (rot, world_rot) = model.joint_and_world_rotation(i, q[i], parent.map(|x| &x.rot));
+        let world_trans = match parent {
+            Some(x) => x.rot * trans + x.trans,
+            None => trans,
         };
         let local = &mut data.parent_x_body[i];
         local.rot = rot;

@@ -19,6 +19,7 @@
 //! Unit tests compare each fast path with the general code on random models.
 
 pub mod aba;
+mod articulated;
 pub mod base_parameters;
 pub mod coriolis;
 pub mod crba;

@@ -346,6 +346,18 @@ pub struct Model {
     rotor_damping: Vec<f64>,
 }
 
+/// `m · Rot(±e_k, q)` from `s = ±sin q`, `c = cos q`: two columns of m mixed, one kept.
+#[inline(always)]
+fn rotate_columns(m: &Matrix3<f64>, k: usize, s: f64, c: f64) -> Matrix3<f64> {
+    let col = |j: usize| m.fixed_view::<3, 1>(0, j).into_owned();
+    let (c0, c1, c2) = (col(0), col(1), col(2));
+    match k {
+        0 => Matrix3::from_columns(&[c0, c1 * c + c2 * s, c2 * c - c1 * s]),
+        1 => Matrix3::from_columns(&[c0 * c - c2 * s, c1, c2 * c + c0 * s]),
+        _ => Matrix3::from_columns(&[c0 * c + c1 * s, c1 * c - c0 * s, c2]),
+    }
+}
+
 /// `P·Rot(axis, q) = P + sin q·(P K) + (1 − cos q)·(P K²)` with K = [axis]×, so that a joint
 /// transform costs two scalar-matrix products instead of building and multiplying a rotation.
 #[derive(Clone, Debug, PartialEq)]
@@ -377,26 +389,47 @@ impl Model {
     /// e_k this mixes two columns of P (12 products); otherwise Rodrigues' terms (18 + 18).
     #[inline(always)]
     pub(crate) fn joint_rotation(&self, i: usize, q: f64) -> Matrix3<f64> {
+        self.joint_and_world_rotation(i, q, None).0
+    }
+
+    /// `(P·Rot(axis, q), W_λ·P·Rot(axis, q))` for the parent's world rotation `W_λ` (`None` at
+    /// the base, where both are the same). With a signed-permutation P (see
+    /// [`crate::structure::SignedPermutation`]) and a coordinate axis, `W_λ P` is a signed
+    /// column permutation of `W_λ` and the world rotation costs 12 products instead of 27.
+    #[inline(always)]
+    pub(crate) fn joint_and_world_rotation(
+        &self,
+        i: usize,
+        q: f64,
+        parent: Option<&Matrix3<f64>>,
+    ) -> (Matrix3<f64>, Matrix3<f64>) {
         let joint = &self.joints[i];
+        let p = &joint.placement.rot;
+        let perm = self.structure.placement_perms[i];
         if joint.kind == JointKind::Prismatic {
-            return joint.placement.rot;
+            let world = match (parent, perm) {
+                (None, _) => *p,
+                (Some(w), Some(perm)) => perm.right_of(w),
+                (Some(w), None) => w * p,
+            };
+            return (*p, world);
         }
         let (s, c) = crate::trig::sin_cos(q);
-        let p = &joint.placement.rot;
-        let col = |k: usize| p.fixed_view::<3, 1>(0, k).into_owned();
         match self.structure.axis_kinds[i] {
             AxisKind::Coordinate { k, sign } => {
                 let s = sign * s;
-                let (c0, c1, c2) = (col(0), col(1), col(2));
-                match k {
-                    0 => Matrix3::from_columns(&[c0, c1 * c + c2 * s, c2 * c - c1 * s]),
-                    1 => Matrix3::from_columns(&[c0 * c - c2 * s, c1, c2 * c + c0 * s]),
-                    _ => Matrix3::from_columns(&[c0 * c + c1 * s, c1 * c - c0 * s, c2]),
-                }
+                let local = rotate_columns(p, k, s, c);
+                let world = match (parent, perm) {
+                    (None, _) => local,
+                    (Some(w), Some(perm)) => rotate_columns(&perm.right_of(w), k, s, c),
+                    (Some(w), None) => w * local,
+                };
+                (local, world)
             }
             AxisKind::General => {
                 let t = &self.rotation_terms[i];
-                p + t.pk * s + t.pk2 * (1.0 - c)
+                let local = p + t.pk * s + t.pk2 * (1.0 - c);
+                (local, parent.map_or(local, |w| w * local))
             }
         }
     }
@@ -484,6 +517,12 @@ impl Model {
     #[cfg(test)]
     pub(crate) fn is_planar(&self) -> bool {
         self.structure.planar.is_some()
+    }
+
+    /// Number of joints whose placement takes the signed-permutation path.
+    #[cfg(test)]
+    pub(crate) fn placement_permutations(&self) -> usize {
+        self.structure.placement_perms.iter().flatten().count()
     }
 
     /// The same model with every fast path off (general joint rotations, no planar path), to
