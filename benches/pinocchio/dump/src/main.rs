@@ -12,7 +12,10 @@ fn dump(model: &Model) -> Result<String, String> {
     let mut out = String::new();
     for (i, j) in model.joints().iter().enumerate() {
         if j.kind != JointKind::Revolute {
-            return Err(format!("joint '{}': only revolute joints are written", j.name));
+            return Err(format!(
+                "joint '{}': only revolute joints are written",
+                j.name
+            ));
         }
         let k = (0..3)
             .find(|&k| j.axis[k].abs() == 1.0)
@@ -24,7 +27,11 @@ fn dump(model: &Model) -> Result<String, String> {
         let i_com = inertia.inertia_about_com();
         let (r, t) = (&j.placement.rot, &j.placement.trans);
         let parent = j.parent.map_or(-1, |p| p as i64);
-        let mut fields = vec![parent.to_string(), k.to_string(), format!("{:e}", j.axis[k])];
+        let mut fields = vec![
+            parent.to_string(),
+            k.to_string(),
+            format!("{:e}", j.axis[k]),
+        ];
         fields.extend(r.transpose().iter().map(|x| format!("{x:e}")));
         fields.extend(t.iter().map(|x| format!("{x:e}")));
         fields.push(format!("{:e}", inertia.mass));
