@@ -13,7 +13,12 @@
 //!   general rotation, and their world subspace is a column of the world rotation;
 //! * a planar model (every joint revolute about ±z, every placement rotated about z only, like
 //!   the two-link arm) gets D and the regressors from 3-DOF in-plane algebra (`planar.rs`);
+//! * a placement rotated by multiples of π/2 (a signed permutation, within 1e-15) turns the
+//!   parent's world rotation by permuting its columns instead of a 3×3 product;
 //! * an unbranched chain skips zeroing D (every entry is written).
+//!
+//! CRBA and ABA work in world coordinates (each body inertia moved to the world once, children
+//! added to parents without transforms); ABA keeps articulated inertias as 21 numbers.
 //!
 //! Joint angles go through a branch-free `sin_cos` (`trig.rs`, within 1 ulp of libm).
 //! Unit tests compare each fast path with the general code on random models.
