@@ -92,6 +92,9 @@ const REQUIRED_CHILDREN: &[(&str, &[&str])] = &[
     ("collision", &["geometry"]),
 ];
 
+/// The children a `<geometry>` may have (urdf-rs's variants).
+const GEOMETRY_KINDS: [&str; 5] = ["box", "cylinder", "capsule", "sphere", "mesh"];
+
 const JOINT_TYPES: [&str; 7] = [
     "revolute",
     "continuous",
@@ -230,6 +233,12 @@ pub(crate) fn check(xml: &str) -> Result<(), ErrorKind> {
                             })?;
                         }
                     }
+                    if parent == "geometry" && !GEOMETRY_KINDS.contains(&element.as_str()) {
+                        return Err(bad(format!(
+                            "<{element}> is not a URDF geometry (box, cylinder, capsule, sphere, \
+                             mesh)"
+                        )));
+                    }
                     if element == "joint" && stack.len() == 1 {
                         let t = attr("type").unwrap_or_default();
                         if !JOINT_TYPES.contains(&t) {
@@ -254,6 +263,17 @@ pub(crate) fn check(xml: &str) -> Result<(), ErrorKind> {
                 let Some(open) = stack.pop() else { continue };
                 if !is_read(&stack, &open.name) {
                     continue;
+                }
+                if open.name == "geometry" && open.children.len() != 1 {
+                    return Err(ErrorKind::XmlElement {
+                        pos: open.pos,
+                        element: describe(&stack, &open.name),
+                        problem: format!(
+                            "needs exactly one shape (box, cylinder, capsule, sphere or mesh), \
+                             found {}",
+                            open.children.len()
+                        ),
+                    });
                 }
                 for (e, children) in REQUIRED_CHILDREN {
                     if *e != open.name {
@@ -324,6 +344,28 @@ mod tests {
         assert!(m.contains("line 1"), "{m}");
         let m = msg("<robot name=\"r\"><joint name=\"j\" type=\"hinge\"/></robot>");
         assert!(m.contains("type 'hinge'"), "{m}");
+    }
+
+    #[test]
+    fn a_geometry_holds_exactly_one_known_shape() {
+        let m = msg("<robot name=\"r\">\n<link name=\"a\"><collision><geometry>\n<cylindeA radius=\"1\"/></geometry></collision></link></robot>");
+        assert!(
+            m.contains("line 3")
+                && m.contains("link 'a' <collision><geometry><cylindeA>")
+                && m.contains("is not a URDF geometry"),
+            "{m}"
+        );
+        let m = msg("<robot name=\"r\"><link name=\"a\"><visual><geometry></geometry></visual></link></robot>");
+        assert!(
+            m.contains("<visual><geometry>")
+                && m.contains("needs exactly one shape")
+                && m.contains("found 0"),
+            "{m}"
+        );
+        let two = "<robot name=\"r\"><link name=\"a\"><collision><geometry><sphere radius=\"1\"/><box size=\"1 1 1\"/></geometry></collision></link></robot>";
+        assert!(msg(two).contains("found 2"), "{}", msg(two));
+        let ok = "<robot name=\"r\"><link name=\"a\"><collision><geometry><sphere radius=\"1\"/></geometry></collision></link></robot>";
+        assert!(check(ok).is_ok(), "{}", msg(ok));
     }
 
     #[test]

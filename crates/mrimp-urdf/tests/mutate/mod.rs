@@ -104,6 +104,10 @@ pub fn apply(text: &str, m: &Mutation, values: &[&str], unknown: &str) -> String
             text[..cut].to_owned()
         }
         Mutation::FlipByte(f, mask) => {
+            // an earlier truncation may have left nothing to flip
+            if text.is_empty() {
+                return String::new();
+            }
             let mut bytes = text.as_bytes().to_vec();
             let i = at(bytes.len(), f);
             bytes[i] ^= mask;
