@@ -2,8 +2,9 @@
 //!
 //! Reference errors are against the *target* impedance x_m (eq. 26) driven by the true contact
 //! force, computed by the run loop for every law alike (`Summary::target_error_*`), split into
-//! free motion and contact, over t ≥ 1 s; a vector over task axes is reported by its norm
-//! (RMS: √Σ rms²; max: the largest axis).
+//! free motion and contact, over t ≥ 1 s; both columns are of the error vector's norm
+//! ‖x − x_m‖ over the position axes: RMS = √(mean ‖e‖²) = √Σ rms_i², max = max over time of ‖e‖
+//! (so max ≥ RMS always).
 
 use crate::run::Summary;
 
@@ -37,9 +38,9 @@ pub fn figures(s: &Summary) -> [f64; 10] {
         s.peak_contact_force_n,
         s.final_contact_force_n,
         1e3 * rms_norm(&s.target_error_rms_free_m),
-        1e3 * max_of(&s.target_error_max_free_m),
+        1e3 * s.target_error_max_norm_free_m,
         1e3 * rms_norm(&s.target_error_rms_contact_m),
-        1e3 * max_of(&s.target_error_max_contact_m),
+        1e3 * s.target_error_max_norm_contact_m,
         s.motor_energy_drawn_j,
         max_of(&s.max_abs_voltage_v),
         max_of(&s.time_at_voltage_limit_s),

@@ -91,6 +91,10 @@ pub struct Summary {
     /// The same in contact.
     pub target_error_rms_contact_m: Vec<f64>,
     pub target_error_max_contact_m: Vec<f64>,
+    /// max over time of the error vector's norm ‖x − x_m‖ over the position rows, out of
+    /// contact and in contact (m): the `max` that goes with the RMS of the norm in `compare`.
+    pub target_error_max_norm_free_m: f64,
+    pub target_error_max_norm_contact_m: f64,
     /// ∫ Σ max(0, v_i I_i) dt: electrical energy drawn by the motors, none recovered (J).
     pub motor_energy_drawn_j: f64,
     /// ∫ Σ v_i I_i dt (J).
@@ -116,6 +120,9 @@ struct ErrorStats {
     sum2: [Vec<f64>; 2],
     max: [Vec<f64>; 2],
     count: [u64; 2],
+    /// Σ e² over the position axes of the current tick, and the largest √ of it so far.
+    norm2: f64,
+    max_norm: [f64; 2],
 }
 
 impl ErrorStats {
@@ -124,11 +131,14 @@ impl ErrorStats {
             sum2: [vec![0.0; m], vec![0.0; m]],
             max: [vec![0.0; m], vec![0.0; m]],
             count: [0; 2],
+            norm2: 0.0,
+            max_norm: [0.0; 2],
         }
     }
 
     fn add(&mut self, axis: usize, e: f64, contact: bool) {
         let c = usize::from(contact);
+        self.norm2 += e * e;
         self.sum2[c][axis] += e * e;
         self.max[c][axis] = self.max[c][axis].max(e.abs());
         if axis == 0 {
@@ -145,6 +155,18 @@ impl ErrorStats {
 
     fn max(&self, contact: bool) -> Vec<f64> {
         self.max[c_index(contact)].clone()
+    }
+
+    /// Closes a tick's samples: the error vector's norm ‖x − x_m‖ enters its maximum.
+    fn end_tick(&mut self, contact: bool) {
+        let c = c_index(contact);
+        self.max_norm[c] = self.max_norm[c].max(self.norm2.sqrt());
+        self.norm2 = 0.0;
+    }
+
+    /// max over time of ‖x − x_m‖ (position rows), 0 without samples.
+    fn max_norm(&self, contact: bool) -> f64 {
+        self.max_norm[c_index(contact)]
     }
 }
 
@@ -338,6 +360,9 @@ pub fn execute_observed(
             }
             axis.advance(&target_trajectory[k], r.time, period, r.contact_force[a]);
         }
+        if r.time >= 1.0 && !target.is_empty() {
+            errors.end_tick(r.in_contact);
+        }
         if let Some(e0) = e_index {
             if r.time >= 1.0 {
                 for (k, em) in error_max.iter_mut().enumerate() {
@@ -443,6 +468,8 @@ pub fn execute_observed(
         target_error_max_free_m: position_rows_only(errors.max(false), &task_axes),
         target_error_rms_contact_m: position_rows_only(errors.rms(true), &task_axes),
         target_error_max_contact_m: position_rows_only(errors.max(true), &task_axes),
+        target_error_max_norm_free_m: errors.max_norm(false),
+        target_error_max_norm_contact_m: errors.max_norm(true),
         motor_energy_drawn_j: energy_drawn,
         motor_energy_net_j: energy_net,
         link_contacts: link_names

@@ -155,6 +155,31 @@ fn every_controller_runs_and_the_table_has_every_column() {
         let b = max_of(&run["reference_error_max_abs_m"]);
         assert!((a - b).abs() <= 1e-9 * b.max(1e-3), "{a} vs {b}");
     }
+    // The max and RMS columns are of the same quantity ‖x − x_m‖: per tick it lies between
+    // the largest axis and the norm of the axes' maxima, and its max bounds its RMS.
+    for run in &s {
+        let name = run["controller"].as_str().unwrap_or("");
+        for part in ["free", "contact"] {
+            let axes = |key: &str| -> Vec<f64> {
+                run[format!("target_error_{key}_{part}_m")]
+                    .as_array()
+                    .map(|v| v.iter().filter_map(|x| x.as_f64()).collect())
+                    .unwrap_or_default()
+            };
+            let (max_i, rms_i) = (axes("max"), axes("rms"));
+            let norm_max = run[format!("target_error_max_norm_{part}_m")]
+                .as_f64()
+                .unwrap_or(f64::NAN);
+            let largest = max_i.iter().copied().fold(0.0, f64::max);
+            let hull = max_i.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let rms = rms_i.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let eps = 1e-15;
+            assert!(
+                largest <= norm_max + eps && norm_max <= hull + eps && rms <= norm_max + eps,
+                "{name} {part}: axes max {max_i:?}, ‖e‖ max {norm_max}, RMS {rms}"
+            );
+        }
+    }
     // free motion with the exact model: Slotine-Li tracks the target impedance to < 1 mm
     let sl = &s[3];
     let e = max_of(&sl["target_error_max_free_m"]);
