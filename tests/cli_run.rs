@@ -413,7 +413,8 @@ fn a_reference_through_a_singularity_without_damping_stops_naming_the_cause() {
             && stderr.contains("controller at t = ")
             && stderr.contains("the reference rate q̇_r of joint 'elbow_pitch'")
             && stderr.contains("near-singular")
-            && stderr.contains("likely cause: the reference x_d leaves the workspace"),
+            && stderr.contains("likely cause: the arm was driven into a singular configuration")
+            && stderr.contains("x_d leaves the workspace"),
         "{stderr}"
     );
     let s = summary(&out);
@@ -460,5 +461,52 @@ fn link_contacts_are_reported_in_the_summary_and_on_the_terminal() {
     let peak = upper["peak_normal_force_n"].as_f64().unwrap_or(0.0);
     let first = upper["first_contact_s"].as_f64().unwrap_or(-1.0);
     assert!(peak > 1.0 && (0.0..2.0).contains(&first), "{upper}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn absurd_adaptation_gains_stop_the_run_naming_time_quantity_and_cause() {
+    // Γ = 1e6 (the paper: 0.01 and 0.1): P̂ races, the arm flails 1.3 m off the reference into
+    // the stretched (singular) configuration, and q̇_r runs away there at t ≈ 0.47 s
+    let dir = temp_dir("gains");
+    let scenario = short_wall(
+        &dir,
+        2.0,
+        &[(
+            "gamma: [0.01, 0.01, 0.01, 0.01, 0.01, 0.1]",
+            "gamma: [1.0e6, 1.0e6, 1.0e6, 1.0e6, 1.0e6, 1.0e6]",
+        )],
+    );
+    let out = dir.join("out");
+    let o = mrimp(&[
+        "run",
+        "robots/two_link.urdf",
+        &scenario.to_string_lossy(),
+        "--out",
+        &out.to_string_lossy(),
+        "--no-plots",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{stderr}");
+    assert!(
+        stderr.contains("stopped early")
+            && stderr.contains("controller at t = ")
+            && stderr.contains("the reference rate q̇_r of joint")
+            && stderr.contains("by an unstable loop"),
+        "{stderr}"
+    );
+    // the reported distance from the reference model says which cause it is: over 1 m here
+    let e = stderr
+        .split("max|x − x_m| = ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|v| v.trim_end_matches(';').parse::<f64>().ok())
+        .unwrap_or(f64::NAN);
+    assert!(e > 1.0, "max|x − x_m| = {e} in {stderr}");
+    let s = summary(&out);
+    assert_eq!(s["status"]["finished"], false);
+    let t = s["status"]["last_good_time_s"].as_f64().unwrap_or(0.0);
+    assert!((0.2..1.0).contains(&t), "stopped at {t}");
+    assert!(out.join("timeseries.csv").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }

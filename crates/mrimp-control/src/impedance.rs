@@ -841,15 +841,20 @@ impl ImpedanceController {
                 "the reference rate q̇_r of joint '{}' = {:.3e} {unit} is beyond \
                  {REFERENCE_RATE_FACTOR}× its drive's no-load speed ({:.3} {unit}): the task \
                  Jacobian is near-singular \
-                 (manipulability √det(J Jᵀ) = {:.3e}) and its inverse damped by λ = {:.3e}; \
-                 likely cause: the reference x_d leaves the workspace or crosses a singular \
-                 configuration; set controller.jacobian_damping > 0 with a \
-                 manipulability_threshold, or move the reference",
+                 (manipulability √det(J Jᵀ) = {:.3e}, {:.1} % of w(0)) and its inverse damped \
+                 by λ = {:.3e}, with the tool max|x − x_m| = {:.3e} from the reference model; \
+                 likely cause: the arm was driven into a singular configuration, either by the \
+                 reference (x_d leaves the workspace or crosses a singular configuration: set \
+                 controller.jacobian_damping > 0 with a manipulability_threshold, or move the \
+                 reference) or by an unstable loop (a large max|x − x_m| points there: check \
+                 the gains k1, k2, gamma)",
                 self.model.joint(i).name,
                 self.qd_r[i],
                 self.qd_r_bound[i] / REFERENCE_RATE_FACTOR,
                 self.last_manipulability,
-                self.last_damping
+                100.0 * self.last_manipulability / self.initial_manipulability,
+                self.last_damping,
+                self.e.iter().fold(0.0f64, |a, x| a.max(x.abs()))
             ),
         }
     }
