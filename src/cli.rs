@@ -27,7 +27,8 @@ pub struct Cli {
 /// The subcommands; the code of each is in `src/commands/<name>.rs`.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Print the model of a robot: joints, bodies, frames, parameter counts, drives, warnings.
+    /// Print the model of a robot: joints, bodies, frames, collision shapes, parameter counts, drives,
+    /// warnings.
     #[command(after_help = AFTER_HELP)]
     Inspect(InspectArgs),
     /// Evaluate the rigid-body dynamics at given states and print them as JSON.

@@ -403,3 +403,29 @@ fn a_motor_that_cannot_hold_the_arm_is_named() {
     assert!(warnings[0].contains("161.86"), "{out}");
     assert!(warnings[0].contains("81.25"), "{out}");
 }
+
+#[test]
+fn inspect_lists_the_collision_primitives_in_body_frames() {
+    let urdf = robot("three_link");
+    let j = inspect_json(&[path_str(&urdf)]);
+    let shapes = j["collisions"].as_array().cloned().unwrap_or_default();
+    let links: Vec<&str> = shapes.iter().filter_map(|c| c["link"].as_str()).collect();
+    assert_eq!(links, ["base_link", "turret", "upper_arm", "forearm"]);
+    // the forearm's <box size="0.4 0.06 0.05"> as half extents, on the forearm body
+    let forearm = &shapes[3];
+    assert_eq!(forearm["shape"], "box");
+    assert_eq!(forearm["body"], "forearm");
+    let size: Vec<f64> = forearm["size"]
+        .as_array()
+        .map(|v| v.iter().map(f).collect())
+        .unwrap_or_default();
+    assert_eq!(size, [0.2, 0.03, 0.025]);
+    // the base's shape stays on the base
+    assert!(shapes[0]["body"].is_null());
+    let o = mrimp(&["inspect", path_str(&urdf)]);
+    let out = text(&o.stdout);
+    assert!(
+        out.contains("collision shapes (4, for a scenario's link_contacts)"),
+        "{out}"
+    );
+}

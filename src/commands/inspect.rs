@@ -11,7 +11,7 @@
 use mrimp_dynamics::base_parameters::{BaseParameters, RANK_TOLERANCE};
 use mrimp_dynamics::regressor::voltage_parameter_names;
 use mrimp_dynamics::{Drive, JointKind, Model};
-use mrimp_urdf::{DriveRequirement, Robot};
+use mrimp_urdf::{CollisionGeometry, CollisionShape, DriveRequirement, Robot};
 use nalgebra::{Rotation3, Vector3};
 use serde::Serialize;
 
@@ -58,6 +58,9 @@ struct Report {
     joints: Vec<JointInfo>,
     bodies: Vec<BodyInfo>,
     frames: Vec<FrameInfo>,
+    /// The URDF's `<collision>` primitives in body frames (meshes are skipped with a warning),
+    /// what a scenario's `link_contacts` tests against the environment.
+    collisions: Vec<CollisionInfo>,
     parameters: ParameterInfo,
     /// One entry per joint in model order; empty without a sidecar.
     drives: Vec<DriveInfo>,
@@ -106,6 +109,38 @@ struct BodyInfo {
     inertia_about_com: Vec<Vec<f64>>,
     /// Every link of the body: the first, then those merged into it through fixed joints.
     links: Vec<String>,
+}
+
+#[derive(Debug, Serialize)]
+struct CollisionInfo {
+    link: String,
+    /// Body the shape moves with (its first link), `null` for the base.
+    body: Option<String>,
+    /// `box`, `cylinder`, `sphere` or `capsule`.
+    shape: &'static str,
+    /// Sizes (m): box half extents x y z; cylinder and capsule radius, length; sphere radius.
+    size: Vec<f64>,
+    /// Placement in the body frame: translation (m) and roll-pitch-yaw (rad).
+    translation: [f64; 3],
+    rpy: [f64; 3],
+}
+
+fn collision_info(model: &Model, c: &CollisionShape) -> CollisionInfo {
+    let (shape, size) = match c.geometry {
+        CollisionGeometry::Box { half_extents } => ("box", vec3(&half_extents).to_vec()),
+        CollisionGeometry::Cylinder { radius, length } => ("cylinder", vec![radius, length]),
+        CollisionGeometry::Sphere { radius } => ("sphere", vec![radius]),
+        CollisionGeometry::Capsule { radius, length } => ("capsule", vec![radius, length]),
+    };
+    let (roll, pitch, yaw) = Rotation3::from_matrix_unchecked(c.placement.rot).euler_angles();
+    CollisionInfo {
+        link: c.link.clone(),
+        body: c.body.map(|b| model.joint(b).body_name.clone()),
+        shape,
+        size,
+        translation: vec3(&c.placement.trans),
+        rpy: [roll, pitch, yaw],
+    }
 }
 
 #[derive(Debug, Serialize)]
@@ -305,6 +340,11 @@ impl Report {
             joints,
             bodies,
             frames,
+            collisions: robot
+                .collisions
+                .iter()
+                .map(|c| collision_info(model, c))
+                .collect(),
             parameters,
             drives,
             warnings: robot
@@ -522,6 +562,38 @@ impl Report {
             &["frame", "body", "xyz in body [m]", "rpy in body [rad]"],
             &body,
         );
+
+        if !self.collisions.is_empty() {
+            out += &format!(
+                "\ncollision shapes ({}, for a scenario's link_contacts)\n",
+                self.collisions.len()
+            );
+            let body: Vec<Vec<String>> = self
+                .collisions
+                .iter()
+                .map(|c| {
+                    vec![
+                        c.link.clone(),
+                        c.body.clone().unwrap_or_else(|| "(base)".into()),
+                        c.shape.to_owned(),
+                        c.size.iter().map(|&x| num(x)).collect::<Vec<_>>().join(" "),
+                        triple(&c.translation),
+                        triple(&c.rpy),
+                    ]
+                })
+                .collect();
+            out += &table(
+                &[
+                    "link",
+                    "body",
+                    "shape",
+                    "size [m] (box: half extents; cylinder, capsule: radius length)",
+                    "xyz in body [m]",
+                    "rpy in body [rad]",
+                ],
+                &body,
+            );
+        }
 
         let p = &self.parameters;
         out += "\nparameters\n";
