@@ -197,7 +197,11 @@ pub struct RunResult {
     pub tool_frame: usize,
 }
 
-fn columns(model: &Model, signals: &mrimp_control::Signals) -> Vec<(String, String)> {
+fn columns(
+    model: &Model,
+    signals: &mrimp_control::Signals,
+    link_names: &[String],
+) -> Vec<(String, String)> {
     let n = model.nv();
     let mut cols = vec![("t".to_string(), "s".to_string())];
     let joint_unit = |i: usize, rot: &str, lin: &str| {
@@ -227,6 +231,10 @@ fn columns(model: &Model, signals: &mrimp_control::Signals) -> Vec<(String, Stri
     cols.push(("depth".into(), "m".into()));
     for (name, unit) in signals.names().iter().zip(signals.units()) {
         cols.push((name.clone(), unit.to_string()));
+    }
+    // Last, so that a run without link contacts has exactly the columns it always had.
+    for link in link_names {
+        cols.push((format!("F_link[{link}]"), "N".into()));
     }
     cols
 }
@@ -327,7 +335,7 @@ pub fn execute_observed(
     let decimation = (scenario.record_period / period).round().max(1.0) as u64;
     let total_ticks = (scenario.duration / period - 1e-9).ceil().max(0.0) as u64;
     let rows = (total_ticks / decimation + 2) as usize;
-    let mut record = Record::new(columns(&model, ctrl.signals()), rows);
+    let mut record = Record::new(columns(&model, ctrl.signals(), &link_names), rows);
     let m = scenario.task.dimension();
     let e_index = ctrl.signals().index("e[0]");
     let mut error_max = vec![0.0f64; m];
@@ -391,6 +399,7 @@ pub fn execute_observed(
             d.push(if r.in_contact { 1.0 } else { 0.0 });
             d.push(r.max_depth);
             d.extend_from_slice(r.signals);
+            d.extend_from_slice(r.link_contact_forces);
         }
         if r.tick.is_multiple_of(report_every) {
             progress(r.tick as f64 / total_ticks.max(1) as f64);

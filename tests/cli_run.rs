@@ -461,6 +461,33 @@ fn link_contacts_are_reported_in_the_summary_and_on_the_terminal() {
     let peak = upper["peak_normal_force_n"].as_f64().unwrap_or(0.0);
     let first = upper["first_contact_s"].as_f64().unwrap_or(-1.0);
     assert!(peak > 1.0 && (0.0..2.0).contains(&first), "{upper}");
+    // the time series has the link's normal force: zero before the first contact, and (the
+    // force rising slowly to the end) its recorded maximum within 0.1 % of the per-tick peak
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap_or_default();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| h.starts_with(name));
+    let (Some(ct), Some(cf)) = (col("t "), col("F_link[upper_arm] ")) else {
+        panic!("no t or F_link[upper_arm] column in {header:?}");
+    };
+    let rows: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            let v = |c: usize| {
+                cells
+                    .get(c)
+                    .and_then(|x| x.parse().ok())
+                    .unwrap_or(f64::NAN)
+            };
+            (v(ct), v(cf))
+        })
+        .collect();
+    assert!(rows.iter().all(|(t, f)| *t >= first || *f == 0.0));
+    let recorded = rows.iter().map(|r| r.1).fold(0.0, f64::max);
+    assert!(
+        recorded <= peak + 1e-9 && recorded > 0.999 * peak,
+        "recorded max {recorded} N vs peak {peak} N"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
