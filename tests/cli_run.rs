@@ -29,6 +29,21 @@ fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&text).unwrap_or(serde_json::Value::Null)
 }
 
+/// `mrimp run URDF SCENARIO --out OUT --no-plots`, which must stop early (exit 4): its stderr.
+fn run_that_stops(urdf: &str, scenario: &Path, out: &Path) -> String {
+    let o = mrimp(&[
+        "run",
+        urdf,
+        &scenario.to_string_lossy(),
+        "--out",
+        &out.to_string_lossy(),
+        "--no-plots",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(4), "{stderr}");
+    stderr
+}
+
 /// The wall scenario, shortened so the test stays quick, written next to the temp output.
 fn short_wall(dir: &Path, duration: f64, replace: &[(&str, &str)]) -> PathBuf {
     let mut text = std::fs::read_to_string(root().join("scenarios/wall.yaml")).unwrap_or_default();
@@ -398,16 +413,7 @@ fn a_reference_through_a_singularity_without_damping_stops_naming_the_cause() {
     let scenario = dir.join("scenario.yaml");
     let _ = std::fs::write(&scenario, text);
     let out = dir.join("out");
-    let o = mrimp(&[
-        "run",
-        "robots/three_link.urdf",
-        &scenario.to_string_lossy(),
-        "--out",
-        &out.to_string_lossy(),
-        "--no-plots",
-    ]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(4), "{stderr}");
+    let stderr = run_that_stops("robots/three_link.urdf", &scenario, &out);
     assert!(
         stderr.contains("stopped early")
             && stderr.contains("controller at t = ")
@@ -505,16 +511,7 @@ fn absurd_adaptation_gains_stop_the_run_naming_time_quantity_and_cause() {
         )],
     );
     let out = dir.join("out");
-    let o = mrimp(&[
-        "run",
-        "robots/two_link.urdf",
-        &scenario.to_string_lossy(),
-        "--out",
-        &out.to_string_lossy(),
-        "--no-plots",
-    ]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(4), "{stderr}");
+    let stderr = run_that_stops("robots/two_link.urdf", &scenario, &out);
     assert!(
         stderr.contains("stopped early")
             && stderr.contains("controller at t = ")
