@@ -475,7 +475,12 @@ fn initial_positions(
 /// The adapted parameters: regrouped voltage-level base parameters of the nominal model
 /// (`docs/regressor.md` §5), optionally without those that are zero in it.
 pub fn adapted_parameters(f: &ScenarioFile, model: &Model) -> BaseParameters {
-    let p = &f.controller.parameters;
+    adapted_parameter_set(model, &f.controller.parameters)
+}
+
+/// [`adapted_parameters`] for the `controller.parameters` block `p` (its defaults for what a
+/// scenario that does not set it adapts: `mrimp inspect` shows those).
+pub fn adapted_parameter_set(model: &Model, p: &crate::scenario::ParametersFile) -> BaseParameters {
     let base = BaseParameters::voltage_regrouped(model, p.samples, p.seed);
     if p.drop_nominal_zeros {
         base.retain_nonzero(&voltage_parameters(model), 1e-9)

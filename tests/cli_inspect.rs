@@ -429,3 +429,35 @@ fn inspect_lists_the_collision_primitives_in_body_frames() {
         "{out}"
     );
 }
+
+#[test]
+fn inspect_counts_what_the_controller_adapts_at_the_scenarios_gravity() {
+    // the wall scenario (gravity −y) adapts Appendix A's six: as many as its gamma has
+    let wall = std::fs::read_to_string(root().join("scenarios/wall.yaml")).unwrap_or_default();
+    let gamma = wall
+        .lines()
+        .find(|l| l.trim_start().starts_with("gamma:"))
+        .map_or(0, |l| l.matches(',').count() + 1);
+    assert_eq!(gamma, 6);
+    let j = inspect_json(&[path_str(&robot("two_link")), "--gravity", "0,-9.81,0"]);
+    assert_eq!(j["parameters"]["adapted"], 6);
+    let names = j["parameters"]["adapted_names"]
+        .as_array()
+        .map_or(0, Vec::len);
+    assert_eq!(names, 6);
+    // with gravity normal to the arm's plane the gravity parameters are invisible: fewer
+    let j = inspect_json(&[path_str(&robot("two_link"))]);
+    let adapted = j["parameters"]["adapted"].as_u64().unwrap_or(0);
+    assert!(adapted < 6, "{adapted}");
+    let o = mrimp(&[
+        "inspect",
+        path_str(&robot("two_link")),
+        "--gravity",
+        "0,-9.81,0",
+    ]);
+    assert!(
+        text(&o.stdout).contains("adapted by the controller at this gravity: 6"),
+        "{}",
+        text(&o.stdout)
+    );
+}

@@ -170,6 +170,13 @@ struct ParameterInfo {
     /// Base parameters of the voltage-level regressor, `null` without drives.
     base_voltage: Option<usize>,
     base_voltage_names: Option<Vec<String>>,
+    /// What the controller adapts, at this gravity, with a scenario's default
+    /// `controller.parameters`: the
+    /// regrouped voltage-level base parameters, drive parameters tied across identical motors,
+    /// those zero in the nominal model dropped; `controller.gamma` needs one entry each.
+    /// `null` without drives.
+    adapted: Option<usize>,
+    adapted_names: Option<Vec<String>>,
     /// How the base-parameter counts were obtained.
     method: String,
     samples: usize,
@@ -310,6 +317,9 @@ impl Report {
         let voltage = model
             .has_drives()
             .then(|| BaseParameters::voltage(model, BASE_PARAMETER_SAMPLES, BASE_PARAMETER_SEED));
+        let adapted = model.has_drives().then(|| {
+            mrimp::setup::adapted_parameter_set(model, &mrimp::scenario::ParametersFile::default())
+        });
         let parameters = ParameterInfo {
             count: model.num_inertial_parameters(),
             base_inertial: inertial.rank(),
@@ -319,6 +329,8 @@ impl Report {
                 .then(|| voltage_parameter_names(model).len()),
             base_voltage: voltage.as_ref().map(BaseParameters::rank),
             base_voltage_names: voltage.map(|v| v.names),
+            adapted: adapted.as_ref().map(BaseParameters::rank),
+            adapted_names: adapted.map(|a| a.names),
             method: method_text(&model.gravity()),
             samples: BASE_PARAMETER_SAMPLES,
             seed: BASE_PARAMETER_SEED,
@@ -609,6 +621,13 @@ impl Report {
                 )
             }
             _ => out += "  voltage level: - (no drives)\n",
+        }
+        if let Some(adapted) = p.adapted {
+            out += &format!(
+                "  adapted by the controller at this gravity: {adapted} (regrouped, tied across \
+                 identical motors, nominal zeros dropped: controller.gamma needs {adapted} \
+                 entries)\n"
+            );
         }
         out += &format!("  method: {}\n", p.method);
 
