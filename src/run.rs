@@ -185,8 +185,9 @@ fn c_index(contact: bool) -> usize {
 }
 
 /// A run is flagged as passing near a singularity when w falls below this fraction of w(0)
-/// (or below `controller.manipulability_threshold`, when set).
-pub const SINGULARITY_FRACTION: f64 = 0.05;
+/// (or below `controller.manipulability_threshold`, when set): the controller's own
+/// "near-singular", where it also stops a runaway q̇_r.
+pub const SINGULARITY_FRACTION: f64 = mrimp_control::impedance::NEAR_SINGULAR_FRACTION;
 
 /// Everything a run produced (complete or up to the failure).
 pub struct RunResult {

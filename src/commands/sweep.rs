@@ -168,9 +168,10 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
                 bar.inc(1);
                 Some(outcome.map(|(row, result)| {
                     if keep_traces {
-                        if let (Some(trace), Ok(mut k)) =
-                            (RunTrace::from_result(point.index, &result), traces.lock())
-                        {
+                        if let (Some(trace), Ok(mut k)) = (
+                            RunTrace::from_result(point.index, &result, planned_rows(file)),
+                            traces.lock(),
+                        ) {
                             k.push(trace);
                         }
                     }
@@ -328,6 +329,11 @@ fn one_run(
         })?;
     }
     Ok((sweep::row(point, &result.summary), result))
+}
+
+/// Rows of the record a scenario asks for (the time grid of its band traces).
+fn planned_rows(file: &ScenarioFile) -> usize {
+    (file.duration / file.record_period).round() as usize + 1
 }
 
 /// `base`, or `base-2`, `base-3`, … if it exists already.

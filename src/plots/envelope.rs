@@ -51,8 +51,11 @@ mod nan_as_null {
 }
 
 impl RunTrace {
-    /// The trace of a finished (or stopped) run; `None` without a time column.
-    pub fn from_result(index: usize, result: &RunResult) -> Option<Self> {
+    /// The trace of a finished (or stopped) run; `None` without a time column. `planned_rows`
+    /// is the record length the scenario asks for (duration / record period): the stride comes
+    /// from it, not from the rows recorded, so that a run that stopped early is sampled at the
+    /// same times as the finished runs of its scenario.
+    pub fn from_result(index: usize, result: &RunResult, planned_rows: usize) -> Option<Self> {
         let run = Run::new(result)?;
         let axis = run.axis_name(0);
         let position = run
@@ -61,7 +64,7 @@ impl RunTrace {
             .unwrap_or_default();
         let reference = run.col("x_m[0]").unwrap_or_default();
         let force = run.force_norm().unwrap_or_default();
-        let stride = run.t.len().div_ceil(TRACE_SAMPLES).max(1);
+        let stride = trace_stride(planned_rows, run.t.len());
         let pick = |v: &[f64]| -> Vec<f64> { v.iter().step_by(stride).copied().collect() };
         Some(Self {
             index,
@@ -73,6 +76,15 @@ impl RunTrace {
             reference: pick(&reference),
         })
     }
+}
+
+/// Every how many recorded rows a trace keeps one: from the planned record length, so that
+/// runs of one scenario share their sample times however early they stopped.
+fn trace_stride(planned_rows: usize, recorded_rows: usize) -> usize {
+    planned_rows
+        .max(recorded_rows)
+        .div_ceil(TRACE_SAMPLES)
+        .max(1)
 }
 
 /// The q-quantile (0 ≤ q ≤ 1) of sorted finite values, linear between order statistics.
@@ -216,6 +228,17 @@ pub fn write_sweep_envelopes(traces: &[RunTrace], dir: &Path) -> Result<Vec<Path
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_run_that_stopped_early_keeps_the_sample_times_of_the_finished_ones() {
+        // 10 s at 1 ms: 10 001 rows planned; one run stopped after 4 000
+        let (full, stopped) = (trace_stride(10_001, 10_001), trace_stride(10_001, 4_000));
+        assert_eq!(full, 11);
+        assert_eq!(stopped, full);
+        assert!(10_001usize.div_ceil(full) <= TRACE_SAMPLES);
+        // a record longer than planned (rounding) still fits the sample budget
+        assert!(10_500usize.div_ceil(trace_stride(10_001, 10_500)) <= TRACE_SAMPLES);
+    }
 
     #[test]
     fn quantiles_interpolate_between_order_statistics() {
