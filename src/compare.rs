@@ -62,7 +62,7 @@ pub fn csv(summaries: &[Summary]) -> String {
         .collect();
     let mut text = header.join(",");
     text.push('\n');
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     for s in summaries {
         text.push_str(&s.controller);
         text.push(',');

@@ -66,7 +66,7 @@ impl Record {
             .collect();
         writeln!(out, "{}", header.join(","))?;
         let w = self.width();
-        let mut buf = ryu::Buffer::new();
+        let mut buf = zmij::Buffer::new();
         for row in self.data.chunks(w.max(1)) {
             for (k, v) in row.iter().enumerate() {
                 if k > 0 {

@@ -187,7 +187,7 @@ pub type Row = Vec<(String, String)>;
 
 fn number(v: f64) -> String {
     if v.is_finite() {
-        ryu::Buffer::new().format(v).to_string()
+        zmij::Buffer::new().format(v).to_string()
     } else {
         format!("{v}")
     }

@@ -3,6 +3,7 @@
 
 use std::io::{BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use mrimp::run::{execute_observed, RunResult};
@@ -59,8 +60,8 @@ fn run_into(
     match file.sweep.clone() {
         None => {
             let result = simulate(file, robot, &scenario_label, args.quiet)?;
-            write_outputs(&result, file, out, args.no_plots)?;
-            print_summary(&result, &robot.model, args.quiet);
+            let times = write_outputs(&result, file, out, args.no_plots)?;
+            print_summary(&result, &robot.model, &times, args.quiet);
             if args.report {
                 let text = std::fs::read_to_string(&args.scenario).unwrap_or_default();
                 write_atomic(&out.join("scenario.yaml"), |w| w.write_all(text.as_bytes()))?;
@@ -82,8 +83,8 @@ fn run_into(
                 let dir = out.join(sanitize(&label));
                 std::fs::create_dir_all(&dir).map_err(Error::Output)?;
                 let result = simulate(&variant, robot, &scenario_label, args.quiet)?;
-                write_outputs(&result, &variant, &dir, args.no_plots)?;
-                print_summary(&result, &robot.model, args.quiet);
+                let times = write_outputs(&result, &variant, &dir, args.no_plots)?;
+                print_summary(&result, &robot.model, &times, args.quiet);
                 if !args.quiet {
                     println!(
                         "  in sub-directory {}",
@@ -321,24 +322,39 @@ fn write_atomic(
     std::fs::rename(&tmp, path).map_err(Error::Output)
 }
 
+/// Wall-clock seconds spent writing a run's outputs, for the terminal summary (the issue's
+/// speed bar counts the data files with the simulation and the figures apart).
+struct OutputTimes {
+    /// `timeseries.csv` and `summary.json`.
+    data_s: f64,
+    /// The figures and how many were drawn; `None` with `--no-plots`.
+    figures: Option<(usize, f64)>,
+}
+
 fn write_outputs(
     result: &RunResult,
     file: &ScenarioFile,
     dir: &Path,
     no_plots: bool,
-) -> Result<(), Error> {
+) -> Result<OutputTimes, Error> {
+    let started = Instant::now();
     write_atomic(&dir.join("timeseries.csv"), |w| result.record.write_csv(w))?;
     write_atomic(&dir.join("summary.json"), |w| {
         serde_json::to_writer_pretty(&mut *w, &result.summary).map_err(std::io::Error::other)?;
         w.write_all(b"\n")
     })?;
-    if !no_plots {
+    let data_s = started.elapsed().as_secs_f64();
+    let figures = if no_plots {
+        None
+    } else {
+        let started = Instant::now();
         let figures = dir.join("figures");
         std::fs::create_dir_all(&figures).map_err(Error::Output)?;
-        mrimp::plots::write_run_figures(result, file, &figures)
+        let written = mrimp::plots::write_run_figures(result, file, &figures)
             .map_err(|e| Error::Internal(e.to_string()))?;
-    }
-    Ok(())
+        Some((written.len(), started.elapsed().as_secs_f64()))
+    };
+    Ok(OutputTimes { data_s, figures })
 }
 
 fn fmt_opt(x: Option<f64>, unit: &str) -> String {
@@ -368,7 +384,12 @@ fn per_axis_milli(values: &[f64], axes: &[String], model: &mrimp_dynamics::Model
         .join(", ")
 }
 
-fn print_summary(result: &RunResult, model: &mrimp_dynamics::Model, quiet: bool) {
+fn print_summary(
+    result: &RunResult,
+    model: &mrimp_dynamics::Model,
+    times: &OutputTimes,
+    quiet: bool,
+) {
     if quiet {
         return;
     }
@@ -395,6 +416,14 @@ fn print_summary(result: &RunResult, model: &mrimp_dynamics::Model, quiet: bool)
     println!(
         "  simulated {:.3} s in {} steps, wall time {:.3} s",
         s.sim_time_s, s.steps, s.wall_time_s
+    );
+    let figures = match times.figures {
+        Some((count, seconds)) => format!(", {count} figures {seconds:.3} s"),
+        None => String::new(),
+    };
+    println!(
+        "  written in             CSV + JSON {:.3} s{figures}",
+        times.data_s
     );
     println!(
         "  contact onset          {}",
