@@ -384,7 +384,7 @@ pub fn link_contacts(
                     return Err(err(
                         field,
                         format!(
-                            "link '{}': its {} collision primitive against environment[{k}] is not supported for link contact (supported: half-space and ball against every primitive, box and capsule against spheres only)",
+                            "link '{}': its {} collision primitive against environment[{k}] is not supported for link contact (every pair but a box obstacle against a link cylinder is: give the link a capsule)",
                             c.link,
                             shape.kind()
                         ),

@@ -434,18 +434,27 @@ fn link_contacts_field_errors_name_the_field() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("link_contacts"), "{e}");
-    // A box obstacle against the forearm's box is not a supported pair.
-    let boxed = with("[forearm]").replace(
-        "  - ball: { center: [0.145, 0, -0.077], radius: 0.040,",
-        "  - box: { center: [0.145, 0, -0.077], half_extents: [0.04, 0.04, 0.04],",
-    );
-    let f = mrimp::scenario::parse(&boxed, &path).unwrap_or_else(|e| panic!("{e}"));
+    // A box obstacle against the forearm's box is a supported pair; against the upper arm's
+    // cylinder it is not, and the error says what to do.
+    let boxed = |links: &str| {
+        with(links).replace(
+            "  - ball: { center: [0.145, 0, -0.077], radius: 0.040,",
+            "  - box: { center: [0.145, 0, -0.077], half_extents: [0.04, 0.04, 0.04],",
+        )
+    };
+    let f = mrimp::scenario::parse(&boxed("[forearm]"), &path).unwrap_or_else(|e| panic!("{e}"));
+    mrimp::setup::build_with_collisions(&f, &robot.model, &robot.collisions)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let f = mrimp::scenario::parse(&boxed("[upper_arm]"), &path).unwrap_or_else(|e| panic!("{e}"));
     let e = mrimp::setup::build_with_collisions(&f, &robot.model, &robot.collisions)
         .map(|_| ())
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("link 'forearm'") && e.contains("environment[1]") && e.contains("not supported"),
+        e.contains("link 'upper_arm'")
+            && e.contains("environment[1]")
+            && e.contains("not supported")
+            && e.contains("capsule"),
         "{e}"
     );
 }

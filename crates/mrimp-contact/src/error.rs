@@ -46,6 +46,14 @@ pub enum ContactError {
         /// Length of the buffer passed in.
         capacity: usize,
     },
+    /// A capsule's axis (or, against a capsule, a box's or cylinder's solid) is inside the
+    /// other shape: the penetration exceeds the swept radius, where the rounded-core contact of
+    /// [`crate::link`] is no longer defined.
+    #[error(
+        "penetration deeper than the capsule's radius (the shapes' cores overlap): the contact \
+         force would be far beyond any realistic load; check the obstacle's pose and the gains"
+    )]
+    CoresOverlap,
     /// parry has no contact routine for the shape pair (not expected for
     /// the shapes this crate builds).
     #[error("parry3d does not support this shape pair")]

@@ -84,6 +84,7 @@
 //! [parry3d-f64]: https://docs.rs/parry3d-f64
 
 mod convert;
+mod cores;
 pub mod environment;
 pub mod error;
 pub mod law;

@@ -19,14 +19,19 @@
 //! |---|---|---|---|---|
 //! | half-space | ✓ | ✓ | ✓ | ✓ |
 //! | ball | ✓ | ✓ | ✓ | ✓ |
-//! | box | — | — | ✓ | — |
-//! | capsule | — | — | ✓ | — |
+//! | box | ✓ | — | ✓ | ✓ |
+//! | capsule | ✓ | ✓ | ✓ | ✓ |
 //!
-//! Each ✓ reaches a closed-form parry routine (support point against a plane, point projection
-//! for a ball, ball–ball), never the iterative GJK/EPA one, which needs parry's `alloc` feature
-//! and allocates on every penetrating query. The pairs marked — return
+//! No pair reaches parry's GJK/EPA penetration solver, which needs parry's `alloc` feature and
+//! allocates on every penetrating query. Half-space and ball pairs use closed-form parry
+//! routines (support point against a plane, point projection for a ball, ball–ball); a pair
+//! with a capsule is its axis segment swept by the radius, so it only needs the closest points
+//! of the cores (closed-form for two segments, parry's stack-only GJK distance otherwise); two
+//! boxes use parry's separating-axis routine (see `cores.rs`). A box obstacle against a
+//! cylinder link, the one pair left (two unrounded shapes, one curved), returns
 //! [`ContactError::Unsupported`]; [`LinkShape::supports`] tells ahead of time, so that a
-//! simulator can refuse them when it is set up instead of at the first contact.
+//! simulator can refuse it when it is set up instead of at the first contact: give such a link
+//! a capsule instead.
 //!
 //! As in [`crate::query`], the environment shape is always parry's **first** argument (the
 //! workaround for parry 0.31.1's `contact(ball, half_space)` bug). A box or capsule environment
@@ -41,6 +46,7 @@ use parry3d_f64::query;
 use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace};
 
 use crate::convert::{point_from_parry, pose_to_parry, unit_from_parry, vector_to_parry};
+use crate::cores::{self, rounded_contact, Core, Rounded};
 use crate::error::ContactError;
 use crate::query::{contact_at, Contact};
 use crate::shapes::{check_pose, check_scalar, check_vector, EnvGeometry, EnvShape};
@@ -185,12 +191,10 @@ impl LinkShape {
 
     /// Whether [`link_contact`] handles this shape against `env` (see the module's table).
     pub fn supports(&self, env: &EnvShape) -> bool {
-        match env.geometry() {
-            EnvGeometry::HalfSpace { .. } | EnvGeometry::Ball { .. } => true,
-            EnvGeometry::Cuboid { .. } | EnvGeometry::Capsule { .. } => {
-                matches!(self.geometry, LinkGeometry::Ball { .. })
-            }
-        }
+        !matches!(
+            (env.geometry(), self.geometry),
+            (EnvGeometry::Cuboid { .. }, LinkGeometry::Cylinder { .. })
+        )
     }
 
     /// Short name of the geometry, for messages.
@@ -263,7 +267,7 @@ pub fn link_contact(
             }
         }
         EnvGeometry::Cuboid { .. } | EnvGeometry::Capsule { .. } => {
-            return Err(ContactError::Unsupported)
+            return cored_contact(env, shape, shape_pose);
         }
     }
     .map_err(|_| ContactError::Unsupported)?;
@@ -289,6 +293,63 @@ pub fn link_contact(
         normal,
         depth,
     }))
+}
+
+/// A box or capsule obstacle against a link box, cylinder or capsule (the link ball was
+/// handled before): rounded cores, or separating axes for two boxes (`cores.rs`).
+fn cored_contact(
+    env: &EnvShape,
+    shape: &LinkShape,
+    shape_pose: &Isometry3<f64>,
+) -> Result<Option<LinkContact>, ContactError> {
+    let env_side = match *env.geometry() {
+        EnvGeometry::Cuboid { half_extents } => {
+            if let LinkGeometry::Cuboid { half_extents: link } = shape.geometry {
+                return cores::cuboid_cuboid(&half_extents, env.pose(), &link, shape_pose);
+            }
+            Rounded {
+                core: Core::cuboid(&half_extents),
+                pose: *env.pose(),
+                radius: 0.0,
+            }
+        }
+        EnvGeometry::Capsule {
+            half_height,
+            radius,
+        } => Rounded {
+            core: Core::capsule_axis(half_height),
+            pose: *env.pose(),
+            radius,
+        },
+        EnvGeometry::HalfSpace { .. } | EnvGeometry::Ball { .. } => {
+            return Err(ContactError::Unsupported)
+        }
+    };
+    let link_side = match shape.geometry {
+        LinkGeometry::Cuboid { half_extents } => Rounded {
+            core: Core::cuboid(&half_extents),
+            pose: *shape_pose,
+            radius: 0.0,
+        },
+        LinkGeometry::Cylinder {
+            half_height,
+            radius,
+        } => Rounded {
+            core: Core::cylinder_y(half_height, radius),
+            pose: Isometry3::from_parts(shape_pose.translation, shape_pose.rotation * y_to_z()),
+            radius: 0.0,
+        },
+        LinkGeometry::Capsule {
+            half_height,
+            radius,
+        } => Rounded {
+            core: Core::capsule_axis(half_height),
+            pose: *shape_pose,
+            radius,
+        },
+        LinkGeometry::Ball { .. } => return Err(ContactError::Unsupported),
+    };
+    rounded_contact(&env_side, &link_side)
 }
 
 /// Calls `f` with the parry pose and shape of `shape` at `shape_pose`.

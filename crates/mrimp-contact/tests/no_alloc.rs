@@ -8,7 +8,10 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use mrimp_contact::{contact, paper, ContactLaw, EnvShape, Environment, ShapeContact, ToolShape};
+use mrimp_contact::{
+    contact, link_contact, paper, ContactError, ContactLaw, EnvShape, Environment, LinkGeometry,
+    LinkShape, ShapeContact, ToolShape,
+};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 struct Counting;
@@ -99,4 +102,55 @@ fn queries_do_not_allocate() {
     drop(boxed);
     // The sweep really did exercise contacts.
     assert!(contacts > 100, "only {contacts} contacts");
+}
+
+/// Every supported link-shape pair, the box and capsule obstacles included (GJK distance and
+/// separating axes), allocates nothing while penetrating or clear.
+#[test]
+fn link_queries_do_not_allocate() {
+    let rot = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.7);
+    let place = |x: f64| Isometry3::from_parts(Translation3::new(x, 0.0, 0.0), rot);
+    let envs = [
+        EnvShape::half_space(Point3::new(0.0, 0.0, -0.05), Vector3::z()).expect("valid"),
+        EnvShape::ball(0.1, Point3::origin()).expect("valid"),
+        EnvShape::cuboid(Vector3::new(0.1, 0.08, 0.06), place(0.0)).expect("valid"),
+        EnvShape::capsule(0.1, 0.05, place(0.0)).expect("valid"),
+    ];
+    let shapes = [
+        LinkGeometry::Cuboid {
+            half_extents: Vector3::new(0.04, 0.03, 0.02),
+        },
+        LinkGeometry::Cylinder {
+            half_height: 0.05,
+            radius: 0.02,
+        },
+        LinkGeometry::Ball { radius: 0.03 },
+        LinkGeometry::Capsule {
+            half_height: 0.05,
+            radius: 0.02,
+        },
+    ]
+    .map(|g| LinkShape::new(g, Isometry3::identity()).expect("valid"));
+    let before = allocations();
+    let mut contacts = 0;
+    for env in &envs {
+        for shape in shapes.iter().filter(|s| s.supports(env)) {
+            for k in 0..100 {
+                let s = k as f64 / 100.0;
+                let q = UnitQuaternion::from_euler_angles(3.0 * s, 1.0 - s, 2.0 * s);
+                let pose = Isometry3::from_parts(
+                    Translation3::new(0.3 * s - 0.15, 0.12 - 0.1 * s, 0.1 - 0.15 * s),
+                    q,
+                );
+                match link_contact(env, shape, &pose) {
+                    Ok(Some(_)) => contacts += 1,
+                    Ok(None) | Err(ContactError::CoresOverlap) => {}
+                    Err(e) => panic!("{e}"),
+                }
+            }
+        }
+    }
+    let after = allocations();
+    assert_eq!(after - before, 0, "a link query allocated");
+    assert!(contacts > 200, "only {contacts} contacts");
 }

@@ -191,8 +191,8 @@ impl LinkContacts {
                     if !e.shape.supports(shape) {
                         return Err(SimError::setup(format!(
                             "link '{}': its {} collision shape against environment[{id}] (a {}) \
-                             is not supported for link contact (supported: half-space and ball \
-                             against every primitive, box and capsule against spheres)",
+                             is not supported for link contact (every pair but a box obstacle \
+                             against a link cylinder is: give the link a capsule)",
                             self.links[e.link],
                             e.shape.kind(),
                             env_kind(shape)

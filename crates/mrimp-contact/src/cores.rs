@@ -1,0 +1,173 @@
+//! Contact of pairs in which one shape is a capsule, or both are boxes, without parry's
+//! GJK/EPA penetration solver (that needs parry's `alloc` feature and allocates on every
+//! penetrating query).
+//!
+//! A capsule is its axis segment (the *core*) swept by its radius. For a pair with total radius
+//! `R = r₁ + r₂ > 0` (box and cylinder cores have radius 0), the shapes penetrate exactly when
+//! their cores are closer than `R`, and then
+//!
+//! - the normal is the unit vector from the environment core's closest point to the link
+//!   core's closest point,
+//! - the depth is `R − d`, `d` the distance between the cores,
+//! - the link's deepest point is its core's closest point moved `r_link` against the normal.
+//!
+//! This is the exact penetration of the rounded shapes as long as the cores themselves stay
+//! apart, i.e. for any depth below `R`. The closest points of two segments are closed-form;
+//! for a segment against a box or a cylinder they come from parry's GJK distance query, which
+//! keeps its simplex on the stack. A contact so deep that the cores overlap (more than a
+//! radius, thousands of newtons at the paper's `K_e`) is reported as
+//! [`ContactError::CoresOverlap`] instead of a guess.
+//!
+//! Two boxes go through parry's separating-axis routine `contact_cuboid_cuboid`, which is
+//! closed-form and allocation-free (parry's own dispatcher does not route boxes to it).
+
+use nalgebra::{Isometry3, Vector3};
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query::closest_points::{
+    closest_points_segment_segment, closest_points_support_map_support_map,
+};
+use parry3d_f64::query::contact::contact_cuboid_cuboid;
+use parry3d_f64::query::ClosestPoints;
+use parry3d_f64::shape::{Cuboid, Cylinder, Segment};
+
+use crate::convert::{point_from_parry, pose_to_parry, unit_from_parry, vector_to_parry};
+use crate::error::ContactError;
+use crate::link::LinkContact;
+
+/// The convex part of a shape that its radius sweeps (in the shape's local frame, which for
+/// a cylinder is parry's: axis along local y).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Core {
+    /// A capsule's axis segment, from `(0, 0, −h)` to `(0, 0, h)`.
+    Segment(Segment),
+    /// A box, centred.
+    Cuboid(Cuboid),
+    /// A cylinder, centred, axis along parry's local y.
+    Cylinder(Cylinder),
+}
+
+impl Core {
+    /// The axis segment of a capsule of half height `half_height` along local z.
+    pub(crate) fn capsule_axis(half_height: f64) -> Self {
+        Core::Segment(Segment::new(
+            Vector::new(0.0, 0.0, -half_height),
+            Vector::new(0.0, 0.0, half_height),
+        ))
+    }
+
+    /// A box with these half extents.
+    pub(crate) fn cuboid(half_extents: &Vector3<f64>) -> Self {
+        Core::Cuboid(Cuboid::new(vector_to_parry(half_extents)))
+    }
+
+    /// A cylinder of parry's convention (axis along local y).
+    pub(crate) fn cylinder_y(half_height: f64, radius: f64) -> Self {
+        Core::Cylinder(Cylinder::new(half_height, radius))
+    }
+}
+
+/// One side of a pair: its core, the core's world pose and the radius that sweeps it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Rounded {
+    pub(crate) core: Core,
+    pub(crate) pose: Isometry3<f64>,
+    pub(crate) radius: f64,
+}
+
+/// Cores closer than this (m) count as overlapping: their closest-point direction is no
+/// longer defined to working precision.
+const OVERLAP_DISTANCE: f64 = 1e-12;
+
+/// Contact between the environment side `env` and the link side `link` of a pair with
+/// `env.radius + link.radius > 0` (see the module's documentation).
+pub(crate) fn rounded_contact(
+    env: &Rounded,
+    link: &Rounded,
+) -> Result<Option<LinkContact>, ContactError> {
+    let total = env.radius + link.radius;
+    let env_pos = pose_to_parry(&env.pose);
+    let link_pos = pose_to_parry(&link.pose);
+    let pos12 = env_pos.inverse() * link_pos;
+    // Closest points in each core's local frame, or None when farther apart than `total`.
+    let closest = match (&env.core, &link.core) {
+        (Core::Segment(a), Core::Segment(b)) => closest_points_segment_segment(&pos12, a, b, total),
+        (Core::Segment(a), Core::Cuboid(b)) => closest_support(&pos12, a, b, total),
+        (Core::Segment(a), Core::Cylinder(b)) => closest_support(&pos12, a, b, total),
+        (Core::Cuboid(a), Core::Segment(b)) => closest_support(&pos12, a, b, total),
+        (Core::Cylinder(a), Core::Segment(b)) => closest_support(&pos12, a, b, total),
+        _ => return Err(ContactError::Unsupported),
+    };
+    let (p_env, p_link) = match closest {
+        ClosestPoints::Disjoint => return Ok(None),
+        ClosestPoints::Intersecting => return Err(ContactError::CoresOverlap),
+        ClosestPoints::WithinMargin(a, b) => (env_pos * a, link_pos * b),
+    };
+    let between = point_from_parry(p_link) - point_from_parry(p_env);
+    let distance = between.norm();
+    if !distance.is_finite() {
+        return Err(ContactError::NonFinite {
+            what: "closest points of the shapes' cores",
+        });
+    }
+    if distance >= total {
+        return Ok(None);
+    }
+    if distance <= OVERLAP_DISTANCE {
+        return Err(ContactError::CoresOverlap);
+    }
+    let normal = nalgebra::Unit::new_unchecked(between / distance);
+    Ok(Some(LinkContact {
+        point: point_from_parry(p_link) - link.radius * normal.into_inner(),
+        normal,
+        depth: total - distance,
+    }))
+}
+
+fn closest_support<G1, G2>(pos12: &Pose, g1: &G1, g2: &G2, margin: f64) -> ClosestPoints
+where
+    G1: parry3d_f64::shape::SupportMap,
+    G2: parry3d_f64::shape::SupportMap,
+{
+    closest_points_support_map_support_map(pos12, g1, g2, margin)
+}
+
+/// Contact between an environment box and a link box (parry's separating-axis routine): the
+/// normal is the axis of least penetration, the point the link's support point along it.
+pub(crate) fn cuboid_cuboid(
+    env_half_extents: &Vector3<f64>,
+    env_pose: &Isometry3<f64>,
+    link_half_extents: &Vector3<f64>,
+    link_pose: &Isometry3<f64>,
+) -> Result<Option<LinkContact>, ContactError> {
+    let env_pos = pose_to_parry(env_pose);
+    let link_pos = pose_to_parry(link_pose);
+    let pos12 = env_pos.inverse() * link_pos;
+    let env_box = Cuboid::new(vector_to_parry(env_half_extents));
+    let link_box = Cuboid::new(vector_to_parry(link_half_extents));
+    let Some(c) = contact_cuboid_cuboid(&pos12, &env_box, &link_box, 0.0) else {
+        return Ok(None);
+    };
+    let depth = -c.dist;
+    if !depth.is_finite() {
+        return Err(ContactError::NonFinite {
+            what: "box-box contact depth",
+        });
+    }
+    if depth <= 0.0 {
+        return Ok(None);
+    }
+    let normal = unit_from_parry(env_pos.rotation * c.normal1).ok_or(ContactError::NonFinite {
+        what: "box-box contact normal",
+    })?;
+    let point = point_from_parry(link_pos * c.point2);
+    if !point.coords.iter().all(|x| x.is_finite()) {
+        return Err(ContactError::NonFinite {
+            what: "box-box contact point",
+        });
+    }
+    Ok(Some(LinkContact {
+        point,
+        normal,
+        depth,
+    }))
+}
