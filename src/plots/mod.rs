@@ -95,14 +95,49 @@ fn write_figure(fig: &Figure, dir: &Path, name: &str) -> Result<PathBuf, PlotErr
     Ok(path)
 }
 
+/// Renders the figures on up to as many threads as the machine has cores, each thread taking
+/// the next undrawn figure: they are independent, and drawn one after another they would take
+/// longer than the simulation they show. The paths come back in the figures' order.
 fn write_all(figures: Vec<(&str, Option<Figure>)>, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    let mut written = Vec::new();
-    for (name, fig) in figures {
-        if let Some(fig) = fig {
-            written.push(write_figure(&fig, dir, name)?);
-        }
+    let jobs: Vec<(&str, Figure)> = figures
+        .into_iter()
+        .filter_map(|(name, fig)| fig.map(|f| (name, f)))
+        .collect();
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(jobs.len());
+    if threads <= 1 {
+        return jobs
+            .iter()
+            .map(|(name, fig)| write_figure(fig, dir, name))
+            .collect();
     }
-    Ok(written)
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut done: Vec<(usize, Result<PathBuf, PlotError>)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some((name, fig)) = jobs.get(i) else {
+                            return mine;
+                        };
+                        mine.push((i, write_figure(fig, dir, name)));
+                    }
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| {
+                w.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .collect()
+    });
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, result)| result).collect()
 }
 
 /// Writes the figures of one run into `dir` (which must exist) and returns their paths:
