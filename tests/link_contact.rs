@@ -458,3 +458,51 @@ fn link_contacts_field_errors_name_the_field() {
         "{e}"
     );
 }
+
+/// The shipped scenario with its ball obstacle replaced by a bar (a capsule along y through
+/// the ball's centre, same radius): the arm moves in the x–z plane, where the bar's section is
+/// the ball's, so every recorded upper-arm force must be the ball run's. The ball pair is
+/// closed-form point projection; the bar pair goes through the rounded-core GJK distance
+/// (capsule axis against the cylinder link), so this checks that path inside the plant.
+/// Tolerance 2e-6 N: GJK's stop leaves ≈ 1e-10 m on the depth here (5e-7 N at K_e = 5000 N/m),
+/// which the closed loop carries along for 2 s; 3.7e-7 N was seen.
+#[test]
+fn a_bar_across_the_arm_plane_loads_the_link_as_the_ball_does() {
+    let path = root().join("scenarios/three_link_link_contact.yaml");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{e}"));
+    let ball = "  - ball: { center: [0.145, 0, -0.077], radius: 0.040,";
+    assert!(text.contains(ball), "the shipped scenario changed");
+    let bar = text.replace(
+        ball,
+        "  - capsule: { center: [0.145, 0, -0.077], rpy: [1.5707963267948966, 0, 0], \
+         half_height: 0.15, radius: 0.040,",
+    );
+    let robot = load_robot(
+        &root().join("robots/three_link.urdf"),
+        None,
+        DriveRequirement::Required,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let run = |text: &str| {
+        let f = mrimp::scenario::parse(text, &path).unwrap_or_else(|e| panic!("{e}"));
+        let r = mrimp::run::execute_with_collisions(&f, &robot.model, &robot.collisions, |_| {})
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(r.summary.status.finished, "{:?}", r.summary.status);
+        r.record
+            .column("F_link[upper_arm]")
+            .unwrap_or_else(|| panic!("no F_link[upper_arm] column"))
+    };
+    let (with_ball, with_bar) = (run(&text), run(&bar));
+    assert_eq!(with_ball.len(), with_bar.len());
+    let touching = with_ball.iter().filter(|f| **f > 0.0).count();
+    assert!(
+        touching > 50,
+        "the upper arm touches in only {touching} rows"
+    );
+    let mut worst = 0.0f64;
+    for (i, (a, b)) in with_ball.iter().zip(&with_bar).enumerate() {
+        assert!((a - b).abs() <= 2e-6, "row {i}: ball {a} N vs bar {b} N");
+        worst = worst.max((a - b).abs());
+    }
+    eprintln!("bar vs ball: {touching} rows in contact, worst |ΔF| = {worst:.3e} N");
+}
