@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use crate::data::Data;
 use crate::kinematics::{forward_kinematics, forward_kinematics_bias, frame_placement};
 use crate::model::{JointKind, Model};
+use crate::{planar, planar_jacobian};
 
 /// Jacobian of frame `frame_id` at `q`, world-aligned: rows 0..3 map q̇ to the frame's angular
 /// velocity in world axes, rows 3..6 to the world velocity of the frame origin.
@@ -17,6 +18,10 @@ pub fn frame_jacobian(model: &Model, data: &mut Data, q: &[f64], frame_id: usize
 
 /// As [`frame_jacobian`], for kinematics already computed at the current `q`.
 pub fn frame_jacobian_from_kinematics(model: &Model, data: &mut Data, frame_id: usize) {
+    if model.planar_joints().is_some() {
+        planar_jacobian::frame_jacobian(model, data, frame_id);
+        return;
+    }
     data.jacobian.fill(0.0);
     let Some(body) = model.frame(frame_id).body else {
         return;
@@ -83,7 +88,8 @@ pub fn frame_velocity(model: &Model, data: &Data, frame_id: usize) -> (Vector3<f
 /// Column j of J for a revolute joint is `(a_j, a_j × (p − o_j))` with `a_j` the world axis and
 /// `o_j` the joint origin; since `ȧ_j = ω_j × a_j` (ω_j the angular velocity of body j),
 /// `d/dt col_j = (ω_j × a_j, (ω_j × a_j) × (p − o_j) + a_j × (ṗ − ȯ_j))`; a prismatic column
-/// `(0, a_j)` has derivative `(0, ω_j × a_j)`. Overwrites kinematics and `data.v`.
+/// `(0, a_j)` has derivative `(0, ω_j × a_j)`. Overwrites kinematics and, except for a planar
+/// model (whose J̇ needs no body velocities, `planar_jacobian.rs`), `data.v`.
 pub fn frame_jacobian_time_derivative(
     model: &Model,
     data: &mut Data,
@@ -91,6 +97,12 @@ pub fn frame_jacobian_time_derivative(
     qd: &[f64],
     frame_id: usize,
 ) {
+    if let Some(joints) = model.planar_joints() {
+        assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
+        planar::kinematics(model, joints, data, q);
+        planar_jacobian::frame_jacobian_time_derivative(model, data, qd, frame_id);
+        return;
+    }
     crate::rnea::body_velocities(model, data, q, qd);
     frame_jacobian_from_kinematics(model, data, frame_id);
     data.jacobian_dot.fill(0.0);

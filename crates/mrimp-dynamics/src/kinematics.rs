@@ -75,3 +75,18 @@ pub fn frame_placement(model: &Model, data: &Data, frame_id: usize) -> Transform
         None => frame.placement,
     }
 }
+
+/// World position of the origin of frame `frame_id` (the translation of [`frame_placement`],
+/// the same arithmetic, without the rotation product); needs [`forward_kinematics`] first.
+#[inline]
+pub fn frame_origin(model: &Model, data: &Data, frame_id: usize) -> [f64; 3] {
+    let frame = model.frame(frame_id);
+    let p = match frame.body {
+        Some(b) => {
+            let x = &data.world_x_body[b];
+            x.rot * frame.placement.trans + x.trans
+        }
+        None => frame.placement.trans,
+    };
+    [p.x, p.y, p.z]
+}

@@ -51,6 +51,26 @@ pub fn slotine_li_regressor<'d>(
     &data.regressor
 }
 
+/// [`slotine_li_regressor`] for kinematics (`data.parent_x_body`, `data.world_x_body`) already
+/// at the current q, e.g. from [`crate::jacobian::frame_jacobian_time_derivative`] at the same
+/// q: a controller that needs J, J̇ and Y_SL at one configuration computes the placements once.
+pub fn slotine_li_regressor_from_kinematics<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    qd: &[f64],
+    qd_r: &[f64],
+    qdd_r: &[f64],
+) -> &'d nalgebra::DMatrix<f64> {
+    assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
+    assert_eq!(qd_r.len(), model.nv(), "qd_r has the wrong length");
+    assert_eq!(qdd_r.len(), model.nv(), "qdd_r has the wrong length");
+    match model.planar_joints() {
+        Some(joints) => planar::regressor(model, joints, data, qd, Some(qd_r), qdd_r),
+        None => assemble(model, data, qd, Some(qd_r), qdd_r),
+    }
+    &data.regressor
+}
+
 /// Kinematics and assembly, planar or general.
 fn dispatch(
     model: &Model,
