@@ -4,6 +4,7 @@
 use std::time::Instant;
 
 use mrimp_control::reference_model::ReferenceAxis;
+use mrimp_control::trajectory::TrajectorySampler;
 use mrimp_control::Controller;
 use mrimp_dynamics::Model;
 use mrimp_sim::{Plant, PlantState, Simulator, TickRecord};
@@ -291,13 +292,13 @@ pub fn execute_observed(
     // their target errors are reported as NaN (null in JSON).
     let task_axes = controller.task.axes.clone();
     let target_trajectory = controller.trajectory.clone();
-    let mut target: Vec<(usize, ReferenceAxis)> = controller
+    let mut target: Vec<(usize, ReferenceAxis, TrajectorySampler)> = controller
         .trajectory
         .iter()
         .zip(&controller.impedance)
         .enumerate()
         .filter(|(k, _)| task_axes[*k] < 3)
-        .map(|(k, (t, g))| (k, ReferenceAxis::new(*g, t, 0.0)))
+        .map(|(k, (t, g))| (k, ReferenceAxis::new(*g, t, 0.0), TrajectorySampler::new()))
         .collect();
     let mut ctrl = setup::control_law(
         scenario,
@@ -362,12 +363,13 @@ pub fn execute_observed(
                 }
             }
         }
-        for (k, axis) in target.iter_mut() {
+        for (k, axis, sampler) in target.iter_mut() {
             let (k, a) = (*k, task_axes[*k]);
             if r.time >= 1.0 {
                 errors.add(k, r.tool_position[a] - axis.position, r.in_contact);
             }
-            axis.advance(&target_trajectory[k], r.time, period, r.contact_force[a]);
+            let force = r.contact_force[a];
+            axis.advance_with(&target_trajectory[k], sampler, r.time, period, force);
         }
         if r.time >= 1.0 && !target.is_empty() {
             errors.end_tick(r.in_contact);

@@ -3,6 +3,10 @@
 //! the full n × (10n + 2g) Y_v of [`mrimp_dynamics::regressor::voltage_regressor`] — every body
 //! column row-scaled by `c_i/κ`, the drive columns filled from q̇_r and q̈_r — is never formed.
 
+// Index loops over slices cut to length n: at the controller's sizes (n of a few joints)
+// iterator adaptors cost more than the products.
+#![allow(clippy::needless_range_loop)]
+
 use mrimp_dynamics::regressor::VoltageLayout;
 use mrimp_dynamics::spatial::PARAMS_PER_BODY;
 
@@ -18,19 +22,22 @@ enum Column {
     Damping(usize),
 }
 
-/// The adapted columns (`BaseParameters::independent`) of Y_v, in order.
+/// The adapted columns (`BaseParameters::independent`) of Y_v, in order, and this tick's
+/// Y_b (n × p) gathered from them.
 #[derive(Clone, Debug)]
 pub(crate) struct AdaptedColumns {
     columns: Vec<Column>,
     row_scale: Vec<f64>,
     group_of_joint: Vec<usize>,
+    /// Y_b, column-major: read once per tick ([`AdaptedColumns::load`]) for both products.
+    y_b: Vec<f64>,
 }
 
 impl AdaptedColumns {
     /// For the columns `independent` of Y_v of a model with `n` joints and this layout.
     pub(crate) fn new(layout: &VoltageLayout, independent: &[usize], n: usize) -> Self {
         let body = PARAMS_PER_BODY * n;
-        let columns = independent
+        let columns: Vec<Column> = independent
             .iter()
             .map(|&c| {
                 if c < body {
@@ -43,64 +50,67 @@ impl AdaptedColumns {
             })
             .collect();
         Self {
+            y_b: vec![0.0; n * columns.len()],
             columns,
             row_scale: layout.row_scale.clone(),
             group_of_joint: layout.group_of_joint.clone(),
         }
     }
 
-    /// Entry i of column k of Y_v, from Y_SL (n × 10n, column-major) and q̇_r, q̈_r; the same
-    /// product `c_i/κ · Y_SL` that `voltage_regressor` forms.
-    #[inline]
-    fn entry(
-        &self,
-        k: usize,
-        i: usize,
-        n: usize,
-        y_sl: &[f64],
-        qd_r: &[f64],
-        qdd_r: &[f64],
-    ) -> f64 {
-        match self.columns[k] {
-            Column::Body(c) => self.row_scale[i] * y_sl[n * c + i],
-            Column::Inertia(g) if self.group_of_joint[i] == g => qdd_r[i],
-            Column::Damping(g) if self.group_of_joint[i] == g => qd_r[i],
-            _ => 0.0,
-        }
-    }
-
-    /// `out = Y_b p` (n).
-    pub(crate) fn times(
-        &self,
-        y_sl: &[f64],
-        qd_r: &[f64],
-        qdd_r: &[f64],
-        p: &[f64],
-        out: &mut [f64],
-    ) {
-        let n = out.len();
-        out.fill(0.0);
-        for (k, &pk) in p.iter().enumerate() {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o += self.entry(k, i, n, y_sl, qd_r, qdd_r) * pk;
+    /// Gathers Y_b from Y_SL (n × 10n, column-major) and q̇_r, q̈_r: body column c row i is
+    /// `c_i/κ · Y_SL[i, c]`, the same product that `voltage_regressor` forms; a drive column is
+    /// q̈_r,i (rotor inertia) or q̇_r,i (damping/back-EMF) on the rows of its group, else 0.
+    pub(crate) fn load(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
+        let n = self.row_scale.len();
+        let (scale, groups) = (&self.row_scale[..n], &self.group_of_joint[..n]);
+        for (k, kind) in self.columns.iter().enumerate() {
+            let col = &mut self.y_b[n * k..n * (k + 1)];
+            match *kind {
+                Column::Body(c) => {
+                    let src = &y_sl[n * c..n * (c + 1)];
+                    for i in 0..n {
+                        col[i] = scale[i] * src[i];
+                    }
+                }
+                Column::Inertia(g) => {
+                    let src = &qdd_r[..n];
+                    for i in 0..n {
+                        col[i] = if groups[i] == g { src[i] } else { 0.0 };
+                    }
+                }
+                Column::Damping(g) => {
+                    let src = &qd_r[..n];
+                    for i in 0..n {
+                        col[i] = if groups[i] == g { src[i] } else { 0.0 };
+                    }
+                }
             }
         }
     }
 
-    /// `out = Y_bᵀ w` (one entry per adapted parameter).
-    pub(crate) fn transpose_times(
-        &self,
-        y_sl: &[f64],
-        qd_r: &[f64],
-        qdd_r: &[f64],
-        w: &[f64],
-        out: &mut [f64],
-    ) {
+    /// `out = Y_b p` (n), with Y_b of the last [`AdaptedColumns::load`].
+    pub(crate) fn times(&self, p: &[f64], out: &mut [f64]) {
+        let n = out.len();
+        let y_b = &self.y_b[..n * p.len()];
+        out.fill(0.0);
+        for (k, &pk) in p.iter().enumerate() {
+            let col = &y_b[n * k..n * (k + 1)];
+            for i in 0..n {
+                out[i] += col[i] * pk;
+            }
+        }
+    }
+
+    /// `out = Y_bᵀ w` (one entry per adapted parameter), with Y_b of the last
+    /// [`AdaptedColumns::load`].
+    pub(crate) fn transpose_times(&self, w: &[f64], out: &mut [f64]) {
         let n = w.len();
+        let y_b = &self.y_b[..n * out.len()];
         for (k, o) in out.iter_mut().enumerate() {
+            let col = &y_b[n * k..n * (k + 1)];
             let mut s = 0.0;
-            for (i, wi) in w.iter().enumerate() {
-                s += self.entry(k, i, n, y_sl, qd_r, qdd_r) * wi;
+            for i in 0..n {
+                s += col[i] * w[i];
             }
             *o = s;
         }
@@ -131,7 +141,7 @@ mod tests {
             let base = BaseParameters::voltage_regrouped(&model, 30, seed)
                 .retain_nonzero(&voltage_parameters(&model), 1e-12);
             let mut data = Data::new(&model);
-            let cols = AdaptedColumns::new(&data.voltage_layout, &base.independent, n);
+            let mut cols = AdaptedColumns::new(&data.voltage_layout, &base.independent, n);
             let mut r = rng(100 + seed);
             for _ in 0..10 {
                 let (q, qd, _) = random_state(&model, &mut r);
@@ -145,10 +155,11 @@ mod tests {
                 let ytw_ref = reduced.transpose() * nalgebra::DVector::from_column_slice(&w);
                 slotine_li_regressor(&model, &mut data, &q, &qd, &qd_r, &qdd_r);
                 let y_sl = data.regressor.as_slice();
+                cols.load(y_sl, &qd_r, &qdd_r);
                 let mut yp = vec![0.0; n];
-                cols.times(y_sl, &qd_r, &qdd_r, &p, &mut yp);
+                cols.times(&p, &mut yp);
                 let mut ytw = vec![0.0; base.rank()];
-                cols.transpose_times(y_sl, &qd_r, &qdd_r, &w, &mut ytw);
+                cols.transpose_times(&w, &mut ytw);
                 let scale = reduced.amax().max(1.0) * (p.len() as f64 + 10.0);
                 for i in 0..n {
                     assert!((yp[i] - yp_ref[i]).abs() <= 1e-13 * scale, "seed {seed}");

@@ -6,9 +6,11 @@
 //! `Y_im,l` the normalised firing strength of rule l (eq. 19).
 //!
 //! The firing strength of rule (a, b, c) is a product of one membership per input, so its
-//! normalisation factorises: `Y_l = softmax_a · softmax_b · softmax_c` of the log-memberships.
-//! Computing each factor as a softmax keeps the result exact where the raw Gaussians
-//! underflow (|I_a| ≈ 10 A or |v| ≈ 20 V are 15–35 σ_f away from every centre).
+//! normalisation factorises: `Y_l = softmax_a · softmax_b · softmax_c` of the log-memberships,
+//! nine normalised memberships instead of 27 normalised products. Computing each factor
+//! relative to its largest membership keeps the result exact where the raw Gaussians
+//! underflow (|I_a| ≈ 10 A or |v| ≈ 20 V are 15–35 σ_f away from every centre); one
+//! exponential per input suffices ([`FuzzySets`]).
 
 /// Number of rules per joint, 3³.
 pub const RULES: usize = 27;
@@ -16,10 +18,89 @@ pub const RULES: usize = 27;
 /// Centres of the sets N, Z, P (eqs. 13–15).
 pub const CENTRES: [f64; 3] = [-1.0, 0.0, 1.0];
 
-/// Normalised memberships of one input to N, Z, P, computed in log space.
+/// Above this k = 1/(2σ_f²) (σ_f < 0.041) the one-exponential form is not used: e^{±k} and the
+/// products below would leave the normal range.
+const PRODUCT_FORM_MAX_K: f64 = 300.0;
+/// Largest exponent 2k|x| of the one-exponential form: u = e^{−2k|x|} ≥ e^{−345} ≈ 1e−150, so
+/// u² stays normal.
+const PRODUCT_FORM_MAX_EXPONENT: f64 = 345.0;
+
+/// The three Gaussian sets N, Z, P of one σ_f (eqs. 13–15), with the constants of their
+/// normalised memberships precomputed.
+///
+/// With k = 1/(2σ_f²) the log-memberships differ by terms linear in x, so one exponential
+/// u = e^{−2k|x|} gives all three ratios to the largest membership: for |x| ≥ ½ (the set on
+/// x's side largest) the middle set is e^{k}u and the far one u²; for |x| < ½ (Z largest) the
+/// near set is e^{−k}/u and the far one e^{−k}u. Each ratio is ≤ 1 and normal, so, like a
+/// softmax of the log-memberships, the result stays exact where the raw Gaussians underflow.
+/// Inputs beyond 2k|x| = 345 and very narrow sets (σ_f < 0.041) take the log-space softmax
+/// with two exponentials instead.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FuzzySets {
+    k: f64,
+    exp_k: f64,
+    exp_minus_k: f64,
+    product_form: bool,
+}
+
+impl FuzzySets {
+    /// The sets of width `sigma_f` (> 0).
+    pub fn new(sigma_f: f64) -> Self {
+        let k = 1.0 / (2.0 * sigma_f * sigma_f);
+        Self {
+            k,
+            exp_k: k.exp(),
+            exp_minus_k: (-k).exp(),
+            product_form: k <= PRODUCT_FORM_MAX_K,
+        }
+    }
+
+    /// Normalised memberships of one input to N, Z, P.
+    #[inline]
+    pub fn memberships(&self, x: f64) -> [f64; 3] {
+        let ax = x.abs();
+        let exponent = 2.0 * self.k * ax;
+        if !(self.product_form && exponent <= PRODUCT_FORM_MAX_EXPONENT) {
+            return log_space_memberships(x, self.k);
+        }
+        let u = (-exponent).exp();
+        // (far, middle, near) relative to the largest, for x ≥ 0 (near = P)
+        let (far, mid, near) = if ax >= 0.5 {
+            (u * u, self.exp_k * u, 1.0)
+        } else {
+            (self.exp_minus_k * u, 1.0, self.exp_minus_k / u)
+        };
+        let inv = 1.0 / (far + mid + near);
+        let (far, mid, near) = (far * inv, mid * inv, near * inv);
+        if x >= 0.0 {
+            [far, mid, near]
+        } else {
+            [near, mid, far]
+        }
+    }
+
+    /// Fills `y` (length 27) with the fuzzy basis Y_im of eq. (19).
+    #[inline]
+    pub fn basis(&self, current: f64, velocity: f64, delayed_voltage: f64, y: &mut [f64]) {
+        let a = self.memberships(current);
+        let b = self.memberships(velocity);
+        let c = self.memberships(delayed_voltage);
+        let y: &mut [f64; RULES] = y.try_into().expect("27 rules");
+        for (ia, wa) in a.iter().enumerate() {
+            for (ib, wb) in b.iter().enumerate() {
+                let wab = wa * wb;
+                for (ic, wc) in c.iter().enumerate() {
+                    y[rule_index(ia, ib, ic)] = wab * wc;
+                }
+            }
+        }
+    }
+}
+
+/// Normalised memberships of one input to N, Z, P as a softmax of the log-memberships
+/// −k(x − c)² (the general form of [`FuzzySets::memberships`]).
 #[inline]
-fn normalised_memberships(x: f64, sigma: f64) -> [f64; 3] {
-    let k = 1.0 / (2.0 * sigma * sigma);
+fn log_space_memberships(x: f64, k: f64) -> [f64; 3] {
     let logs = CENTRES.map(|c| -(x - c) * (x - c) * k);
     let max = logs[0].max(logs[1]).max(logs[2]);
     // exp(0) = 1 exactly: the largest membership needs no exp (two per input, not three)
@@ -34,18 +115,10 @@ pub fn rule_index(a: usize, b: usize, c: usize) -> usize {
     9 * a + 3 * b + c
 }
 
-/// Fills `y` (length 27) with the fuzzy basis Y_im of eq. (19).
+/// Fills `y` (length 27) with the fuzzy basis Y_im of eq. (19) (builds the [`FuzzySets`] of
+/// `sigma_f` on every call; a controller keeps one).
 pub fn basis(current: f64, velocity: f64, delayed_voltage: f64, sigma_f: f64, y: &mut [f64]) {
-    let a = normalised_memberships(current, sigma_f);
-    let b = normalised_memberships(velocity, sigma_f);
-    let c = normalised_memberships(delayed_voltage, sigma_f);
-    for (ia, wa) in a.iter().enumerate() {
-        for (ib, wb) in b.iter().enumerate() {
-            for (ic, wc) in c.iter().enumerate() {
-                y[rule_index(ia, ib, ic)] = wa * wb * wc;
-            }
-        }
-    }
+    FuzzySets::new(sigma_f).basis(current, velocity, delayed_voltage, y);
 }
 
 #[cfg(test)]
@@ -112,5 +185,126 @@ mod tests {
         }
         let total: f64 = y.iter().sum();
         assert!((total - 1.0).abs() < 1e-14);
+    }
+
+    /// Eq. (19) as a softmax over all 27 rules at once (not factorised): the reference.
+    fn log_space_27(i: f64, v: f64, u: f64, s: f64) -> [f64; RULES] {
+        let mut logs = [0.0; RULES];
+        for a in 0..3 {
+            for b in 0..3 {
+                for c in 0..3 {
+                    let sq = (i - CENTRES[a]).powi(2)
+                        + (v - CENTRES[b]).powi(2)
+                        + (u - CENTRES[c]).powi(2);
+                    logs[rule_index(a, b, c)] = -sq / (2.0 * s * s);
+                }
+            }
+        }
+        let max = logs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let sum: f64 = logs.iter().map(|l| (l - max).exp()).sum();
+        logs.map(|l| (l - max).exp() / sum)
+    }
+
+    /// The one-exponential memberships against the 27-rule log-space softmax to 1e-12
+    /// relative, on random inputs in the range of the paper's run (|I_a| to 25 A, |v| to 40 V,
+    /// the underflow regime of the raw Gaussians included), at the set boundaries |x| = ½, 0,
+    /// and for widths that take the log-space fallback. Entries below 1e-290 (where both
+    /// sides are subnormal or zero) are compared absolutely to 1e-300.
+    #[test]
+    fn one_exponential_basis_matches_the_27_rule_softmax() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut y = [0.0; RULES];
+        let mut worst: f64 = 0.0;
+        let mut fallback = 0;
+        for &sigma in &[0.55, 0.3, 1.0, 2.5, 0.08, 0.04, 0.03] {
+            let sets = FuzzySets::new(sigma);
+            // keep k·Σ(|x| + 1)² ≲ 1500 over the three inputs: the reference's exponents are
+            // then good to ~3e-13 (beyond, its own rounding exceeds 1e-12)
+            // (narrow sets: the non-negligible rules lie within ½ of a centre, so ±1.5 is enough)
+            let reach = if sigma < 0.1 {
+                1.5
+            } else {
+                (1500.0 * 2.0 * sigma * sigma / 3.0).sqrt() - 1.0
+            };
+            let mut cases = vec![
+                (10.0, 3.0, -25.0),
+                (-10.0, 0.0, 20.0),
+                (0.5, -0.5, 0.0),
+                (0.499_999_999, 0.500_000_001, -0.5),
+                (1.0, -1.0, 0.25),
+                (0.0, -0.0, 1e-300),
+            ];
+            for _ in 0..4000 {
+                let scale = [1.0, 5.0, reach][(next().abs() * 2.999) as usize];
+                cases.push((scale * next(), scale * next(), scale * next()));
+            }
+            for (i, v, u) in cases {
+                let bound = |x: f64| x.clamp(-reach, reach);
+                let (i, v, u) = if sigma == 0.55 {
+                    (i, v, u) // the explicit cases are the paper's regime, within reach
+                } else {
+                    (bound(i), bound(v), bound(u))
+                };
+                sets.basis(i, v, u, &mut y);
+                let reference = log_space_27(i, v, u, sigma);
+                if [i, v, u]
+                    .iter()
+                    .any(|x| 2.0 * sets.k * x.abs() > PRODUCT_FORM_MAX_EXPONENT)
+                    || !sets.product_form
+                {
+                    fallback += 1;
+                }
+                for l in 0..RULES {
+                    let r = reference[l];
+                    let err = (y[l] - r).abs();
+                    if r >= 1e-290 {
+                        worst = worst.max(err / r);
+                        assert!(
+                            err <= 1e-12 * r,
+                            "σ_f {sigma}, ({i}, {v}, {u}) rule {l}: {} vs {r}",
+                            y[l]
+                        );
+                    } else {
+                        assert!(err <= 1e-300, "σ_f {sigma}, ({i}, {v}, {u}) rule {l}");
+                    }
+                }
+                let total: f64 = y.iter().sum();
+                assert!((total - 1.0).abs() < 1e-14);
+            }
+        }
+        assert!(
+            fallback > 1000,
+            "the log-space fallback was exercised {fallback} times"
+        );
+        assert!(worst < 1e-12, "worst relative difference {worst:e}");
+        // beyond 2k|x| = 345 the memberships are the log-space softmax itself
+        let sets = FuzzySets::new(0.55);
+        for x in [104.6f64, -150.0, 1e4, -3e7] {
+            assert!(2.0 * sets.k * x.abs() > PRODUCT_FORM_MAX_EXPONENT);
+            assert_eq!(sets.memberships(x), log_space_memberships(x, sets.k));
+        }
+        assert_ne!(
+            sets.memberships(104.0),
+            log_space_memberships(104.0, sets.k)
+        );
+    }
+
+    /// Memberships are mirror images in x (N ↔ P), and Z is largest exactly on |x| < ½.
+    #[test]
+    fn memberships_are_symmetric_and_switch_at_one_half() {
+        let sets = FuzzySets::new(0.55);
+        for x in [0.0, 0.1, 0.4999, 0.5, 0.5001, 3.0, 17.0, 120.0] {
+            let p = sets.memberships(x);
+            let m = sets.memberships(-x);
+            assert_eq!(p, [m[2], m[1], m[0]], "{x}");
+            let z_largest = p[1] >= p[2];
+            assert_eq!(z_largest, x <= 0.5, "{x}: {p:?}");
+        }
     }
 }

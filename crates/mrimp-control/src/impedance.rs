@@ -20,17 +20,17 @@
 
 use mrimp_dynamics::base_parameters::BaseParameters;
 use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
-use mrimp_dynamics::kinematics::frame_placement;
-use mrimp_dynamics::regressor::{slotine_li_regressor, voltage_parameters};
+use mrimp_dynamics::kinematics::{frame_origin, frame_placement};
+use mrimp_dynamics::regressor::{slotine_li_regressor_from_kinematics, voltage_parameters};
 use mrimp_dynamics::{Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use crate::adapted::AdaptedColumns;
-use crate::fuzzy::{self, RULES};
+use crate::fuzzy::{FuzzySets, RULES};
 use crate::linalg::GramFactor;
 use crate::reference_model::{ImpedanceGains, ReferenceAxis, ReferenceOrientation};
 use crate::so3;
-use crate::trajectory::AxisTrajectory;
+use crate::trajectory::{AxisTrajectory, TrajectorySampler};
 use crate::{ControlError, Controller, Measurement, Signals};
 
 /// Which form of the stability argument the law follows.
@@ -195,8 +195,8 @@ pub struct ImpedanceController {
     p_initial: DVector<f64>,
     p_lower: DVector<f64>,
     p_upper: DVector<f64>,
-    /// ψ̂ (n × 27), row-major: joint i's 27 centres at `27 i..27 (i + 1)`.
-    psi: Vec<f64>,
+    // ψ̂ (n × 27) lives in the signals, row-major from `idx.psi` (joint i's 27 centres at
+    // `idx.psi + 27 i..`), so that recording it needs no copy per tick.
     eta: f64,
     /// Voltage history for v(t − ε), n × d column-major: column k mod d at `n (k mod d)..`.
     history: Vec<f64>,
@@ -229,6 +229,10 @@ pub struct ImpedanceController {
     gram: GramFactor,
     /// (x_d, ẋ_d, ẍ_d) per task row at this tick's t.
     desired: Vec<(f64, f64, f64)>,
+    /// Per task row: x_d(t + T) of the last reference-model step, this tick's x_d(t).
+    samplers: Vec<TrajectorySampler>,
+    /// The membership functions of eqs. (13)–(15) for σ_f.
+    fuzzy_sets: FuzzySets,
     /// ẍ_m per position/joint task row at this tick's t (the reference model's first stage).
     xm_ddot: Vec<f64>,
     /// Fuzzy basis Y_im (n × 27), row-major like `psi`.
@@ -457,7 +461,6 @@ impl ImpedanceController {
             p_initial,
             p_lower,
             p_upper,
-            psi: vec![0.0; n * RULES],
             eta: 0.0,
             history: vec![0.0; n * delay_ticks],
             delay_ticks,
@@ -483,6 +486,8 @@ impl ImpedanceController {
             joint_tmp2: DVector::zeros(n),
             gram: GramFactor::new(m),
             desired: vec![(0.0, 0.0, 0.0); m],
+            samplers: vec![TrajectorySampler::new(); m],
+            fuzzy_sets: FuzzySets::new(cfg.sigma_f),
             xm_ddot: vec![0.0; m],
             y_fuzzy: vec![0.0; n * RULES],
             adapted,
@@ -591,7 +596,9 @@ impl ImpedanceController {
 
     /// ψ̂ now (n × 27; allocates).
     pub fn fuzzy_centres(&self) -> DMatrix<f64> {
-        DMatrix::from_row_slice(self.model.nv(), RULES, &self.psi)
+        let n = self.model.nv();
+        let first = self.idx.psi;
+        DMatrix::from_row_slice(n, RULES, &self.signals.values()[first..first + n * RULES])
     }
 
     /// Steps 1–4: task errors and joint reference velocities/accelerations.
@@ -599,7 +606,7 @@ impl ImpedanceController {
         let t = m.time;
         let frame = self.cfg.task.frame;
         frame_jacobian_time_derivative(&self.model, &mut self.data, m.q, m.qd, frame);
-        let placement = frame_placement(&self.model, &self.data, frame);
+        let origin = frame_origin(&self.model, &self.data, frame);
         let n = self.model.nv();
         let rows = self.x.len();
         {
@@ -612,7 +619,7 @@ impl ImpedanceController {
                     // position rows: the linear rows 3 + a; angular rows: ω = J_ω q̇ (world),
                     // x is filled in by the orientation block
                     let src = if a < axis::ORIENTATION {
-                        self.x[r] = placement.trans[a];
+                        self.x[r] = origin[a];
                         3 + a
                     } else {
                         a - axis::ORIENTATION
@@ -640,7 +647,7 @@ impl ImpedanceController {
             let traj = &self.cfg.trajectory[r];
             // x_d(t) once per tick: ẍ_m, the first RK4 stage of the reference model and the
             // signals share it
-            let desired = traj.eval(t);
+            let desired = self.samplers[r].at(traj, t);
             self.desired[r] = desired;
             if orientation_rows.contains(&r) {
                 continue;
@@ -666,6 +673,7 @@ impl ImpedanceController {
             self.xr_ddot[r] = xm_ddot - k1 * e_dot;
         }
         if self.orientation.is_some() {
+            let placement = frame_placement(&self.model, &self.data, frame);
             self.orientation_block(t, &placement.rot)?;
         }
         // one factorisation of J Jᵀ serves w and, undamped, every inverse of this tick
@@ -943,31 +951,30 @@ impl Controller for ImpedanceController {
         let dt = self.cfg.period;
         self.references(m)?;
 
-        // 5. Y(q, q̇, q̇_r, q̈_r) (eq. 51): its adapted columns, from Y_SL
-        slotine_li_regressor(
+        // 5. Y(q, q̇, q̇_r, q̈_r) (eq. 51): its adapted columns, from Y_SL on the placements
+        // that step 1 computed at this q
+        slotine_li_regressor_from_kinematics(
             &self.model,
             &mut self.data,
-            m.q,
             m.qd,
             self.qd_r.as_slice(),
             self.qdd_r.as_slice(),
         );
-        let y_sl = self.data.regressor.as_slice();
-        let (qd_r, qdd_r) = (self.qd_r.as_slice(), self.qdd_r.as_slice());
+        self.adapted.load(
+            self.data.regressor.as_slice(),
+            self.qd_r.as_slice(),
+            self.qdd_r.as_slice(),
+        );
 
         // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε)
         let slot = self.ticks % self.delay_ticks;
         for i in 0..n {
             if self.cfg.fuzzy_enabled {
                 let row = &mut self.y_fuzzy[RULES * i..RULES * (i + 1)];
-                fuzzy::basis(
-                    m.current[i],
-                    m.qd[i],
-                    self.history[i + n * slot],
-                    self.cfg.sigma_f,
-                    row,
-                );
-                let psi = &self.psi[RULES * i..RULES * (i + 1)];
+                self.fuzzy_sets
+                    .basis(m.current[i], m.qd[i], self.history[i + n * slot], row);
+                let first = self.idx.psi + RULES * i;
+                let psi = &self.signals.values()[first..first + RULES];
                 let mut mu = 0.0;
                 for (y, p) in row.iter().zip(psi) {
                     mu += y * p;
@@ -1030,13 +1037,8 @@ impl Controller for ImpedanceController {
             }
         }
         // Y_b P̂
-        self.adapted.times(
-            y_sl,
-            qd_r,
-            qdd_r,
-            self.p_hat.as_slice(),
-            self.joint_tmp.as_mut_slice(),
-        );
+        self.adapted
+            .times(self.p_hat.as_slice(), self.joint_tmp.as_mut_slice());
         for i in 0..n {
             let mut v = self.joint_tmp[i] - self.joint_tmp2[i] + self.mu_hat[i] - self.v1[i];
             if self.cfg.saturate {
@@ -1062,28 +1064,42 @@ impl Controller for ImpedanceController {
                     Variant::Consistent => self.lambda[i] * self.s[i],
                 };
             }
-            self.adapted.transpose_times(
-                y_sl,
-                qd_r,
-                qdd_r,
-                self.joint_tmp2.as_slice(),
-                self.p_rate.as_mut_slice(),
-            );
+            self.adapted
+                .transpose_times(self.joint_tmp2.as_slice(), self.p_rate.as_mut_slice());
             for k in 0..self.p_hat.len() {
                 let leak = self.cfg.leakage.parameters * (self.p_hat[k] - self.p_initial[k]);
                 let rate = -self.cfg.gamma[k] * (self.p_rate[k] + leak);
                 self.p_hat[k] = (self.p_hat[k] + dt * rate).clamp(self.p_lower[k], self.p_upper[k]);
             }
             if self.cfg.fuzzy_enabled {
-                let (gamma_f, leak_f) = (self.cfg.gamma_f, self.cfg.leakage.fuzzy);
+                let (rate, leak_f) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
+                let values = self.signals.values_mut();
                 for i in 0..n {
                     let w = self.joint_tmp2[i];
-                    let psi = &mut self.psi[RULES * i..RULES * (i + 1)];
+                    let first = self.idx.psi + RULES * i;
+                    let psi = &mut values[first..first + RULES];
                     let y = &self.y_fuzzy[RULES * i..RULES * (i + 1)];
-                    for (p, yl) in psi.iter_mut().zip(y) {
-                        let leak = leak_f * *p;
-                        *p -= dt * gamma_f * (w * yl + leak);
+                    if leak_f == 0.0 {
+                        // the same values as with a zero leak term, w y + 0·ψ̂
+                        for (p, yl) in psi.iter_mut().zip(y) {
+                            *p -= rate * (w * yl);
+                        }
+                    } else {
+                        for (p, yl) in psi.iter_mut().zip(y) {
+                            let leak = leak_f * *p;
+                            *p -= rate * (w * yl + leak);
+                        }
                     }
+                    // ‖ψ̂_i‖ for the signals, in two interleaved partial sums (two lanes)
+                    let (mut even, mut odd) = (0.0, 0.0);
+                    for pair in psi.chunks_exact(2) {
+                        even += pair[0] * pair[0];
+                        odd += pair[1] * pair[1];
+                    }
+                    for p in psi.chunks_exact(2).remainder() {
+                        even += p * p;
+                    }
+                    values[self.idx.psi_norm + i] = (even + odd).sqrt();
                 }
             }
             if self.cfg.robust_enabled {
@@ -1112,15 +1128,9 @@ impl Controller for ImpedanceController {
             values[idx.e + r] = self.e[r];
             values[idx.xi + r] = self.xi[r];
         }
+        // ψ̂ and ‖ψ̂_i‖ are already in place (step 8)
         for i in 0..n {
-            let psi = &self.psi[RULES * i..RULES * (i + 1)];
-            let mut sq = 0.0;
-            for p in psi {
-                sq += p * p;
-            }
             values[idx.mu_hat + i] = self.mu_hat[i];
-            values[idx.psi_norm + i] = sq.sqrt();
-            values[idx.psi + RULES * i..idx.psi + RULES * (i + 1)].copy_from_slice(psi);
             values[idx.v1 + i] = self.v1[i];
             values[idx.qd_r + i] = self.qd_r[i];
         }
@@ -1142,7 +1152,7 @@ impl Controller for ImpedanceController {
             // the first RK4 stage is this tick's ẍ_m (same state, time and force)
             let traj = &self.cfg.trajectory[r];
             let mid = traj.eval(t + 0.5 * dt);
-            let end = traj.eval(t + dt);
+            let end = self.samplers[r].ahead(traj, t + dt);
             self.reference[r].advance_sampled(self.xm_ddot[r], mid, end, dt, force);
         }
         if let Some(o) = self.orientation.as_mut() {

@@ -1,5 +1,9 @@
 //! Small allocation-free dense solvers for the controller's m×m systems.
 
+// Index loops over slices cut to their m×m / m×n extent, as the equations are written; at
+// the controller's sizes they compile to less than iterator chains.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{DMatrix, DVector};
 
 /// Solves `A x = b` in place for symmetric positive definite `A` (m×m) by Cholesky; `A` is
@@ -108,9 +112,11 @@ pub fn manipulability(j: &DMatrix<f64>, jjt: &mut DMatrix<f64>) -> f64 {
 
 /// Lower triangle of `J Jᵀ + λ² 1` for J (m×n, column-major slice), into `out` (m×m).
 #[inline]
-fn gram_lower(j: &[f64], m: usize, n: usize, lambda: f64, out: &mut [f64]) {
-    for r in 0..m {
-        for c in 0..=r {
+fn gram_lower(j: &[f64], m: usize, lambda: f64, out: &mut [f64]) {
+    let n = j.len() / m;
+    let out = &mut out[..m * m];
+    for c in 0..m {
+        for r in c..m {
             let mut s = 0.0;
             for k in 0..n {
                 s += j[r + k * m] * j[c + k * m];
@@ -125,6 +131,7 @@ fn gram_lower(j: &[f64], m: usize, n: usize, lambda: f64, out: &mut [f64]) {
 /// pivot is not positive).
 #[inline]
 fn cholesky_lower(a: &mut [f64], m: usize) -> (bool, f64) {
+    let a = &mut a[..m * m];
     let mut ok = true;
     let mut w = 1.0;
     for c in 0..m {
@@ -182,9 +189,9 @@ impl GramFactor {
     /// Factors `J Jᵀ` and returns Yoshikawa's w = √det(J Jᵀ) (0 when singular to rounding),
     /// as [`manipulability`] does.
     pub fn factor_plain(&mut self, j: &DMatrix<f64>) -> f64 {
-        let (m, n) = j.shape();
+        let m = j.nrows();
         debug_assert_eq!(m, self.m);
-        gram_lower(j.as_slice(), m, n, 0.0, &mut self.plain);
+        gram_lower(j.as_slice(), m, 0.0, &mut self.plain);
         let (ok, w) = cholesky_lower(&mut self.plain, m);
         self.ok = ok;
         self.damped_in_use = false;
@@ -199,8 +206,8 @@ impl GramFactor {
             self.damped_in_use = false;
             return self.ok;
         }
-        let (m, n) = j.shape();
-        gram_lower(j.as_slice(), m, n, lambda, &mut self.damped);
+        let m = j.nrows();
+        gram_lower(j.as_slice(), m, lambda, &mut self.damped);
         let (ok, _) = cholesky_lower(&mut self.damped, m);
         self.damped_in_use = true;
         self.ok = ok;
@@ -216,10 +223,11 @@ impl GramFactor {
         } else {
             &self.plain
         };
-        let y = &mut self.y;
-        y.copy_from_slice(rhs);
+        let a = &a[..m * m];
+        let y = &mut self.y[..m];
+        let rhs = &rhs[..m];
         for i in 0..m {
-            let mut s = y[i];
+            let mut s = rhs[i];
             for k in 0..i {
                 s -= a[i + k * m] * y[k];
             }
@@ -232,14 +240,13 @@ impl GramFactor {
             }
             y[i] = s / a[i + i * m];
         }
-        let js = j.as_slice();
-        for (c, o) in out.iter_mut().enumerate().take(n) {
-            let col = &js[c * m..(c + 1) * m];
+        let js = &j.as_slice()[..m * n];
+        for c in 0..n {
             let mut s = 0.0;
-            for (jr, yr) in col.iter().zip(y.iter()) {
-                s += jr * yr;
+            for r in 0..m {
+                s += js[r + c * m] * y[r];
             }
-            *o = s;
+            out[c] = s;
         }
     }
 }

@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::so3;
-use crate::trajectory::AxisTrajectory;
+use crate::trajectory::{AxisTrajectory, TrajectorySampler};
 
 /// Diagonal gains of eq. (25) for one axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,6 +69,28 @@ impl ReferenceAxis {
         self.advance_sampled(a1, mid, end, dt, force);
     }
 
+    /// [`ReferenceAxis::advance`] with the trajectory samples at t and t + dt shared with the
+    /// neighbouring steps through `sampler` (the same arithmetic and values, one evaluation
+    /// fewer per step on a time grid).
+    pub fn advance_with(
+        &mut self,
+        trajectory: &AxisTrajectory,
+        sampler: &mut TrajectorySampler,
+        t: f64,
+        dt: f64,
+        force: f64,
+    ) {
+        let a1 = self.acceleration_at(
+            sampler.at(trajectory, t),
+            self.position,
+            self.velocity,
+            force,
+        );
+        let mid = trajectory.eval(t + 0.5 * dt);
+        let end = sampler.ahead(trajectory, t + dt);
+        self.advance_sampled(a1, mid, end, dt, force);
+    }
+
     /// [`ReferenceAxis::advance`] from the first stage's ẍ_m = `a1` (at the current state and
     /// time t) and the trajectory samples at `t + dt/2` and `t + dt`; the same arithmetic.
     #[inline]
@@ -95,6 +117,35 @@ impl ReferenceAxis {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `advance_with` is `advance`, bit for bit, along a run's time grid.
+    #[test]
+    fn advance_with_a_sampler_is_advance() {
+        let gains = ImpedanceGains {
+            mass: 5.4,
+            damping: 1500.0,
+            stiffness: 500.0,
+        };
+        let traj = AxisTrajectory::CosineBlend {
+            from: 0.0,
+            to: 1.3,
+            start: 0.0,
+            duration: 3.0,
+        };
+        let (mut a, mut b) = (
+            ReferenceAxis::new(gains, &traj, 0.0),
+            ReferenceAxis::new(gains, &traj, 0.0),
+        );
+        let mut sampler = TrajectorySampler::new();
+        let dt = 1e-4;
+        for k in 0..35_000 {
+            let t = k as f64 * dt;
+            let force = if t > 2.8 { 40.0 * (t - 2.8) } else { 0.0 };
+            a.advance(&traj, t, dt, force);
+            b.advance_with(&traj, &mut sampler, t, dt, force);
+            assert_eq!(a, b, "t = {t}");
+        }
+    }
 
     #[test]
     fn constant_force_reaches_the_analytic_offset() {

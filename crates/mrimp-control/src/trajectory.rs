@@ -147,6 +147,53 @@ impl AxisTrajectory {
     }
 }
 
+/// x_d of one axis on a run's time grid. The reference model's RK4 step (eq. 26) samples x_d
+/// at t, t + T/2 and t + T, and one step's t + T is the next step's t: the sampler remembers
+/// the sample it took ahead and hands it back when asked for exactly that time (the same
+/// number — a grid `k·T` need not equal `(k − 1)·T + T`, about 30 % of the steps at
+/// T = 10⁻⁴ s, and then it evaluates again): two evaluations per step instead of three on the
+/// other steps, with the same values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrajectorySampler {
+    time: f64,
+    sample: (f64, f64, f64),
+}
+
+impl Default for TrajectorySampler {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl TrajectorySampler {
+    /// Nothing remembered yet.
+    pub fn new() -> Self {
+        Self {
+            time: f64::NAN,
+            sample: (f64::NAN, f64::NAN, f64::NAN),
+        }
+    }
+
+    /// (x_d, ẋ_d, ẍ_d) at t: the remembered sample if it was taken at exactly t.
+    #[inline]
+    pub fn at(&self, trajectory: &AxisTrajectory, t: f64) -> (f64, f64, f64) {
+        if self.time == t {
+            self.sample
+        } else {
+            trajectory.eval(t)
+        }
+    }
+
+    /// (x_d, ẋ_d, ẍ_d) at t, remembered for a later [`TrajectorySampler::at`] of the same t.
+    #[inline]
+    pub fn ahead(&mut self, trajectory: &AxisTrajectory, t: f64) -> (f64, f64, f64) {
+        let sample = trajectory.eval(t);
+        self.time = t;
+        self.sample = sample;
+        sample
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -204,5 +251,38 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The sampler returns exactly what `eval` returns, remembered or not: on a grid k·T where
+    /// `(k − 1)·T + T` and `k·T` sometimes differ in the last bit, and off the grid.
+    #[test]
+    fn sampler_returns_the_evaluated_samples() {
+        let traj = AxisTrajectory::CosineBlend {
+            from: 0.0,
+            to: 1.3,
+            start: 0.0,
+            duration: 3.0,
+        };
+        let (mut sampler, period) = (TrajectorySampler::new(), 1e-4);
+        let (mut reused, mut missed) = (0, 0);
+        for k in 0..40_000u32 {
+            let t = f64::from(k) * period;
+            let expected = traj.eval(t);
+            let (remembered, time) = (sampler.sample, sampler.time);
+            assert_eq!(sampler.at(&traj, t), expected, "t = {t}");
+            if time == t {
+                assert_eq!(remembered, expected);
+                reused += 1;
+            } else {
+                missed += 1;
+            }
+            assert_eq!(sampler.ahead(&traj, t + period), traj.eval(t + period));
+        }
+        // (on this grid about 30 % of the ticks have k·T ≠ (k − 1)·T + T)
+        assert!(
+            reused > 20_000 && missed > 0,
+            "{reused} reused, {missed} evaluated"
+        );
+        assert_eq!(sampler.at(&traj, 0.5), traj.eval(0.5));
     }
 }

@@ -21,12 +21,13 @@ use crate::model::Model;
 /// J of frame `frame_id` into `data.jacobian` from planar kinematics in `data.world_x_body`;
 /// returns the frame's world origin p (for J̇).
 pub(crate) fn frame_jacobian(model: &Model, data: &mut Data, frame_id: usize) -> [f64; 3] {
-    data.jacobian.fill(0.0);
-    let Some(body) = model.frame(frame_id).body else {
-        return frame_origin(model, data, frame_id);
-    };
+    // (slice fills: nalgebra's element iterator costs more than the rest of J for small n)
     let p = frame_origin(model, data, frame_id);
     let jac = data.jacobian.as_mut_slice();
+    jac.fill(0.0);
+    let Some(body) = model.frame(frame_id).body else {
+        return p;
+    };
     for &j in model.ancestors(body) {
         let sign = model.joint(j).axis.z;
         let o = &data.world_x_body[j].trans;
@@ -48,12 +49,12 @@ pub(crate) fn frame_jacobian_time_derivative(
     frame_id: usize,
 ) {
     frame_jacobian(model, data, frame_id);
-    data.jacobian_dot.fill(0.0);
+    let jac_dot = data.jacobian_dot.as_mut_slice();
+    jac_dot.fill(0.0);
     let Some(body) = model.frame(frame_id).body else {
         return;
     };
     let jac = data.jacobian.as_slice();
-    let jac_dot = data.jacobian_dot.as_mut_slice();
     let ancestors = model.ancestors(body);
     let mut omega = 0.0;
     for &j in ancestors {
