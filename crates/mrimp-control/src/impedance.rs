@@ -643,34 +643,53 @@ impl ImpedanceController {
             .orientation
             .as_ref()
             .map_or(usize::MAX..usize::MAX, |o| o.row..o.row + 3);
-        for r in 0..rows {
-            let traj = &self.cfg.trajectory[r];
-            // x_d(t) once per tick: ẍ_m, the first RK4 stage of the reference model and the
-            // signals share it
-            let desired = self.samplers[r].at(traj, t);
-            self.desired[r] = desired;
-            if orientation_rows.contains(&r) {
-                continue;
+        {
+            // slices cut to m once: the per-row work is a handful of flops, DVector indexing
+            // per access cost more
+            let (x, xdot) = (&self.x.as_slice()[..rows], &self.xdot.as_slice()[..rows]);
+            let (e_out, xi) = (
+                &mut self.e.as_mut_slice()[..rows],
+                &mut self.xi.as_mut_slice()[..rows],
+            );
+            let (xr_dot, xr_ddot) = (
+                &mut self.xr_dot.as_mut_slice()[..rows],
+                &mut self.xr_ddot.as_mut_slice()[..rows],
+            );
+            let (desired_out, xm_ddot_out) = (&mut self.desired[..rows], &mut self.xm_ddot[..rows]);
+            let (samplers, references) = (&self.samplers[..rows], &self.reference[..rows]);
+            let (trajectory, axes, k1s) = (
+                &self.cfg.trajectory[..rows],
+                &self.cfg.task.axes[..rows],
+                &self.cfg.k1[..rows],
+            );
+            for r in 0..rows {
+                // x_d(t) once per tick: ẍ_m, the first RK4 stage of the reference model and
+                // the signals share it
+                let desired = samplers[r].at(&trajectory[r], t);
+                desired_out[r] = desired;
+                if orientation_rows.contains(&r) {
+                    continue;
+                }
+                let a = axes[r];
+                // the contact force acts along the position axes only (a point or ball tool:
+                // the force passes through the frame origin, so it exerts no torque about it)
+                let force = if a < axis::ORIENTATION {
+                    m.contact_force[a]
+                } else {
+                    0.0
+                };
+                let reference = &references[r];
+                let (x_m, xm_dot) = (reference.position, reference.velocity);
+                let xm_ddot = reference.acceleration_at(desired, x_m, xm_dot, force);
+                xm_ddot_out[r] = xm_ddot;
+                let k1 = k1s[r];
+                let e = x[r] - x_m;
+                let e_dot = xdot[r] - xm_dot;
+                e_out[r] = e;
+                xi[r] = e_dot + k1 * e;
+                xr_dot[r] = xm_dot - k1 * e;
+                xr_ddot[r] = xm_ddot - k1 * e_dot;
             }
-            let a = self.cfg.task.axes[r];
-            // the contact force acts along the position axes only (a point or ball tool: the
-            // force passes through the frame origin, so it exerts no torque about it)
-            let force = if a < axis::ORIENTATION {
-                m.contact_force[a]
-            } else {
-                0.0
-            };
-            let reference = &self.reference[r];
-            let (x_m, xm_dot) = (reference.position, reference.velocity);
-            let xm_ddot = reference.acceleration_at(desired, x_m, xm_dot, force);
-            self.xm_ddot[r] = xm_ddot;
-            let k1 = self.cfg.k1[r];
-            let e = self.x[r] - x_m;
-            let e_dot = self.xdot[r] - xm_dot;
-            self.e[r] = e;
-            self.xi[r] = e_dot + k1 * e;
-            self.xr_dot[r] = xm_dot - k1 * e;
-            self.xr_ddot[r] = xm_ddot - k1 * e_dot;
         }
         if self.orientation.is_some() {
             let placement = frame_placement(&self.model, &self.data, frame);
@@ -968,21 +987,25 @@ impl Controller for ImpedanceController {
 
         // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε)
         let slot = self.ticks % self.delay_ticks;
-        for i in 0..n {
-            if self.cfg.fuzzy_enabled {
-                let row = &mut self.y_fuzzy[RULES * i..RULES * (i + 1)];
+        if self.cfg.fuzzy_enabled {
+            let delayed = &self.history[n * slot..n * (slot + 1)];
+            let psi_all = &self.signals.values()[self.idx.psi..self.idx.psi + RULES * n];
+            for ((i, row), psi) in self
+                .y_fuzzy
+                .chunks_exact_mut(RULES)
+                .enumerate()
+                .zip(psi_all.chunks_exact(RULES))
+            {
                 self.fuzzy_sets
-                    .basis(m.current[i], m.qd[i], self.history[i + n * slot], row);
-                let first = self.idx.psi + RULES * i;
-                let psi = &self.signals.values()[first..first + RULES];
+                    .basis(m.current[i], m.qd[i], delayed[i], row);
                 let mut mu = 0.0;
                 for (y, p) in row.iter().zip(psi) {
                     mu += y * p;
                 }
                 self.mu_hat[i] = mu;
-            } else {
-                self.mu_hat[i] = 0.0;
             }
+        } else {
+            self.mu_hat.fill(0.0);
         }
 
         // 7. damping term, robustifying term v₁ (59) and control law (53).
