@@ -174,7 +174,10 @@ fn run_and_write(b: Bencher, f: &ScenarioFile, model: &mrimp_dynamics::Model, ta
             std::fs::File::create(dir.join("timeseries.csv")).unwrap_or_else(|e| panic!("{e}")),
         );
         r.record
-            .write_csv(&mut csv)
+            .write_csv_where(
+                &mut csv,
+                mrimp::record::csv_column_filter(f.record_fuzzy_rules),
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         let json = serde_json::to_string(&r.summary).unwrap_or_else(|e| panic!("{e}"));
         std::fs::write(dir.join("summary.json"), json).unwrap_or_else(|e| panic!("{e}"));

@@ -52,10 +52,22 @@ impl Record {
 
     /// Writes the table as CSV with a header `name [unit]`.
     pub fn write_csv(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
-        let header: Vec<String> = self
-            .columns
+        self.write_csv_where(out, |_| true)
+    }
+
+    /// Writes the columns whose names pass `keep`, in their order, as CSV with a header
+    /// `name [unit]`.
+    pub fn write_csv_where(
+        &self,
+        out: &mut impl std::io::Write,
+        keep: impl Fn(&str) -> bool,
+    ) -> std::io::Result<()> {
+        let kept: Vec<usize> = (0..self.width())
+            .filter(|&c| keep(&self.columns[c]))
+            .collect();
+        let header: Vec<String> = kept
             .iter()
-            .zip(&self.units)
+            .map(|&c| (&self.columns[c], &self.units[c]))
             .map(|(c, u)| {
                 if u.is_empty() {
                     c.clone()
@@ -68,7 +80,7 @@ impl Record {
         let w = self.width();
         let mut buf = zmij::Buffer::new();
         for row in self.data.chunks(w.max(1)) {
-            for (k, v) in row.iter().enumerate() {
+            for (k, v) in kept.iter().map(|&c| &row[c]).enumerate() {
                 if k > 0 {
                     out.write_all(b",")?;
                 }
@@ -81,5 +93,59 @@ impl Record {
             out.write_all(b"\n")?;
         }
         Ok(())
+    }
+}
+
+/// Whether `name` is one fuzzy parameter ψ̂_i,l (`psi_<i>[<l>]`), written to
+/// `timeseries.csv` only with the scenario's `record_fuzzy_rules`.
+pub fn is_fuzzy_rule_column(name: &str) -> bool {
+    name.strip_prefix("psi_")
+        .and_then(|rest| rest.split_once('['))
+        .is_some_and(|(joint, _)| !joint.is_empty() && joint.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// The `timeseries.csv` column filter of a scenario.
+pub fn csv_column_filter(record_fuzzy_rules: bool) -> impl Fn(&str) -> bool {
+    move |name| record_fuzzy_rules || !is_fuzzy_rule_column(name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fuzzy_rule_columns_are_recognised() {
+        assert!(is_fuzzy_rule_column("psi_0[0]"));
+        assert!(is_fuzzy_rule_column("psi_12[26]"));
+        assert!(!is_fuzzy_rule_column("psi_norm[0]"));
+        assert!(!is_fuzzy_rule_column("psi_[0]"));
+        assert!(!is_fuzzy_rule_column("P_hat[0]"));
+    }
+
+    #[test]
+    fn filtered_csv_keeps_the_order_and_values_of_the_kept_columns() {
+        let mut r = Record::new(
+            vec![
+                ("t".into(), "s".into()),
+                ("psi_0[0]".into(), "V".into()),
+                ("psi_norm[0]".into(), "V".into()),
+            ],
+            2,
+        );
+        r.data
+            .extend_from_slice(&[0.0, 1.5, 2.5, 0.1, -1.0, f64::NAN]);
+        let mut out = Vec::new();
+        r.write_csv_where(&mut out, csv_column_filter(false))
+            .expect("write");
+        assert_eq!(
+            String::from_utf8(out).expect("utf8"),
+            "t [s],psi_norm[0] [V]\n0.0,2.5\n0.1,NaN\n"
+        );
+        let mut all = Vec::new();
+        r.write_csv_where(&mut all, csv_column_filter(true))
+            .expect("write");
+        assert!(String::from_utf8(all)
+            .expect("utf8")
+            .starts_with("t [s],psi_0[0] [V],psi_norm[0] [V]\n0.0,1.5,2.5\n"));
     }
 }

@@ -70,6 +70,11 @@ pub struct ScenarioFile {
     pub substeps: usize,
     /// Period of the recorded time series (s), a multiple of the control period.
     pub record_period: f64,
+    /// Also write every fuzzy parameter ψ̂_i,l (n × 27 columns `psi_<i>[<l>]`) to
+    /// `timeseries.csv`; the norms ‖ψ̂_i‖ are always written and the figure of all of them is
+    /// always drawn.
+    #[serde(default)]
+    pub record_fuzzy_rules: bool,
     /// World gravity vector (m/s²); default (0, 0, −9.81).
     #[serde(default)]
     pub gravity: Option<[f64; 3]>,

@@ -130,6 +130,71 @@ fn run_writes_the_time_series_the_summary_and_the_figures() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Every ψ̂_i,l goes to timeseries.csv only with `record_fuzzy_rules: true`; the columns both
+/// files share hold the same text, and the rule columns' squares add up to ‖ψ̂_i‖².
+#[test]
+fn fuzzy_rule_columns_are_written_on_request() {
+    let dir = temp_dir("rules");
+    let csv_of = |name: &str, extra: &[(&str, &str)]| {
+        let scenario = short_wall(&dir.join(name), 1.0, extra);
+        let out = dir.join(name).join("out");
+        let o = mrimp(&[
+            "run",
+            "robots/two_link.urdf",
+            &scenario.to_string_lossy(),
+            "--out",
+            &out.to_string_lossy(),
+            "--no-plots",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out.join("timeseries.csv")).unwrap_or_default()
+    };
+    let lean = csv_of("lean", &[]);
+    let full = csv_of(
+        "full",
+        &[(
+            "record_period: 1.0e-3",
+            "record_period: 1.0e-3\nrecord_fuzzy_rules: true",
+        )],
+    );
+    let split = |text: &str| -> Vec<Vec<String>> {
+        text.lines()
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect()
+    };
+    let (lean, full) = (split(&lean), split(&full));
+    assert_eq!(lean.len(), full.len());
+    assert!(
+        !lean[0].iter().any(|c| c.starts_with("psi_0[")),
+        "{:?}",
+        lean[0]
+    );
+    let rules: Vec<usize> = (0..full[0].len())
+        .filter(|&c| full[0][c].starts_with("psi_1["))
+        .collect();
+    assert_eq!(rules.len(), 27, "{:?}", full[0]);
+    assert_eq!(full[0].len(), lean[0].len() + 54);
+    let norm = full[0]
+        .iter()
+        .position(|c| c == "psi_norm[1] [V]")
+        .unwrap_or_else(|| panic!("no psi_norm[1]"));
+    for (a, b) in lean.iter().zip(&full) {
+        let shared: Vec<&String> = b
+            .iter()
+            .zip(&full[0])
+            .filter(|(_, name)| !name.starts_with("psi_0[") && !name.starts_with("psi_1["))
+            .map(|(v, _)| v)
+            .collect();
+        assert_eq!(a.iter().collect::<Vec<_>>(), shared);
+    }
+    let last = &full[full.len() - 1];
+    let value = |c: usize| last[c].parse::<f64>().unwrap_or(f64::NAN);
+    let squares: f64 = rules.iter().map(|&c| value(c).powi(2)).sum();
+    assert!(value(norm) > 0.0, "ψ̂_1 did not move");
+    assert!((squares.sqrt() - value(norm)).abs() <= 1e-12 * value(norm));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_run_that_blows_up_stops_names_the_cause_keeps_the_record_and_exits_4() {
     let dir = temp_dir("diverge");

@@ -338,7 +338,10 @@ fn write_outputs(
     no_plots: bool,
 ) -> Result<OutputTimes, Error> {
     let started = Instant::now();
-    write_atomic(&dir.join("timeseries.csv"), |w| result.record.write_csv(w))?;
+    write_atomic(&dir.join("timeseries.csv"), |w| {
+        let keep = mrimp::record::csv_column_filter(file.record_fuzzy_rules);
+        result.record.write_csv_where(w, keep)
+    })?;
     write_atomic(&dir.join("summary.json"), |w| {
         serde_json::to_writer_pretty(&mut *w, &result.summary).map_err(std::io::Error::other)?;
         w.write_all(b"\n")

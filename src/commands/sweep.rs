@@ -317,7 +317,10 @@ fn one_run(
     if timeseries {
         let dir = out.join("runs").join(format!("{:05}", point.index));
         std::fs::create_dir_all(&dir).map_err(Error::Output)?;
-        write_atomic(&dir.join("timeseries.csv"), |w| result.record.write_csv(w))?;
+        write_atomic(&dir.join("timeseries.csv"), |w| {
+            let keep = mrimp::record::csv_column_filter(file.record_fuzzy_rules);
+            result.record.write_csv_where(w, keep)
+        })?;
         write_atomic(&dir.join("summary.json"), |w| {
             serde_json::to_writer_pretty(&mut *w, &result.summary)
                 .map_err(std::io::Error::other)?;
