@@ -8,6 +8,7 @@ use crate::articulated::ArticulatedInertia;
 
 use crate::model::Model;
 use crate::planar::PlanarBody;
+use crate::planar_pass::PassBody;
 use crate::regressor::VoltageLayout;
 use crate::spatial::{Force, Inertia, Motion, Transform, PARAMS_PER_BODY};
 
@@ -70,6 +71,8 @@ pub struct Data {
     pub(crate) scratch: DVector<f64>,
     /// Per-body scratch of the planar fast path ([`crate::planar`]).
     pub(crate) planar: Vec<PlanarBody>,
+    /// Per-body state of [`crate::planar_pass`] (world placements and velocities).
+    pub(crate) pass: Vec<PassBody>,
 }
 
 impl Data {
@@ -106,6 +109,7 @@ impl Data {
             voltage_layout: layout,
             scratch: DVector::zeros(n),
             planar: vec![PlanarBody::default(); n],
+            pass: vec![PassBody::default(); n],
         }
     }
 }

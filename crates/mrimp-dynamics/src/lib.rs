@@ -35,6 +35,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod model;
 mod planar;
+pub mod planar_pass;
 pub mod regressor;
 pub mod rnea;
 pub mod spatial;

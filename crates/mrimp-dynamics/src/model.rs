@@ -526,9 +526,8 @@ impl Model {
     }
 
     /// The same model with every fast path off (general joint rotations, no planar path), to
-    /// test the fast paths against the general code.
-    #[cfg(test)]
-    pub(crate) fn without_fast_paths(mut self) -> Self {
+    /// test the fast paths against the general code (here and in the crates built on it).
+    pub fn without_fast_paths(mut self) -> Self {
         self.structure = self.structure.general();
         self
     }

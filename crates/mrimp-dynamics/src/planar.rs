@@ -19,14 +19,18 @@ use crate::model::{Joint, JointKind, Model};
 use crate::spatial::{Transform, PARAMS_PER_BODY};
 use crate::trig::sin_cos;
 
-/// Constants of one joint of a planar model: placement rotation (cos, sin) about z,
-/// placement translation, and the axis sign (axis = sign·e_z).
+/// Constants of one joint of a planar model: placement rotation (cos, sin) about z and its
+/// angle, placement translation, the axis sign (axis = sign·e_z) and the parent body.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct PlanarJoint {
     c: f64,
     s: f64,
-    trans: Vector3<f64>,
-    sign: f64,
+    /// `atan2(s, c)`: [`crate::planar_pass`] sums angles down the tree instead of multiplying
+    /// rotations.
+    pub(crate) angle: f64,
+    pub(crate) trans: Vector3<f64>,
+    pub(crate) sign: f64,
+    pub(crate) parent: Option<usize>,
 }
 
 impl PlanarJoint {
@@ -46,8 +50,10 @@ impl PlanarJoint {
         planar.then(|| PlanarJoint {
             c: r[(0, 0)],
             s: r[(1, 0)],
+            angle: r[(1, 0)].atan2(r[(0, 0)]),
             trans: joint.placement.trans,
             sign: a.z,
+            parent: joint.parent,
         })
     }
 }

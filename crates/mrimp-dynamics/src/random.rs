@@ -156,6 +156,58 @@ pub fn random_model(spec: RandomModelSpec, seed: u64) -> Model {
         .expect("random drives are valid by construction")
 }
 
+/// A random planar tree of `joints` revolute joints (the planar fast path of
+/// [`crate::planar`] and [`crate::planar_pass`] applies): axes ±z, placements rotated about z
+/// with offsets in x, y and z, full 3-D inertias, gravity with an out-of-plane component,
+/// distinct drives, and a tool frame `"tool"` on the last body whose placement rotates about
+/// any axis. `branching` as in [`RandomModelSpec`].
+pub fn random_planar_model(joints: usize, branching: f64, seed: u64) -> Model {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut builder = ModelBuilder::new(format!("random_planar_{seed}"), "base");
+    for i in 0..joints {
+        let parent = match i {
+            0 => None,
+            _ if rng.random_bool(branching) => Some(rng.random_range(0..i)),
+            _ => Some(i - 1),
+        };
+        let yaw = rng.random_range(-3.1..3.1);
+        let offset = [
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-0.2..0.2),
+        ];
+        let joint = Joint {
+            name: format!("j{i}"),
+            body_name: format!("b{i}"),
+            kind: JointKind::Revolute,
+            axis: Vector3::z() * if rng.random_bool(0.5) { 1.0 } else { -1.0 },
+            parent,
+            placement: Transform::from_xyz_rpy(offset, [0.0, 0.0, yaw]),
+            limits: JointLimits {
+                lower: -3.0,
+                upper: 3.0,
+                velocity: 5.0,
+                effort: 100.0,
+            },
+            damping: 0.0,
+            friction: 0.0,
+        };
+        let inertia = random_inertia(&mut rng);
+        builder.add_joint(joint, inertia);
+    }
+    builder.add_frame(Frame {
+        name: "tool".into(),
+        body: Some(joints - 1),
+        placement: Transform::new(rotation_rpy(rpy(&mut rng)), Vector3::new(0.3, -0.1, 0.05)),
+    });
+    builder.gravity(Vector3::new(1.2, -9.81, 3.0));
+    let drives = (0..joints).map(|_| random_drive(&mut rng)).collect();
+    builder
+        .build()
+        .and_then(|m| m.with_drives(drives))
+        .expect("random planar models are valid by construction")
+}
+
 /// Random joint state (q, q̇, q̈) with q in the limits, q̇ in [−2, 2], q̈ in [−5, 5].
 pub fn random_state(model: &Model, rng: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let q = model

@@ -104,7 +104,6 @@ impl Structure {
     }
 
     /// Every fast path off, to test them against the general code.
-    #[cfg(test)]
     pub(crate) fn general(mut self) -> Self {
         self.axis_kinds.fill(AxisKind::General);
         self.placement_perms.fill(None);

@@ -76,12 +76,31 @@ impl ShapeBound {
 /// Solves `A x = b` for symmetric positive definite `A` in place: the lower triangle of `A` is
 /// overwritten by its Cholesky factor (with reciprocal pivots on the diagonal), `b` by `x`.
 /// A non-positive pivot (a singular inertia) gives NaN.
+///
+/// Up to seven joints the size is a constant in the inlined body, so the loops unroll
+/// and the index checks fold away (for two joints the generic loops cost three times the
+/// arithmetic); the arithmetic, and so the result, is the same for every size.
 #[inline]
 pub(crate) fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut [f64]) {
     let n = b.len();
     debug_assert_eq!(a.nrows(), n);
     debug_assert_eq!(a.ncols(), n);
     let a = a.as_mut_slice(); // column-major: (i, j) at i + j·n
+    match n {
+        1 => cholesky_solve_n(a, b, 1),
+        2 => cholesky_solve_n(a, b, 2),
+        3 => cholesky_solve_n(a, b, 3),
+        4 => cholesky_solve_n(a, b, 4),
+        5 => cholesky_solve_n(a, b, 5),
+        6 => cholesky_solve_n(a, b, 6),
+        7 => cholesky_solve_n(a, b, 7),
+        _ => cholesky_solve_n(a, b, n),
+    }
+}
+
+#[inline(always)]
+fn cholesky_solve_n(a: &mut [f64], b: &mut [f64], n: usize) {
+    let (a, b) = (&mut a[..n * n], &mut b[..n]);
     for j in 0..n {
         let mut d = a[j + j * n];
         for k in 0..j {
@@ -138,5 +157,43 @@ mod tests {
         let mut b = vec![1.0, 2.0];
         cholesky_solve(&mut s, &mut b);
         assert!(b.iter().all(|v| v.is_nan()));
+    }
+
+    /// Every size, unrolled (1–7) and generic (8–10), against nalgebra's Cholesky on random
+    /// SPD matrices to 1e-12 relative, and the NaN flag for a singular matrix of each size.
+    #[test]
+    fn cholesky_solve_agrees_with_nalgebra_for_every_size() {
+        let mut st = 0x2545_f491_4f6c_dd1du64;
+        let mut r = || {
+            st ^= st << 13;
+            st ^= st >> 7;
+            st ^= st << 17;
+            (st >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in 1..=10 {
+            let m = DMatrix::from_fn(n, n, |_, _| r());
+            let a = m.transpose() * &m + DMatrix::identity(n, n) * 0.1;
+            let rhs: Vec<f64> = (0..n).map(|_| 10.0 * r()).collect();
+            let expected = a
+                .clone()
+                .cholesky()
+                .expect("SPD by construction")
+                .solve(&nalgebra::DVector::from_column_slice(&rhs));
+            let mut f = a.clone();
+            let mut b = rhs.clone();
+            cholesky_solve(&mut f, &mut b);
+            let scale = 1.0 + expected.amax();
+            for i in 0..n {
+                assert!(
+                    (b[i] - expected[i]).abs() <= 1e-12 * scale,
+                    "n = {n}: {b:?} vs {expected}"
+                );
+            }
+            let mut singular = DMatrix::from_element(n, n, 1.0);
+            singular[(n - 1, n - 1)] = if n == 1 { 0.0 } else { 1.0 };
+            let mut b = rhs.clone();
+            cholesky_solve(&mut singular, &mut b);
+            assert!(b.iter().all(|v| v.is_nan()), "n = {n}: {b:?}");
+        }
     }
 }

@@ -42,6 +42,7 @@ use mrimp_dynamics::crba::mass_matrix_from_kinematics;
 use mrimp_dynamics::energy::mechanical_energy;
 use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
 use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
+use mrimp_dynamics::planar_pass;
 use mrimp_dynamics::rnea::rnea;
 use mrimp_dynamics::{Data, JointKind, Model, Transform};
 use nalgebra::{
@@ -228,7 +229,7 @@ impl Plane {
 /// query evaluates, the force `max(0, K_e depth − B_e v·n)·n` at that point and its moment
 /// about the tool frame's origin `reference`. None when a result is not finite, so that the
 /// general query reports the error.
-#[inline]
+#[inline(always)]
 fn plane_wrench(
     planes: &[Plane],
     center: &Vector3<f64>,
@@ -236,11 +237,10 @@ fn plane_wrench(
     reference: &Vector3<f64>,
     velocity: &Vector3<f64>,
 ) -> Option<ContactSummary> {
-    let mut summary = ContactSummary {
-        wrench: Wrench::zero(Point3::from(*reference)),
-        count: 0,
-        max_depth: 0.0,
-    };
+    let mut force = Vector3::zeros();
+    let mut torque = Vector3::zeros();
+    let mut count = 0;
+    let mut max_depth = 0.0f64;
     for plane in planes {
         let n = &plane.normal;
         let deepest = (center - plane.point) - n * radius;
@@ -257,13 +257,25 @@ fn plane_wrench(
             return None;
         }
         let magnitude = plane.law.normal_force(depth, -normal_velocity);
-        let force = n * magnitude;
-        summary.wrench.force += force;
-        summary.wrench.torque += (point - reference).cross(&force);
-        summary.max_depth = summary.max_depth.max(depth);
-        summary.count += 1;
+        let f = n * magnitude;
+        force += f;
+        // A point tool at its frame's origin has no arm: its moment is exactly zero.
+        let arm = point - reference;
+        if arm != Vector3::zeros() {
+            torque += arm.cross(&f);
+        }
+        max_depth = max_depth.max(depth);
+        count += 1;
     }
-    Some(summary)
+    Some(ContactSummary {
+        wrench: Wrench {
+            force,
+            torque,
+            reference: Point3::from(*reference),
+        },
+        count,
+        max_depth,
+    })
 }
 
 impl Plant {
@@ -584,6 +596,78 @@ impl Plant {
         Ok(())
     }
 
+    /// [`Plant::contact_from_kinematics`] for the state of [`planar_pass::bias_and_inertia`]:
+    /// the same tool point, wrench and `Jᵀ w_tool`, from the pass's world placements and
+    /// velocities (the tool velocity is a few products there, so it is always computed when a
+    /// law or `full` may need it). An environment of half-spaces takes [`plane_wrench`]
+    /// directly: it is exact, so the bounds' quick exit would only repeat its distance.
+    fn planar_contact(&self, ws: &mut Workspace, full: bool) -> Result<(), ContactError> {
+        let model = &self.model;
+        let data = &ws.data;
+        let (origin, pose) = if self.point_at_origin {
+            (planar_pass::frame_origin(model, data, self.tool_frame), None)
+        } else {
+            let x = planar_pass::frame_placement(model, data, self.tool_frame);
+            (x.trans, Some(x))
+        };
+        let center = match &pose {
+            Some(x) => x.trans + x.rot * self.tool.offset().translation.vector,
+            None => origin,
+        };
+        ws.tool_point = Point3::from(center);
+        ws.jacobian_valid = false;
+        let body = model.frame(self.tool_frame).body;
+        ws.tool_velocity = match body {
+            Some(b) if full || self.needs_velocity => {
+                planar_pass::point_velocity(data, b, &center)
+            }
+            _ => Vector3::zeros(),
+        };
+        let radius = self.tool.radius();
+        let closed_form = self.planes.as_ref().and_then(|planes| {
+            plane_wrench(planes, &center, radius, &origin, &ws.tool_velocity)
+        });
+        ws.summary = match closed_form {
+            Some(summary) => summary,
+            None if self
+                .bounds
+                .iter()
+                .all(|b| b.distance_bound(&center) - radius > BOUND_MARGIN) =>
+            {
+                ContactSummary {
+                    wrench: Wrench::zero(Point3::from(origin)),
+                    count: 0,
+                    max_depth: 0.0,
+                }
+            }
+            None => {
+                let x = pose.unwrap_or(Transform {
+                    rot: Matrix3::identity(),
+                    trans: origin,
+                });
+                let iso = self.isometry(&x);
+                self.environment
+                    .wrench(&self.tool, &iso, &ws.tool_velocity)?
+            }
+        };
+        match body {
+            Some(b) if ws.summary.count > 0 => {
+                let w = &ws.summary.wrench;
+                planar_pass::point_jacobian_transpose_times(
+                    model,
+                    data,
+                    b,
+                    &origin,
+                    &w.torque,
+                    &w.force,
+                    &mut ws.tau_contact,
+                );
+            }
+            _ => ws.tau_contact.fill(0.0),
+        }
+        Ok(())
+    }
+
     /// One derivative evaluation at a finite `z`: [`Plant::mechanics`] then
     /// [`Plant::electrical`]. `left_limit`: evaluate φ as its left limit φ(t⁻) (the last RK
     /// stage of a substep).
@@ -617,9 +701,18 @@ impl Plant {
         let n = self.num_joints();
         let (q, rest) = z.split_at(n);
         let (qd, current) = rest.split_at(n);
-        // C q̇ + G into data.tau; kinematics at q.
-        rnea(&self.model, &mut ws.data, q, qd, &ws.zeros);
-        self.contact_from_kinematics(ws, qd, full)?;
+        // C q̇ + G into data.tau and, on the planar path, D + diag(J_m/r²) too.
+        let planar = planar_pass::bias_and_inertia(&self.model, &mut ws.data, q, qd);
+        if planar {
+            self.planar_contact(ws, full)?;
+            if !self.links.is_empty() {
+                // link contacts read the general kinematics fields
+                planar_pass::write_world_placements(&self.model, &mut ws.data);
+            }
+        } else {
+            rnea(&self.model, &mut ws.data, q, qd, &ws.zeros);
+            self.contact_from_kinematics(ws, qd, full)?;
+        }
         let v_eps = self.options.friction_velocity;
         for (i, d) in self.terms.iter().enumerate() {
             let mut tau = d.torque_per_amp * current[i] - d.damping * qd[i] + ws.tau_contact[i]
@@ -639,13 +732,15 @@ impl Plant {
             links,
             &mut ws.tau,
         )?;
-        // D(q) + diag(J_m/r²), factored in place (CRBA rewrites all of it next time).
-        mass_matrix_from_kinematics(&self.model, &mut ws.data);
-        let m = &mut ws.data.mass_matrix;
-        for (i, a) in self.model.armature().iter().enumerate() {
-            m[(i, i)] += a;
+        // D(q) + diag(J_m/r²) (eq. (7)), factored in place (rewritten in full next time).
+        if !planar {
+            mass_matrix_from_kinematics(&self.model, &mut ws.data);
+            let m = &mut ws.data.mass_matrix;
+            for (i, a) in self.model.armature().iter().enumerate() {
+                m[(i, i)] += a;
+            }
         }
-        cholesky_solve(m, &mut ws.tau);
+        cholesky_solve(&mut ws.data.mass_matrix, &mut ws.tau);
         Ok(())
     }
 
