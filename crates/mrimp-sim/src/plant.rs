@@ -144,6 +144,8 @@ pub struct Workspace {
     /// Total joint torque on the right-hand side, then q̈ after the solve.
     tau: Vec<f64>,
     tau_contact: Vec<f64>,
+    /// `tau_contact` is known to be all zeros (saves refilling it at every free-space stage).
+    tau_contact_zero: bool,
     zeros: Vec<f64>,
     summary: ContactSummary,
     tool_point: Point3<f64>,
@@ -227,8 +229,8 @@ impl Plane {
 /// [`Environment::wrench`] for an environment of half-spaces only, in closed form: the same
 /// signed distance `n·((c − p₀) − r n)` of the tool ball's deepest point that the general
 /// query evaluates, the force `max(0, K_e depth − B_e v·n)·n` at that point and its moment
-/// about the tool frame's origin `reference`. None when a result is not finite, so that the
-/// general query reports the error.
+/// about the tool frame's origin `reference`. None when a result may not be finite, so that
+/// the general query decides (and reports the error).
 #[inline(always)]
 fn plane_wrench(
     planes: &[Plane],
@@ -253,7 +255,9 @@ fn plane_wrench(
         }
         let point = center + n * -radius;
         let normal_velocity = velocity.dot(n);
-        if !(normal_velocity.is_finite() && point.iter().all(|x| x.is_finite())) {
+        // one test for all four: the sum is finite only if each term is (or, rarely, a
+        // finite sum overflows, which only sends the case to the general query)
+        if !(normal_velocity + point.x + point.y + point.z).is_finite() {
             return None;
         }
         let magnitude = plane.law.normal_force(depth, -normal_velocity);
@@ -264,7 +268,10 @@ fn plane_wrench(
         if arm != Vector3::zeros() {
             torque += arm.cross(&f);
         }
-        max_depth = max_depth.max(depth);
+        // depth is finite and positive here: no NaN case for `f64::max` to handle
+        if depth > max_depth {
+            max_depth = depth;
+        }
         count += 1;
     }
     Some(ContactSummary {
@@ -410,6 +417,7 @@ impl Plant {
             data: Data::new(&self.model),
             tau: vec![0.0; n],
             tau_contact: vec![0.0; n],
+            tau_contact_zero: true,
             zeros: vec![0.0; n],
             summary: ContactSummary {
                 wrench: Wrench::zero(Point3::origin()),
@@ -520,6 +528,7 @@ impl Plant {
             frame_pose.trans + frame_pose.rot * offset
         };
         ws.tool_point = Point3::from(center);
+        ws.tau_contact_zero = false;
         // Quick exit when the tool ball is clear of every shape's conservative bound.
         let radius = self.tool.radius();
         let clear = self
@@ -662,8 +671,13 @@ impl Plant {
                     &w.force,
                     &mut ws.tau_contact,
                 );
+                ws.tau_contact_zero = false;
             }
-            _ => ws.tau_contact.fill(0.0),
+            _ if ws.tau_contact_zero => {}
+            _ => {
+                ws.tau_contact.fill(0.0);
+                ws.tau_contact_zero = true;
+            }
         }
         Ok(())
     }
@@ -714,13 +728,15 @@ impl Plant {
             self.contact_from_kinematics(ws, qd, full)?;
         }
         let v_eps = self.options.friction_velocity;
-        for (i, d) in self.terms.iter().enumerate() {
-            let mut tau = d.torque_per_amp * current[i] - d.damping * qd[i] + ws.tau_contact[i]
-                - ws.data.tau[i];
+        let inputs = current.iter().zip(qd).zip(&ws.tau_contact).zip(ws.data.tau.iter());
+        for (tau, (d, (((&current, &qd), &contact), &bias))) in
+            ws.tau.iter_mut().zip(self.terms.iter().zip(inputs))
+        {
+            let mut t = d.torque_per_amp * current - d.damping * qd + contact - bias;
             if d.friction > 0.0 {
-                tau -= d.friction * (qd[i] / v_eps).tanh();
+                t -= d.friction * (qd / v_eps).tanh();
             }
-            ws.tau[i] = tau;
+            *tau = t;
         }
         // Contact on other links (crate::link_contact): τ += Σ J_pᵀ F; nothing without shapes.
         let links = &mut ws.links;
