@@ -31,6 +31,9 @@ pub(crate) struct PlanarJoint {
     pub(crate) trans: Vector3<f64>,
     pub(crate) sign: f64,
     pub(crate) parent: Option<usize>,
+    /// World z of the body origin: constant, the sum of the placements' z offsets (set by
+    /// [`crate::structure::Structure::new`]).
+    pub(crate) height: f64,
 }
 
 impl PlanarJoint {
@@ -54,6 +57,7 @@ impl PlanarJoint {
             trans: joint.placement.trans,
             sign: a.z,
             parent: joint.parent,
+            height: 0.0,
         })
     }
 }

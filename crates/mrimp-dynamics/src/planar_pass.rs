@@ -1,24 +1,32 @@
 //! One fused pass over a planar model (see [`crate::planar`]) for a forward-dynamics
 //! evaluation: the bias `C(q, q̇) q̇ + G(q)` of eq. (1), the joint-space inertia
 //! `D(q) + diag(J_m/r²)` of eq. (1) with eq. (7)'s reflected rotor inertia, and the world
-//! placements and velocities of the bodies, which a contact query at a tool point needs.
+//! placements of the bodies, which a contact query at a tool point needs.
 //!
 //! [`crate::rnea::rnea`] followed by [`crate::crba::mass_matrix_from_kinematics`] computes the
-//! same, but in body coordinates: every body's velocity, acceleration and force is rotated
-//! into its parent (a 2-D rotation per quantity and body), the kinematics are written as
-//! 3×3 transforms, and D needs the bodies' world inertias on top. Here everything is in world
-//! coordinates at the world origin, as in Pinocchio's and Featherstone's world-frame
-//! recursions: the world inertia of each body is needed for D anyway, and with it the
-//! Newton–Euler pass needs no rotations at all: velocities, accelerations and forces of a
-//! subtree are plain sums. World rotations come from one `sin_cos` of the summed world angle
-//! per joint (a planar chain composes rotations by adding angles), so no rotation products
-//! either. The motion subspace of joint i in world coordinates is `S_i = σ_i (1, p_i,y, −p_i,x)`
-//! (σ_i the axis sign, p_i the joint's world origin), 3-D algebra on `(ω_z, v_x, v_y)`.
+//! same with spatial algebra in body coordinates: every body's velocity, acceleration and
+//! force is rotated into its parent, the kinematics are written as 3×3 transforms, and D needs
+//! world inertias on top. In the plane with `q̈ = 0` much of that is zero, and classical
+//! Newton–Euler in world axes needs about a third of the operations:
 //!
-//! World placements are kept in compact form (angle, cos, sin, origin) and written to
-//! [`Data::world_x_body`] only on request ([`write_world_placements`]); the other fields of
-//! [`Data`] (velocities, accelerations and forces in body coordinates, the Jacobian) are not
-//! written. Tests compare every output with the general spatial code on random planar trees.
+//! * every angular acceleration vanishes, so the acceleration of joint i's origin is
+//!   `a_i = a_λ − ω_λ² r_i` (`r_i = p_i − p_λ`, `a_root's parent = −g`, the usual trick that
+//!   puts gravity into the inertial forces), and body i's inertial force is
+//!   `f_i = m_i a_i − ω_i² h_i` (`h_i` its first moment about its origin, world axes) with
+//!   the z-moment `n_i = (h_i × a_i)_z` about its origin; the bias is the z-moment of the
+//!   subtree's forces about each joint, summed child to parent with `n_λ += n_i + r_i × f_i`;
+//! * with the subtree's mass `M_i`, first moment `H_i` and `J_i = I_zz` about p_i (composites
+//!   moved to the parent's origin with the parallel-axis terms), `D_ii = J_i` and
+//!   `D_ij = σ_i σ_j (J_i + (p_i − p_j)·H_i)` for an ancestor j;
+//! * world rotations come from one `sin_cos` of the summed world angle per joint (rotations
+//!   about z compose by adding angles).
+//!
+//! Everything is relative to joint origins, so no world-origin lever arms cancel. World
+//! placements are kept in compact form and written to [`Data::world_x_body`] only on request
+//! ([`write_world_placements`]); the other fields of [`Data`] (spatial velocities,
+//! accelerations and forces, the Jacobian) are not written. Out-of-plane gravity and inertia
+//! products only load the bearings (see [`crate::planar`]). Tests compare every output with
+//! the general spatial code on random planar trees.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -27,25 +35,30 @@ use crate::model::Model;
 use crate::spatial::Transform;
 use crate::trig::sin_cos;
 
-/// Per-body state of the pass, world coordinates.
+/// Per-body state of the pass, world axes.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct PassBody {
     /// World angle θ of the body frame about z and its (cos, sin).
     angle: f64,
     c: f64,
     s: f64,
-    /// World origin of the body frame (its joint's origin).
-    p: [f64; 3],
-    /// World spatial velocity (ω_z, v_x, v_y), the linear part that of the body-fixed point at
-    /// the world origin.
-    v: [f64; 3],
-    /// Linear part of the bias acceleration (q̈ = 0); the angular part is zero in the plane.
+    /// In-plane world origin of the body frame (its joint's origin); z is constant.
+    p: [f64; 2],
+    /// `p − p_λ`.
+    r: [f64; 2],
+    /// Angular velocity ω_z.
+    w: f64,
+    /// Acceleration of the origin at q̈ = 0, minus gravity.
     a: [f64; 2],
-    /// Body force (n_z, f_x, f_y) at the world origin, summed over the subtree in the backward
-    /// sweep.
-    f: [f64; 3],
-    /// World inertia (m, h_x, h_y, J_zz about the world z axis), summed over the subtree.
-    inertia: [f64; 4],
+    /// Inertial force and its z-moment about the origin, summed over the subtree in the
+    /// backward sweep.
+    f: [f64; 2],
+    n: f64,
+    /// Mass, first moment about the origin and I_zz about the joint axis, summed over the
+    /// subtree in the backward sweep.
+    m: f64,
+    h: [f64; 2],
+    j: f64,
 }
 
 /// Whether [`bias_and_inertia`] applies to `model` (every joint revolute about ±z and every
@@ -60,8 +73,6 @@ pub fn applies(model: &Model) -> bool {
 /// [`frame_origin`], [`point_velocity`], [`point_jacobian_transpose_times`] and
 /// [`write_world_placements`] read. Returns `false` and writes nothing for a model that is not
 /// planar ([`applies`]); use [`crate::rnea::rnea`] and [`crate::crba`] then.
-///
-/// Out-of-plane gravity and inertia products only load the bearings (see [`crate::planar`]).
 pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> bool {
     let Some(joints) = model.planar_joints() else {
         return false;
@@ -71,59 +82,47 @@ pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -
     assert_eq!(qd.len(), n, "qd has the wrong length");
     let g = model.gravity();
     let bodies = &mut data.pass[..n];
-    // Forward: placement, velocity, bias acceleration (base acceleration −g, the usual
-    // Newton–Euler trick) and body force of each body from its parent's.
-    for (i, (pj, inertia)) in joints.iter().zip(model.inertias()).enumerate() {
+    for (i, ((pj, inertia), (&q, &qd))) in joints
+        .iter()
+        .zip(model.inertias())
+        .zip(q.iter().zip(qd))
+        .enumerate()
+    {
         let (head, tail) = bodies.split_at_mut(i);
-        let (angle, cp, sp, pp, vp, ap) = match pj.parent {
+        let (angle, cp, sp, pp, wp, ap) = match pj.parent {
             Some(p) => {
                 let b = &head[p];
-                (b.angle, b.c, b.s, b.p, b.v, b.a)
+                (b.angle, b.c, b.s, b.p, b.w, b.a)
             }
-            None => (0.0, 1.0, 0.0, [0.0; 3], [0.0; 3], [-g.x, -g.y]),
+            None => (0.0, 1.0, 0.0, [0.0; 2], 0.0, [-g.x, -g.y]),
         };
-        let angle = angle + pj.angle + pj.sign * q[i];
+        let angle = angle + pj.angle + pj.sign * q;
         let (s, c) = sin_cos(angle);
         let t = &pj.trans;
-        let p = [
-            pp[0] + (cp * t.x - sp * t.y),
-            pp[1] + (sp * t.x + cp * t.y),
-            pp[2] + t.z,
-        ];
-        let w = pj.sign * qd[i];
-        // v_i = v_λ + S_i w; a_i = a_λ + v_λ × S_i w, whose linear part is w (u_y, −u_x) with
-        // u the parent's velocity at p_i (the angular parts vanish in the plane)
-        let u = [vp[1] - vp[0] * p[1], vp[2] + vp[0] * p[0]];
-        let v = [vp[0] + w, vp[1] + w * p[1], vp[2] - w * p[0]];
-        let a = [ap[0] + w * u[1], ap[1] - w * u[0]];
-        // world inertia: the body's (m, h, I_zz) rotated by θ and moved to the world origin
-        let (m, h) = (inertia.mass, &inertia.first_moment);
-        let (rhx, rhy) = (c * h.x - s * h.y, s * h.x + c * h.y);
-        let (hx, hy) = (rhx + m * p[0], rhy + m * p[1]);
-        let j_zz = inertia.rot_inertia[(2, 2)]
-            + 2.0 * (p[0] * rhx + p[1] * rhy)
-            + m * (p[0] * p[0] + p[1] * p[1]);
-        // f = I a + v ×* (I v); the linear momentum I v is (m v − ω ẑ × h), and the angular
-        // momentum drops out of v ×* in the plane
-        let momentum = [m * v[1] - v[0] * hy, m * v[2] + v[0] * hx];
-        let f = [
-            hx * a[1] - hy * a[0] + v[1] * momentum[1] - v[2] * momentum[0],
-            m * a[0] - v[0] * momentum[1],
-            m * a[1] + v[0] * momentum[0],
-        ];
+        let r = [cp * t.x - sp * t.y, sp * t.x + cp * t.y];
+        let w = wp + pj.sign * qd;
+        let wp2 = wp * wp;
+        let a = [ap[0] - wp2 * r[0], ap[1] - wp2 * r[1]];
+        let (m, hb) = (inertia.mass, &inertia.first_moment);
+        let h = [c * hb.x - s * hb.y, s * hb.x + c * hb.y];
+        let w2 = w * w;
         tail[0] = PassBody {
             angle,
             c,
             s,
-            p,
-            v,
+            p: [pp[0] + r[0], pp[1] + r[1]],
+            r,
+            w,
             a,
-            f,
-            inertia: [m, hx, hy, j_zz],
+            f: [m * a[0] - w2 * h[0], m * a[1] - w2 * h[1]],
+            n: h[0] * a[1] - h[1] * a[0],
+            m,
+            h,
+            // I_zz about the body origin does not change under rotations about z
+            j: inertia.rot_inertia[(2, 2)],
         };
     }
-    // Backward: τ_i = S_iᵀ f_i and D_ij = S_jᵀ (I_i^c S_i) with subtree sums; when body i is
-    // reached every descendant has been added into it.
+    // Backward: when body i is reached every descendant has been added into it.
     let tau = data.tau.as_mut_slice();
     let d = data.mass_matrix.as_mut_slice();
     // Entries between bodies on different branches are zero; in a chain every entry is
@@ -134,33 +133,29 @@ pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -
     let armature = model.armature();
     for i in (0..n).rev() {
         let (head, tail) = bodies.split_at_mut(i);
-        let b = &tail[0];
+        let b = tail[0];
         let sign = joints[i].sign;
-        let [px, py, _] = b.p;
-        let f = b.f;
-        tau[i] = sign * (f[0] + py * f[1] - px * f[2]);
-        let [m, hx, hy, j_zz] = b.inertia;
-        let fs = [
-            sign * (j_zz - hx * px - hy * py),
-            sign * (m * py - hy),
-            sign * (hx - m * px),
-        ];
-        d[i * n + i] = sign * (fs[0] + py * fs[1] - px * fs[2]) + armature[i];
+        tau[i] = sign * b.n;
+        d[i * n + i] = b.j + armature[i];
         for &j in &model.ancestors(i)[1..] {
-            let [pjx, pjy, _] = head[j].p;
-            let dij = joints[j].sign * (fs[0] + pjy * fs[1] - pjx * fs[2]);
+            let pj = &head[j].p;
+            let dij = sign
+                * joints[j].sign
+                * (b.j + (b.p[0] - pj[0]) * b.h[0] + (b.p[1] - pj[1]) * b.h[1]);
             d[i * n + j] = dij;
             d[j * n + i] = dij;
         }
         if let Some(p) = joints[i].parent {
-            let inertia = b.inertia;
+            let r = b.r;
             let parent = &mut head[p];
-            for (a, b) in parent.f.iter_mut().zip(f) {
-                *a += b;
-            }
-            for (a, b) in parent.inertia.iter_mut().zip(inertia) {
-                *a += b;
-            }
+            parent.f[0] += b.f[0];
+            parent.f[1] += b.f[1];
+            parent.n += b.n + (r[0] * b.f[1] - r[1] * b.f[0]);
+            parent.j +=
+                b.j + 2.0 * (r[0] * b.h[0] + r[1] * b.h[1]) + b.m * (r[0] * r[0] + r[1] * r[1]);
+            parent.h[0] += b.h[0] + b.m * r[0];
+            parent.h[1] += b.h[1] + b.m * r[1];
+            parent.m += b.m;
         }
     }
     true
@@ -171,13 +166,21 @@ fn rot_z(c: f64, s: f64) -> Matrix3<f64> {
     Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 }
 
+/// World origin of body `i` (x, y from the last pass, z constant).
+#[inline(always)]
+fn origin(model: &Model, data: &Data, i: usize) -> Vector3<f64> {
+    let height = model.planar_joints().map_or(0.0, |j| j[i].height);
+    let p = &data.pass[i].p;
+    Vector3::new(p[0], p[1], height)
+}
+
 /// World placement `world_X_i` of body `i` from the last [`bias_and_inertia`].
 #[inline]
-pub fn body_placement(data: &Data, i: usize) -> Transform {
+pub fn body_placement(model: &Model, data: &Data, i: usize) -> Transform {
     let b = &data.pass[i];
     Transform {
         rot: rot_z(b.c, b.s),
-        trans: Vector3::new(b.p[0], b.p[1], b.p[2]),
+        trans: origin(model, data, i),
     }
 }
 
@@ -185,9 +188,8 @@ pub fn body_placement(data: &Data, i: usize) -> Transform {
 /// `data.world_x_body`, for code that reads the general kinematics fields (e.g. contact on
 /// link shapes). `data.parent_x_body` is not written.
 pub fn write_world_placements(model: &Model, data: &mut Data) {
-    for (x, b) in data.world_x_body[..model.nv()].iter_mut().zip(&data.pass) {
-        x.rot = rot_z(b.c, b.s);
-        x.trans = Vector3::new(b.p[0], b.p[1], b.p[2]);
+    for i in 0..model.nv() {
+        data.world_x_body[i] = body_placement(model, data, i);
     }
 }
 
@@ -200,10 +202,11 @@ pub fn frame_origin(model: &Model, data: &Data, frame_id: usize) -> Vector3<f64>
     match frame.body {
         Some(i) => {
             let b = &data.pass[i];
+            let o = origin(model, data, i);
             Vector3::new(
-                b.p[0] + (b.c * t.x - b.s * t.y),
-                b.p[1] + (b.s * t.x + b.c * t.y),
-                b.p[2] + t.z,
+                o.x + (b.c * t.x - b.s * t.y),
+                o.y + (b.s * t.x + b.c * t.y),
+                o.z + t.z,
             )
         }
         None => *t,
@@ -219,7 +222,7 @@ pub fn frame_placement(model: &Model, data: &Data, frame_id: usize) -> Transform
         Some(i) => {
             let b = &data.pass[i];
             let r = &frame.placement.rot;
-            // rows of Rot_z(θ) · R: only the first two mix
+            // Rot_z(θ) · R: only the first two rows mix
             let mut rot = *r;
             for k in 0..3 {
                 rot[(0, k)] = b.c * r[(0, k)] - b.s * r[(1, k)];
@@ -234,12 +237,28 @@ pub fn frame_placement(model: &Model, data: &Data, frame_id: usize) -> Transform
     }
 }
 
-/// World velocity of the point at world position `point` fixed to body `body`, from the last
-/// [`bias_and_inertia`]: `J_p q̇` with `J_p` the point's world Jacobian. Its z component is zero.
+/// World velocity `J_p q̇` of the point at world position `point` fixed to body `body`, at the
+/// `qd` of the last [`bias_and_inertia`] (`J_p` the point's world Jacobian):
+/// `Σ_j σ_j q̇_j ẑ × (point − p_j)` over the body's ancestors j. Its z component is zero.
 #[inline]
-pub fn point_velocity(data: &Data, body: usize, point: &Vector3<f64>) -> Vector3<f64> {
-    let v = &data.pass[body].v;
-    Vector3::new(v[1] - v[0] * point.y, v[2] + v[0] * point.x, 0.0)
+pub fn point_velocity(
+    model: &Model,
+    data: &Data,
+    qd: &[f64],
+    body: usize,
+    point: &Vector3<f64>,
+) -> Vector3<f64> {
+    let Some(joints) = model.planar_joints() else {
+        return Vector3::zeros();
+    };
+    let (mut vx, mut vy) = (0.0, 0.0);
+    for &j in model.ancestors(body) {
+        let p = &data.pass[j].p;
+        let w = joints[j].sign * qd[j];
+        vx -= w * (point.y - p[1]);
+        vy += w * (point.x - p[0]);
+    }
+    Vector3::new(vx, vy, 0.0)
 }
 
 /// `out = J_pᵀ [torque; force]` for the world-aligned Jacobian `J_p` (rows angular then linear)
@@ -260,10 +279,11 @@ pub fn point_jacobian_transpose_times(
     let Some(joints) = model.planar_joints() else {
         return;
     };
-    if !model.is_chain() || body + 1 < model.nv() {
+    let ancestors = model.ancestors(body);
+    if ancestors.len() < model.nv() {
         out.fill(0.0);
     }
-    for &j in model.ancestors(body) {
+    for &j in ancestors {
         let p = &data.pass[j].p;
         let (dx, dy) = (point.x - p[0], point.y - p[1]);
         out[j] = joints[j].sign * (torque.z + (dx * force.y - dy * force.x));
@@ -330,7 +350,7 @@ mod tests {
                         let (xf, xg) = (df.world_x_body[i], dg.world_x_body[i]);
                         assert!((xf.rot - xg.rot).amax() <= 1e-13, "R_{i}, n = {n}");
                         assert!((xf.trans - xg.trans).amax() <= 1e-13, "p_{i}, n = {n}");
-                        let x = body_placement(&df, i);
+                        let x = body_placement(&fast, &df, i);
                         assert!(x.rot == xf.rot && x.trans == xf.trans);
                     }
                     let xg = crate::kinematics::frame_placement(&general, &dg, tool);
@@ -351,7 +371,7 @@ mod tests {
                     let twist = &j * qdv;
                     let w = Vector3::new(twist[0], twist[1], twist[2]);
                     let expected = Vector3::new(twist[3], twist[4], twist[5]) + w.cross(&arm);
-                    let got = point_velocity(&df, body, &point);
+                    let got = point_velocity(&fast, &df, &qd, body, &point);
                     assert!((got - expected).amax() <= TOL * (1.0 + expected.amax()));
                     let torque = Vector3::new(
                         r.random_range(-5.0..5.0),

@@ -99,7 +99,18 @@ impl Structure {
                 .iter()
                 .enumerate()
                 .all(|(i, j)| j.parent == i.checked_sub(1)),
-            planar: joints.iter().map(PlanarJoint::of).collect(),
+            planar: joints
+                .iter()
+                .map(PlanarJoint::of)
+                .collect::<Option<Vec<_>>>()
+                .map(|mut planar| {
+                    // parents precede children
+                    for i in 0..planar.len() {
+                        let base = planar[i].parent.map_or(0.0, |p| planar[p].height);
+                        planar[i].height = base + planar[i].trans.z;
+                    }
+                    planar
+                }),
         }
     }
 

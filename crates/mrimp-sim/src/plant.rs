@@ -610,7 +610,7 @@ impl Plant {
     /// velocities (the tool velocity is a few products there, so it is always computed when a
     /// law or `full` may need it). An environment of half-spaces takes [`plane_wrench`]
     /// directly: it is exact, so the bounds' quick exit would only repeat its distance.
-    fn planar_contact(&self, ws: &mut Workspace, full: bool) -> Result<(), ContactError> {
+    fn planar_contact(&self, ws: &mut Workspace, qd: &[f64], full: bool) -> Result<(), ContactError> {
         let model = &self.model;
         let data = &ws.data;
         let (origin, pose) = if self.point_at_origin {
@@ -628,7 +628,7 @@ impl Plant {
         let body = model.frame(self.tool_frame).body;
         ws.tool_velocity = match body {
             Some(b) if full || self.needs_velocity => {
-                planar_pass::point_velocity(data, b, &center)
+                planar_pass::point_velocity(model, data, qd, b, &center)
             }
             _ => Vector3::zeros(),
         };
@@ -718,7 +718,7 @@ impl Plant {
         // C q̇ + G into data.tau and, on the planar path, D + diag(J_m/r²) too.
         let planar = planar_pass::bias_and_inertia(&self.model, &mut ws.data, q, qd);
         if planar {
-            self.planar_contact(ws, full)?;
+            self.planar_contact(ws, qd, full)?;
             if !self.links.is_empty() {
                 // link contacts read the general kinematics fields
                 planar_pass::write_world_placements(&self.model, &mut ws.data);

@@ -184,3 +184,209 @@ fn contact_evaluation_equals_the_environment_query_everywhere() {
         assert!(contacts > 1000, "only {contacts} contacts");
     }
 }
+
+/// One plant on the planar fast path (`mrimp_dynamics::planar_pass`) and the same plant on
+/// the general spatial path, with the shapes placed around the tool of the state `(q, q̇)`.
+struct PlanarCase {
+    fast: Plant,
+    general: Plant,
+}
+
+/// Environments that touch the tool (and a link) at the state whose tool point is `tool` and
+/// body 0's link ball is at `link`: `planes` gives half-spaces only (the closed form), else a ball,
+/// a box and a capsule (the general query behind the bounds). Damped laws, so the tool
+/// velocity enters the force.
+fn environment_around(
+    tool: &Vector3<f64>,
+    link: &Vector3<f64>,
+    planes: bool,
+    state: &mut u64,
+) -> Environment {
+    // xorshift in [-1, 1)
+    let mut uniform = || {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut unit = || {
+        let v = Vector3::new(uniform(), uniform(), uniform());
+        v / v.norm().max(1e-3)
+    };
+    let law = ContactLaw::new(2e4, 40.0).unwrap();
+    let mut env = Environment::new();
+    if planes {
+        // the tool 1 cm inside the first, 5 cm clear of the second; the third under the link
+        let n = unit();
+        env.push(EnvShape::half_space(Point3::from(tool + n * 0.01), n).unwrap(), law);
+        let n = unit();
+        env.push(EnvShape::half_space(Point3::from(tool - n * 0.05), n).unwrap(), law);
+        let n = unit();
+        env.push(EnvShape::half_space(Point3::from(link + n * 0.01), n).unwrap(), law);
+    } else {
+        env.push(
+            EnvShape::ball(0.05, Point3::from(tool + unit() * 0.04)).unwrap(),
+            law,
+        );
+        let rot = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.7);
+        let far = tool + unit() * 0.5;
+        env.push(
+            EnvShape::cuboid(
+                Vector3::new(0.1, 0.05, 0.05),
+                Isometry3::from_parts(Translation3::from(far), rot),
+            )
+            .unwrap(),
+            law,
+        );
+        let near = link + unit() * 0.03;
+        env.push(
+            EnvShape::capsule(
+                0.1,
+                0.04,
+                Isometry3::from_parts(Translation3::from(near), rot),
+            )
+            .unwrap(),
+            law,
+        );
+    }
+    env
+}
+
+/// The plant's planar fast path (one fused pass for C q̇ + G and D + J_m/r², contact from its
+/// world placements) against the general spatial path of the same plant, on random planar
+/// chains and trees with out-of-plane gravity, rotated tool frames and z offsets, for a point
+/// tool, an offset point and an offset ball, with half-spaces (closed form) and other shapes
+/// (general query), with and without link contacts, at random states in contact:
+/// contact summary, `Jᵀ w_tool` and the link torques agree to 1e-12 relative; q̈ of the fast
+/// path satisfies the general path's eq. (1)+(7) to 1e-12 of the torque scale (backward
+/// error, independent of the conditioning of D) and agrees with its q̈ to 1e-9 relative.
+#[test]
+fn planar_fast_path_matches_the_general_path() {
+    use mrimp_contact::{LinkGeometry, LinkShape};
+    use mrimp_dynamics::kinematics::forward_kinematics;
+    use mrimp_dynamics::random::random_planar_model;
+    use mrimp_dynamics::rnea::rnea;
+    use mrimp_sim::{LinkContacts, LinkShapeOnBody};
+    let close = |a: &[f64], b: &[f64], what: &str| {
+        let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() <= 1e-12 * scale, "{what}: {a:?} vs {b:?}");
+        }
+    };
+    let tools = [
+        ToolShape::point(),
+        ToolShape::point_at(Isometry3::translation(0.05, -0.02, 0.03)).unwrap(),
+        ToolShape::ball(0.02, Isometry3::translation(0.02, 0.03, -0.01)).unwrap(),
+    ];
+    let (mut tool_contacts, mut link_contacts, mut cases) = (0, 0, 0);
+    for (k, n) in [1usize, 2, 3, 5, 8].into_iter().enumerate() {
+        for branching in [0.0, 0.4] {
+            let seed = 500 + 10 * k as u64 + u64::from(branching > 0.0);
+            let model = random_planar_model(n, branching, seed);
+            let general_model = model.clone().without_fast_paths();
+            let tool_frame = model.frame_index("tool").unwrap();
+            let mut data = Data::new(&general_model);
+            let mut r = rng(seed);
+            let mut st = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+            for trial in 0..12 {
+                let (q, qd, current) = random_state(&model, &mut r);
+                let tool = tools[trial % 3];
+                // where the tool and body 0 are at this state
+                let free = Plant::new(
+                    general_model.clone(),
+                    Environment::new(),
+                    tool_frame,
+                    tool,
+                    vec![],
+                )
+                .unwrap();
+                let mut ws = free.workspace();
+                let at = free.evaluate_contact(&mut ws, &q, &qd).unwrap().tool_position;
+                // the link ball sits off joint 0's axis, so its torque is not mere rounding
+                let on_link = Vector3::new(0.1, 0.05, 0.0);
+                forward_kinematics(&general_model, &mut data, &q);
+                let x0 = &data.world_x_body[0];
+                let link = x0.rot * on_link + x0.trans;
+                let env = environment_around(&at, &link, trial % 2 == 0, &mut st);
+                let with_links = trial % 4 < 2;
+                let case = |m: &mrimp_dynamics::Model| {
+                    let plant =
+                        Plant::new(m.clone(), env.clone(), tool_frame, tool, vec![]).unwrap();
+                    if !with_links {
+                        return plant;
+                    }
+                    let shape = LinkShape::new(
+                        LinkGeometry::Ball { radius: 0.02 },
+                        Isometry3::translation(on_link.x, on_link.y, on_link.z),
+                    )
+                    .unwrap();
+                    let links = LinkContacts::new(vec![LinkShapeOnBody {
+                        link: "b0".into(),
+                        body: 0,
+                        shape,
+                    }]);
+                    plant.with_link_contacts(links).unwrap()
+                };
+                let c = PlanarCase {
+                    fast: case(&model),
+                    general: case(&general_model),
+                };
+                let v: Vec<f64> = current.iter().map(|i| 2.0 * i).collect();
+                let z: Vec<f64> = [q.clone(), qd.clone(), current.clone()].concat();
+                let (mut wf, mut wg) = (c.fast.workspace(), c.general.workspace());
+                let (mut dzf, mut dzg) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
+                c.fast.derivative_into(&mut wf, 0.0, &z, &v, &mut dzf).unwrap();
+                c.general.derivative_into(&mut wg, 0.0, &z, &v, &mut dzg).unwrap();
+                let (sf, sg) = (wf.contact_summary(), wg.contact_summary());
+                assert_eq!(sf.count, sg.count, "n = {n}, trial {trial}");
+                assert!(sg.count > 0, "n = {n}, trial {trial}: the tool is not in contact");
+                tool_contacts += sg.count;
+                close(sf.wrench.force.as_slice(), sg.wrench.force.as_slice(), "force");
+                close(sf.wrench.torque.as_slice(), sg.wrench.torque.as_slice(), "torque");
+                assert!((sf.max_depth - sg.max_depth).abs() <= 1e-12);
+                close(wf.contact_torque(), wg.contact_torque(), "Jᵀ w_tool");
+                let (lf, lg) = (wf.link_contacts(), wg.link_contacts());
+                assert_eq!(lf.count(), lg.count());
+                link_contacts += lg.count();
+                close(lf.torque(), lg.torque(), "link torques");
+                // eq. (1)+(7) of the general path at the fast q̈:
+                // D q̈ + C q̇ + G + (J_m/r²) q̈ = K_m/r I − B_m/r² q̇ + Jᵀ w + Σ J_pᵀ F
+                let qdd = &dzf[n..2 * n];
+                let lhs = rnea(&general_model, &mut data, &q, &qd, qdd).clone();
+                let mut scale = 1.0f64;
+                let residual: Vec<f64> = (0..n)
+                    .map(|i| {
+                        let d = &model.drives()[i];
+                        let link = if with_links { lg.torque()[i] } else { 0.0 };
+                        let rhs = d.torque_per_amp() * current[i]
+                            - d.reflected_damping() * qd[i]
+                            + wg.contact_torque()[i]
+                            + link;
+                        let lhs = lhs[i] + model.armature()[i] * qdd[i];
+                        scale = scale.max(lhs.abs()).max(rhs.abs());
+                        lhs - rhs
+                    })
+                    .collect();
+                for (i, e) in residual.iter().enumerate() {
+                    assert!(
+                        e.abs() <= 1e-12 * scale,
+                        "n = {n}, trial {trial}: residual {e} at joint {i} (scale {scale})"
+                    );
+                }
+                let qdd_scale = 1.0 + dzg[n..2 * n].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                for i in 0..3 * n {
+                    assert!(
+                        (dzf[i] - dzg[i]).abs() <= 1e-9 * qdd_scale,
+                        "n = {n}, trial {trial}: dz[{i}] {} vs {}",
+                        dzf[i],
+                        dzg[i]
+                    );
+                }
+                cases += 1;
+            }
+        }
+    }
+    assert_eq!(cases, 120);
+    assert!(tool_contacts >= 120 && link_contacts > 20, "{tool_contacts}, {link_contacts}");
+}
