@@ -81,32 +81,31 @@ pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -
     assert_eq!(q.len(), n, "q has the wrong length");
     assert_eq!(qd.len(), n, "qd has the wrong length");
     let g = model.gravity();
+    // every per-body slice cut to n, so that the loops need no index checks on i
+    let (joints, inertias) = (&joints[..n], &model.inertias()[..n]);
     let bodies = &mut data.pass[..n];
-    for (i, ((pj, inertia), (&q, &qd))) in joints
-        .iter()
-        .zip(model.inertias())
-        .zip(q.iter().zip(qd))
-        .enumerate()
-    {
-        let (head, tail) = bodies.split_at_mut(i);
+    for i in 0..n {
+        let pj = &joints[i];
+        // parents precede children, so the parent's state is final here
         let (angle, cp, sp, pp, wp, ap) = match pj.parent {
             Some(p) => {
-                let b = &head[p];
+                let b = &bodies[p];
                 (b.angle, b.c, b.s, b.p, b.w, b.a)
             }
             None => (0.0, 1.0, 0.0, [0.0; 2], 0.0, [-g.x, -g.y]),
         };
-        let angle = angle + pj.angle + pj.sign * q;
+        let angle = angle + pj.angle + pj.sign * q[i];
         let (s, c) = sin_cos(angle);
         let t = &pj.trans;
         let r = [cp * t.x - sp * t.y, sp * t.x + cp * t.y];
-        let w = wp + pj.sign * qd;
+        let w = wp + pj.sign * qd[i];
         let wp2 = wp * wp;
         let a = [ap[0] - wp2 * r[0], ap[1] - wp2 * r[1]];
+        let inertia = &inertias[i];
         let (m, hb) = (inertia.mass, &inertia.first_moment);
         let h = [c * hb.x - s * hb.y, s * hb.x + c * hb.y];
         let w2 = w * w;
-        tail[0] = PassBody {
+        bodies[i] = PassBody {
             angle,
             c,
             s,
@@ -123,22 +122,21 @@ pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -
         };
     }
     // Backward: when body i is reached every descendant has been added into it.
-    let tau = data.tau.as_mut_slice();
+    let tau = &mut data.tau.as_mut_slice()[..n];
     let d = data.mass_matrix.as_mut_slice();
     // Entries between bodies on different branches are zero; in a chain every entry is
     // written below.
     if !model.is_chain() {
         d.fill(0.0);
     }
-    let armature = model.armature();
+    let armature = &model.armature()[..n];
     for i in (0..n).rev() {
-        let (head, tail) = bodies.split_at_mut(i);
-        let b = tail[0];
+        let b = bodies[i];
         let sign = joints[i].sign;
         tau[i] = sign * b.n;
         d[i * n + i] = b.j + armature[i];
         for &j in &model.ancestors(i)[1..] {
-            let pj = &head[j].p;
+            let pj = &bodies[j].p;
             let dij = sign
                 * joints[j].sign
                 * (b.j + (b.p[0] - pj[0]) * b.h[0] + (b.p[1] - pj[1]) * b.h[1]);
@@ -147,7 +145,7 @@ pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -
         }
         if let Some(p) = joints[i].parent {
             let r = b.r;
-            let parent = &mut head[p];
+            let parent = &mut bodies[p];
             parent.f[0] += b.f[0];
             parent.f[1] += b.f[1];
             parent.n += b.n + (r[0] * b.f[1] - r[1] * b.f[0]);

@@ -183,6 +183,8 @@ pub struct Plant {
     model: Model,
     environment: Environment,
     tool_frame: usize,
+    /// The body the tool frame is fixed to (None: the base).
+    tool_body: Option<usize>,
     tool: ToolShape,
     disturbances: Vec<Disturbance>,
     options: PlantOptions,
@@ -339,8 +341,10 @@ impl Plant {
             .collect::<Option<Vec<_>>>();
         let options = PlantOptions::default();
         let terms = drive_terms(&model, &options);
+        let tool_body = model.frame(tool_frame).body;
         Ok(Self {
             planes,
+            tool_body,
             model,
             environment,
             tool_frame,
@@ -606,60 +610,45 @@ impl Plant {
     }
 
     /// [`Plant::contact_from_kinematics`] for the state of [`planar_pass::bias_and_inertia`]:
-    /// the same tool point, wrench and `Jᵀ w_tool`, from the pass's world placements and
-    /// velocities (the tool velocity is a few products there, so it is always computed when a
-    /// law or `full` may need it). An environment of half-spaces takes [`plane_wrench`]
-    /// directly: it is exact, so the bounds' quick exit would only repeat its distance.
-    fn planar_contact(&self, ws: &mut Workspace, qd: &[f64], full: bool) -> Result<(), ContactError> {
+    /// the same tool point, wrench and `Jᵀ w_tool`, from the pass's world placements (the
+    /// tool velocity, when a law or `full` may need it, is a short sum over the tool's
+    /// ancestors there). An environment of half-spaces takes [`plane_wrench`] directly: it is
+    /// exact, so the bounds' quick exit would only repeat its distance; anything else goes to
+    /// [`Plant::planar_general_wrench`], kept out of line so that this hot path stays small.
+    #[inline]
+    fn planar_contact(
+        &self,
+        ws: &mut Workspace,
+        qd: &[f64],
+        full: bool,
+    ) -> Result<(), ContactError> {
         let model = &self.model;
         let data = &ws.data;
-        let (origin, pose) = if self.point_at_origin {
-            (planar_pass::frame_origin(model, data, self.tool_frame), None)
+        let (origin, center) = if self.point_at_origin {
+            let o = planar_pass::frame_origin(model, data, self.tool_frame);
+            (o, o)
         } else {
             let x = planar_pass::frame_placement(model, data, self.tool_frame);
-            (x.trans, Some(x))
-        };
-        let center = match &pose {
-            Some(x) => x.trans + x.rot * self.tool.offset().translation.vector,
-            None => origin,
+            (x.trans, x.trans + x.rot * self.tool.offset().translation.vector)
         };
         ws.tool_point = Point3::from(center);
         ws.jacobian_valid = false;
-        let body = model.frame(self.tool_frame).body;
-        ws.tool_velocity = match body {
+        ws.tool_velocity = match self.tool_body {
             Some(b) if full || self.needs_velocity => {
                 planar_pass::point_velocity(model, data, qd, b, &center)
             }
             _ => Vector3::zeros(),
         };
         let radius = self.tool.radius();
-        let closed_form = self.planes.as_ref().and_then(|planes| {
-            plane_wrench(planes, &center, radius, &origin, &ws.tool_velocity)
-        });
+        let closed_form = match &self.planes {
+            Some(planes) => plane_wrench(planes, &center, radius, &origin, &ws.tool_velocity),
+            None => None,
+        };
         ws.summary = match closed_form {
             Some(summary) => summary,
-            None if self
-                .bounds
-                .iter()
-                .all(|b| b.distance_bound(&center) - radius > BOUND_MARGIN) =>
-            {
-                ContactSummary {
-                    wrench: Wrench::zero(Point3::from(origin)),
-                    count: 0,
-                    max_depth: 0.0,
-                }
-            }
-            None => {
-                let x = pose.unwrap_or(Transform {
-                    rot: Matrix3::identity(),
-                    trans: origin,
-                });
-                let iso = self.isometry(&x);
-                self.environment
-                    .wrench(&self.tool, &iso, &ws.tool_velocity)?
-            }
+            None => self.planar_general_wrench(data, &origin, &center, &ws.tool_velocity)?,
         };
-        match body {
+        match self.tool_body {
             Some(b) if ws.summary.count > 0 => {
                 let w = &ws.summary.wrench;
                 planar_pass::point_jacobian_transpose_times(
@@ -680,6 +669,41 @@ impl Plant {
             }
         }
         Ok(())
+    }
+
+    /// The tool's contact summary from the general query, after the bounds' quick exit, for
+    /// [`Plant::planar_contact`] (tool frame origin `origin`, tool point `center`).
+    #[cold]
+    #[inline(never)]
+    fn planar_general_wrench(
+        &self,
+        data: &Data,
+        origin: &Vector3<f64>,
+        center: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+    ) -> Result<ContactSummary, ContactError> {
+        let radius = self.tool.radius();
+        let clear = self
+            .bounds
+            .iter()
+            .all(|b| b.distance_bound(center) - radius > BOUND_MARGIN);
+        if clear {
+            return Ok(ContactSummary {
+                wrench: Wrench::zero(Point3::from(*origin)),
+                count: 0,
+                max_depth: 0.0,
+            });
+        }
+        let x = if self.point_at_origin {
+            Transform {
+                rot: Matrix3::identity(),
+                trans: *origin,
+            }
+        } else {
+            planar_pass::frame_placement(&self.model, data, self.tool_frame)
+        };
+        self.environment
+            .wrench(&self.tool, &self.isometry(&x), velocity)
     }
 
     /// One derivative evaluation at a finite `z`: [`Plant::mechanics`] then
@@ -728,15 +752,17 @@ impl Plant {
             self.contact_from_kinematics(ws, qd, full)?;
         }
         let v_eps = self.options.friction_velocity;
-        let inputs = current.iter().zip(qd).zip(&ws.tau_contact).zip(ws.data.tau.iter());
-        for (tau, (d, (((&current, &qd), &contact), &bias))) in
-            ws.tau.iter_mut().zip(self.terms.iter().zip(inputs))
-        {
-            let mut t = d.torque_per_amp * current - d.damping * qd + contact - bias;
+        // every slice cut to n, so that the loop needs no index checks
+        let current = &current[..n];
+        let (tau, terms) = (&mut ws.tau[..n], &self.terms[..n]);
+        let (contact, bias) = (&ws.tau_contact[..n], &ws.data.tau.as_slice()[..n]);
+        for i in 0..n {
+            let d = &terms[i];
+            let mut t = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
             if d.friction > 0.0 {
-                t -= d.friction * (qd / v_eps).tanh();
+                t -= d.friction * (qd[i] / v_eps).tanh();
             }
-            *tau = t;
+            tau[i] = t;
         }
         // Contact on other links (crate::link_contact): τ += Σ J_pᵀ F; nothing without shapes.
         let links = &mut ws.links;
