@@ -70,7 +70,7 @@ pub fn applies(model: &Model) -> bool {
 /// For a planar model: `data.tau = C(q, q̇) q̇ + G(q)` and
 /// `data.mass_matrix = D(q) + diag(model.armature())` (both triangles), the left-hand side of
 /// eq. (1) with eq. (7)'s `J_m/r²` added, plus the state that [`frame_placement`],
-/// [`frame_origin`], [`point_velocity`], [`point_jacobian_transpose_times`] and
+/// [`frame_origin`], [`body_point`], [`point_velocity`], [`point_jacobian_transpose_times`] and
 /// [`write_world_placements`] read. Returns `false` and writes nothing for a model that is not
 /// planar ([`applies`]); use [`crate::rnea::rnea`] and [`crate::crba`] then.
 pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> bool {
@@ -131,29 +131,36 @@ pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -
     }
     let armature = &model.armature()[..n];
     for i in (0..n).rev() {
-        let b = bodies[i];
+        // the fields used below, not a copy of the whole body
+        let PassBody {
+            p: pi,
+            r,
+            f,
+            n: nz,
+            m,
+            h,
+            j: j_zz,
+            ..
+        } = bodies[i];
         let sign = joints[i].sign;
-        tau[i] = sign * b.n;
-        d[i * n + i] = b.j + armature[i];
+        tau[i] = sign * nz;
+        d[i * n + i] = j_zz + armature[i];
         for &j in &model.ancestors(i)[1..] {
             let pj = &bodies[j].p;
-            let dij = sign
-                * joints[j].sign
-                * (b.j + (b.p[0] - pj[0]) * b.h[0] + (b.p[1] - pj[1]) * b.h[1]);
+            let dij =
+                sign * joints[j].sign * (j_zz + (pi[0] - pj[0]) * h[0] + (pi[1] - pj[1]) * h[1]);
             d[i * n + j] = dij;
             d[j * n + i] = dij;
         }
         if let Some(p) = joints[i].parent {
-            let r = b.r;
             let parent = &mut bodies[p];
-            parent.f[0] += b.f[0];
-            parent.f[1] += b.f[1];
-            parent.n += b.n + (r[0] * b.f[1] - r[1] * b.f[0]);
-            parent.j +=
-                b.j + 2.0 * (r[0] * b.h[0] + r[1] * b.h[1]) + b.m * (r[0] * r[0] + r[1] * r[1]);
-            parent.h[0] += b.h[0] + b.m * r[0];
-            parent.h[1] += b.h[1] + b.m * r[1];
-            parent.m += b.m;
+            parent.f[0] += f[0];
+            parent.f[1] += f[1];
+            parent.n += nz + (r[0] * f[1] - r[1] * f[0]);
+            parent.j += j_zz + 2.0 * (r[0] * h[0] + r[1] * h[1]) + m * (r[0] * r[0] + r[1] * r[1]);
+            parent.h[0] += h[0] + m * r[0];
+            parent.h[1] += h[1] + m * r[1];
+            parent.m += m;
         }
     }
     true
@@ -191,23 +198,27 @@ pub fn write_world_placements(model: &Model, data: &mut Data) {
     }
 }
 
+/// World position of the point at `local` (body coordinates) of body `body` from the last
+/// [`bias_and_inertia`].
+#[inline]
+pub fn body_point(model: &Model, data: &Data, body: usize, local: &Vector3<f64>) -> Vector3<f64> {
+    let b = &data.pass[body];
+    let o = origin(model, data, body);
+    Vector3::new(
+        o.x + (b.c * local.x - b.s * local.y),
+        o.y + (b.s * local.x + b.c * local.y),
+        o.z + local.z,
+    )
+}
+
 /// World origin of frame `frame_id` from the last [`bias_and_inertia`]: the translation of
 /// [`frame_placement`] without the rotation.
 #[inline]
 pub fn frame_origin(model: &Model, data: &Data, frame_id: usize) -> Vector3<f64> {
     let frame = model.frame(frame_id);
-    let t = &frame.placement.trans;
     match frame.body {
-        Some(i) => {
-            let b = &data.pass[i];
-            let o = origin(model, data, i);
-            Vector3::new(
-                o.x + (b.c * t.x - b.s * t.y),
-                o.y + (b.s * t.x + b.c * t.y),
-                o.z + t.z,
-            )
-        }
-        None => *t,
+        Some(i) => body_point(model, data, i, &frame.placement.trans),
+        None => frame.placement.trans,
     }
 }
 
@@ -356,6 +367,8 @@ mod tests {
                     assert!((xf.rot - xg.rot).amax() <= 1e-13, "frame R, n = {n}");
                     assert!((xf.trans - xg.trans).amax() <= 1e-13, "frame p, n = {n}");
                     assert_eq!(frame_origin(&fast, &df, tool), xf.trans);
+                    let local = fast.frame(tool).placement.trans;
+                    assert_eq!(body_point(&fast, &df, body, &local), xf.trans);
                     // a random point of the tool body, a random wrench about it
                     let arm = Vector3::new(
                         r.random_range(-0.3..0.3),

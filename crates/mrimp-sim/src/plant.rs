@@ -183,8 +183,9 @@ pub struct Plant {
     model: Model,
     environment: Environment,
     tool_frame: usize,
-    /// The body the tool frame is fixed to (None: the base).
+    /// The body the tool frame is fixed to (None: the base) and the frame's origin on it.
     tool_body: Option<usize>,
+    tool_translation: Vector3<f64>,
     tool: ToolShape,
     disturbances: Vec<Disturbance>,
     options: PlantOptions,
@@ -342,9 +343,11 @@ impl Plant {
         let options = PlantOptions::default();
         let terms = drive_terms(&model, &options);
         let tool_body = model.frame(tool_frame).body;
+        let tool_translation = model.frame(tool_frame).placement.trans;
         Ok(Self {
             planes,
             tool_body,
+            tool_translation,
             model,
             environment,
             tool_frame,
@@ -625,7 +628,10 @@ impl Plant {
         let model = &self.model;
         let data = &ws.data;
         let (origin, center) = if self.point_at_origin {
-            let o = planar_pass::frame_origin(model, data, self.tool_frame);
+            let o = match self.tool_body {
+                Some(b) => planar_pass::body_point(model, data, b, &self.tool_translation),
+                None => self.tool_translation,
+            };
             (o, o)
         } else {
             let x = planar_pass::frame_placement(model, data, self.tool_frame);
