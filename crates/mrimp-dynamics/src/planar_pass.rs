@@ -411,7 +411,10 @@ mod tests {
                     point_jacobian_transpose_times(
                         &fast, &df, body, &point, &torque, &force, &mut out,
                     );
-                    assert!(close(&out, &expected), "Jᵀw, n = {n}: {out:?} vs {expected:?}");
+                    assert!(
+                        close(&out, &expected),
+                        "Jᵀw, n = {n}: {out:?} vs {expected:?}"
+                    );
                 }
             }
         }

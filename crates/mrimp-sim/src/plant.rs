@@ -21,17 +21,27 @@
 //! One derivative evaluation is: one recursive Newton–Euler pass at `q̈ = 0`, which computes the
 //! kinematics and the bias `C q̇ + G` ([`mrimp_dynamics::rnea::rnea`]); the contact at the tool
 //! pose from those kinematics; the joint-space inertia `D(q)` from the same kinematics
-//! ([`mrimp_dynamics::crba`]) plus `diag(J_m/r²)`; and an in-place Cholesky solve for q̈. On the
-//! two-link arm this is cheaper than the articulated-body algorithm of [`mrimp_dynamics::aba`]
-//! (one forward-kinematics pass shared with the contact query, no dense 6×6 products; RNEA +
-//! CRBA measured at about half of ABA's time) and gives the same q̈ to rounding (tested on
-//! random trees against ABA).
+//! ([`mrimp_dynamics::crba`]) plus `diag(J_m/r²)` (eq. (7)); and an in-place Cholesky solve for
+//! q̈. On the two-link arm this is cheaper than the articulated-body algorithm of
+//! [`mrimp_dynamics::aba`] (one forward-kinematics pass shared with the contact query, no dense
+//! 6×6 products; RNEA + CRBA measured at about half of ABA's time) and gives the same q̈ to
+//! rounding (tested on random trees against ABA).
+//!
+//! A planar model (every joint about ±z, like the paper's arm) takes one fused pass instead,
+//! [`mrimp_dynamics::planar_pass::bias_and_inertia`]: classical Newton–Euler in world axes
+//! relative to the joint origins gives `C q̇ + G` and `D + diag(J_m/r²)` together with one
+//! `sin_cos` per joint, and the tool point, its velocity and `Jᵀ w_tool` come from the same
+//! pass's world placements (about half the instructions of the path above on the two-link
+//! arm; tested against it on random planar trees, contact and link contacts included). World
+//! placements in [`Data::world_x_body`] are written only when link contacts read them.
 //!
 //! The contact query ([`Environment::wrench`]) runs only when the tool ball may touch a shape:
 //! each shape has a conservative distance bound precomputed in world coordinates (exact for a
 //! half-space and a capsule, the bounding ball for a box), and when every bound exceeds the
-//! tool radius by 1 nm the contact is zero without a query. The tool Jacobian is computed only
-//! in contact (for `Jᵀ w_tool`), or whenever a law has damping (for the tool velocity).
+//! tool radius by 1 nm the contact is zero without a query. An environment of half-spaces only
+//! (the paper's wall) is evaluated in closed form instead (`plane_wrench`). The tool Jacobian
+//! is computed only in contact (for `Jᵀ w_tool`), or whenever a law has damping (for the tool
+//! velocity).
 //!
 //! `v_applied` is the commanded voltage clipped to `±u_max` ([`Plant::clip_voltages`]).
 
@@ -155,7 +165,10 @@ pub struct Workspace {
 }
 
 impl Workspace {
-    /// The dynamics workspace (kinematics and Jacobian of the last evaluation).
+    /// The dynamics workspace: kinematics and Jacobian of the last evaluation on the general
+    /// path and of [`Plant::evaluate_contact`]. A derivative of a planar plant leaves its
+    /// placements in the state of [`planar_pass`] instead (in `world_x_body` only with link
+    /// contacts) and writes no Jacobian.
     pub fn data(&self) -> &Data {
         &self.data
     }
@@ -635,7 +648,10 @@ impl Plant {
             (o, o)
         } else {
             let x = planar_pass::frame_placement(model, data, self.tool_frame);
-            (x.trans, x.trans + x.rot * self.tool.offset().translation.vector)
+            (
+                x.trans,
+                x.trans + x.rot * self.tool.offset().translation.vector,
+            )
         };
         ws.tool_point = Point3::from(center);
         ws.jacobian_valid = false;
@@ -730,11 +746,13 @@ impl Plant {
         Ok(())
     }
 
-    /// The voltage-independent part of the derivative at a finite `z`: RNEA at `q̈ = 0` for the
-    /// bias `C q̇ + G` (it also computes the kinematics), the contact from those kinematics
-    /// (`full`: also the tool velocity and Jacobian, for measurements and records), D(q) from
-    /// the same kinematics plus `diag(J_m/r²)`, and a Cholesky solve. Leaves q̈ in the workspace
-    /// for [`Plant::electrical`].
+    /// The voltage-independent part of the derivative at a finite `z`, eqs. (1)–(2) with (7):
+    /// RNEA at `q̈ = 0` for the bias `C q̇ + G` (it also computes the kinematics), the contact
+    /// from those kinematics (`full`: also the tool velocity, and on the general path the
+    /// Jacobian, for measurements and records), D(q) from the same kinematics plus
+    /// `diag(J_m/r²)`, and a Cholesky solve; a planar model gets bias, inertia and tool
+    /// kinematics from one [`planar_pass::bias_and_inertia`]. Leaves q̈ in the workspace for
+    /// [`Plant::electrical`].
     #[inline]
     pub(crate) fn mechanics(
         &self,

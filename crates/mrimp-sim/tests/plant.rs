@@ -218,11 +218,20 @@ fn environment_around(
     if planes {
         // the tool 1 cm inside the first, 5 cm clear of the second; the third under the link
         let n = unit();
-        env.push(EnvShape::half_space(Point3::from(tool + n * 0.01), n).unwrap(), law);
+        env.push(
+            EnvShape::half_space(Point3::from(tool + n * 0.01), n).unwrap(),
+            law,
+        );
         let n = unit();
-        env.push(EnvShape::half_space(Point3::from(tool - n * 0.05), n).unwrap(), law);
+        env.push(
+            EnvShape::half_space(Point3::from(tool - n * 0.05), n).unwrap(),
+            law,
+        );
         let n = unit();
-        env.push(EnvShape::half_space(Point3::from(link + n * 0.01), n).unwrap(), law);
+        env.push(
+            EnvShape::half_space(Point3::from(link + n * 0.01), n).unwrap(),
+            law,
+        );
     } else {
         env.push(
             EnvShape::ball(0.05, Point3::from(tool + unit() * 0.04)).unwrap(),
@@ -302,7 +311,10 @@ fn planar_fast_path_matches_the_general_path() {
                 )
                 .unwrap();
                 let mut ws = free.workspace();
-                let at = free.evaluate_contact(&mut ws, &q, &qd).unwrap().tool_position;
+                let at = free
+                    .evaluate_contact(&mut ws, &q, &qd)
+                    .unwrap()
+                    .tool_position;
                 // the link ball sits off joint 0's axis, so its torque is not mere rounding
                 let on_link = Vector3::new(0.1, 0.05, 0.0);
                 forward_kinematics(&general_model, &mut data, &q);
@@ -336,14 +348,29 @@ fn planar_fast_path_matches_the_general_path() {
                 let z: Vec<f64> = [q.clone(), qd.clone(), current.clone()].concat();
                 let (mut wf, mut wg) = (c.fast.workspace(), c.general.workspace());
                 let (mut dzf, mut dzg) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
-                c.fast.derivative_into(&mut wf, 0.0, &z, &v, &mut dzf).unwrap();
-                c.general.derivative_into(&mut wg, 0.0, &z, &v, &mut dzg).unwrap();
+                c.fast
+                    .derivative_into(&mut wf, 0.0, &z, &v, &mut dzf)
+                    .unwrap();
+                c.general
+                    .derivative_into(&mut wg, 0.0, &z, &v, &mut dzg)
+                    .unwrap();
                 let (sf, sg) = (wf.contact_summary(), wg.contact_summary());
                 assert_eq!(sf.count, sg.count, "n = {n}, trial {trial}");
-                assert!(sg.count > 0, "n = {n}, trial {trial}: the tool is not in contact");
+                assert!(
+                    sg.count > 0,
+                    "n = {n}, trial {trial}: the tool is not in contact"
+                );
                 tool_contacts += sg.count;
-                close(sf.wrench.force.as_slice(), sg.wrench.force.as_slice(), "force");
-                close(sf.wrench.torque.as_slice(), sg.wrench.torque.as_slice(), "torque");
+                close(
+                    sf.wrench.force.as_slice(),
+                    sg.wrench.force.as_slice(),
+                    "force",
+                );
+                close(
+                    sf.wrench.torque.as_slice(),
+                    sg.wrench.torque.as_slice(),
+                    "torque",
+                );
                 assert!((sf.max_depth - sg.max_depth).abs() <= 1e-12);
                 close(wf.contact_torque(), wg.contact_torque(), "Jᵀ w_tool");
                 let (lf, lg) = (wf.link_contacts(), wg.link_contacts());
@@ -359,8 +386,7 @@ fn planar_fast_path_matches_the_general_path() {
                     .map(|i| {
                         let d = &model.drives()[i];
                         let link = if with_links { lg.torque()[i] } else { 0.0 };
-                        let rhs = d.torque_per_amp() * current[i]
-                            - d.reflected_damping() * qd[i]
+                        let rhs = d.torque_per_amp() * current[i] - d.reflected_damping() * qd[i]
                             + wg.contact_torque()[i]
                             + link;
                         let lhs = lhs[i] + model.armature()[i] * qdd[i];
@@ -388,5 +414,8 @@ fn planar_fast_path_matches_the_general_path() {
         }
     }
     assert_eq!(cases, 120);
-    assert!(tool_contacts >= 120 && link_contacts > 20, "{tool_contacts}, {link_contacts}");
+    assert!(
+        tool_contacts >= 120 && link_contacts > 20,
+        "{tool_contacts}, {link_contacts}"
+    );
 }
