@@ -36,6 +36,7 @@ pub mod kinematics;
 pub mod model;
 mod planar;
 mod planar_jacobian;
+pub mod planar_pass;
 pub mod regressor;
 pub mod rnea;
 pub mod spatial;

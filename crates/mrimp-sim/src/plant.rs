@@ -21,17 +21,27 @@
 //! One derivative evaluation is: one recursive Newton–Euler pass at `q̈ = 0`, which computes the
 //! kinematics and the bias `C q̇ + G` ([`mrimp_dynamics::rnea::rnea`]); the contact at the tool
 //! pose from those kinematics; the joint-space inertia `D(q)` from the same kinematics
-//! ([`mrimp_dynamics::crba`]) plus `diag(J_m/r²)`; and an in-place Cholesky solve for q̈. On the
-//! two-link arm this is cheaper than the articulated-body algorithm of [`mrimp_dynamics::aba`]
-//! (one forward-kinematics pass shared with the contact query, no dense 6×6 products; RNEA +
-//! CRBA measured at about half of ABA's time) and gives the same q̈ to rounding (tested on
-//! random trees against ABA).
+//! ([`mrimp_dynamics::crba`]) plus `diag(J_m/r²)` (eq. (7)); and an in-place Cholesky solve for
+//! q̈. On the two-link arm this is cheaper than the articulated-body algorithm of
+//! [`mrimp_dynamics::aba`] (one forward-kinematics pass shared with the contact query, no dense
+//! 6×6 products; RNEA + CRBA measured at about half of ABA's time) and gives the same q̈ to
+//! rounding (tested on random trees against ABA).
+//!
+//! A planar model (every joint about ±z, like the paper's arm) takes one fused pass instead,
+//! [`mrimp_dynamics::planar_pass::bias_and_inertia`]: classical Newton–Euler in world axes
+//! relative to the joint origins gives `C q̇ + G` and `D + diag(J_m/r²)` together with one
+//! `sin_cos` per joint, and the tool point, its velocity and `Jᵀ w_tool` come from the same
+//! pass's world placements (about half the instructions of the path above on the two-link
+//! arm; tested against it on random planar trees, contact and link contacts included). World
+//! placements in [`Data::world_x_body`] are written only when link contacts read them.
 //!
 //! The contact query ([`Environment::wrench`]) runs only when the tool ball may touch a shape:
 //! each shape has a conservative distance bound precomputed in world coordinates (exact for a
 //! half-space and a capsule, the bounding ball for a box), and when every bound exceeds the
-//! tool radius by 1 nm the contact is zero without a query. The tool Jacobian is computed only
-//! in contact (for `Jᵀ w_tool`), or whenever a law has damping (for the tool velocity).
+//! tool radius by 1 nm the contact is zero without a query. An environment of half-spaces only
+//! (the paper's wall) is evaluated in closed form instead (`plane_wrench`). The tool Jacobian
+//! is computed only in contact (for `Jᵀ w_tool`), or whenever a law has damping (for the tool
+//! velocity).
 //!
 //! `v_applied` is the commanded voltage clipped to `±u_max` ([`Plant::clip_voltages`]).
 
@@ -42,6 +52,7 @@ use mrimp_dynamics::crba::mass_matrix_from_kinematics;
 use mrimp_dynamics::energy::mechanical_energy;
 use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
 use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
+use mrimp_dynamics::planar_pass;
 use mrimp_dynamics::rnea::rnea;
 use mrimp_dynamics::{Data, JointKind, Model, Transform};
 use nalgebra::{
@@ -143,6 +154,8 @@ pub struct Workspace {
     /// Total joint torque on the right-hand side, then q̈ after the solve.
     tau: Vec<f64>,
     tau_contact: Vec<f64>,
+    /// `tau_contact` is known to be all zeros (saves refilling it at every free-space stage).
+    tau_contact_zero: bool,
     zeros: Vec<f64>,
     summary: ContactSummary,
     tool_point: Point3<f64>,
@@ -152,7 +165,10 @@ pub struct Workspace {
 }
 
 impl Workspace {
-    /// The dynamics workspace (kinematics and Jacobian of the last evaluation).
+    /// The dynamics workspace: kinematics and Jacobian of the last evaluation on the general
+    /// path and of [`Plant::evaluate_contact`]. A derivative of a planar plant leaves its
+    /// placements in the state of [`planar_pass`] instead (in `world_x_body` only with link
+    /// contacts) and writes no Jacobian.
     pub fn data(&self) -> &Data {
         &self.data
     }
@@ -180,6 +196,9 @@ pub struct Plant {
     model: Model,
     environment: Environment,
     tool_frame: usize,
+    /// The body the tool frame is fixed to (None: the base) and the frame's origin on it.
+    tool_body: Option<usize>,
+    tool_translation: Vector3<f64>,
     tool: ToolShape,
     disturbances: Vec<Disturbance>,
     options: PlantOptions,
@@ -226,9 +245,9 @@ impl Plane {
 /// [`Environment::wrench`] for an environment of half-spaces only, in closed form: the same
 /// signed distance `n·((c − p₀) − r n)` of the tool ball's deepest point that the general
 /// query evaluates, the force `max(0, K_e depth − B_e v·n)·n` at that point and its moment
-/// about the tool frame's origin `reference`. None when a result is not finite, so that the
-/// general query reports the error.
-#[inline]
+/// about the tool frame's origin `reference`. None when a result may not be finite, so that
+/// the general query decides (and reports the error).
+#[inline(always)]
 fn plane_wrench(
     planes: &[Plane],
     center: &Vector3<f64>,
@@ -236,11 +255,10 @@ fn plane_wrench(
     reference: &Vector3<f64>,
     velocity: &Vector3<f64>,
 ) -> Option<ContactSummary> {
-    let mut summary = ContactSummary {
-        wrench: Wrench::zero(Point3::from(*reference)),
-        count: 0,
-        max_depth: 0.0,
-    };
+    let mut force = Vector3::zeros();
+    let mut torque = Vector3::zeros();
+    let mut count = 0;
+    let mut max_depth = 0.0f64;
     for plane in planes {
         let n = &plane.normal;
         let deepest = (center - plane.point) - n * radius;
@@ -253,17 +271,34 @@ fn plane_wrench(
         }
         let point = center + n * -radius;
         let normal_velocity = velocity.dot(n);
-        if !(normal_velocity.is_finite() && point.iter().all(|x| x.is_finite())) {
+        // one test for all four: the sum is finite only if each term is (or, rarely, a
+        // finite sum overflows, which only sends the case to the general query)
+        if !(normal_velocity + point.x + point.y + point.z).is_finite() {
             return None;
         }
         let magnitude = plane.law.normal_force(depth, -normal_velocity);
-        let force = n * magnitude;
-        summary.wrench.force += force;
-        summary.wrench.torque += (point - reference).cross(&force);
-        summary.max_depth = summary.max_depth.max(depth);
-        summary.count += 1;
+        let f = n * magnitude;
+        force += f;
+        // A point tool at its frame's origin has no arm: its moment is exactly zero.
+        let arm = point - reference;
+        if arm != Vector3::zeros() {
+            torque += arm.cross(&f);
+        }
+        // depth is finite and positive here: no NaN case for `f64::max` to handle
+        if depth > max_depth {
+            max_depth = depth;
+        }
+        count += 1;
     }
-    Some(summary)
+    Some(ContactSummary {
+        wrench: Wrench {
+            force,
+            torque,
+            reference: Point3::from(*reference),
+        },
+        count,
+        max_depth,
+    })
 }
 
 impl Plant {
@@ -320,8 +355,12 @@ impl Plant {
             .collect::<Option<Vec<_>>>();
         let options = PlantOptions::default();
         let terms = drive_terms(&model, &options);
+        let tool_body = model.frame(tool_frame).body;
+        let tool_translation = model.frame(tool_frame).placement.trans;
         Ok(Self {
             planes,
+            tool_body,
+            tool_translation,
             model,
             environment,
             tool_frame,
@@ -398,6 +437,7 @@ impl Plant {
             data: Data::new(&self.model),
             tau: vec![0.0; n],
             tau_contact: vec![0.0; n],
+            tau_contact_zero: true,
             zeros: vec![0.0; n],
             summary: ContactSummary {
                 wrench: Wrench::zero(Point3::origin()),
@@ -508,6 +548,7 @@ impl Plant {
             frame_pose.trans + frame_pose.rot * offset
         };
         ws.tool_point = Point3::from(center);
+        ws.tau_contact_zero = false;
         // Quick exit when the tool ball is clear of every shape's conservative bound.
         let radius = self.tool.radius();
         let clear = self
@@ -584,6 +625,109 @@ impl Plant {
         Ok(())
     }
 
+    /// [`Plant::contact_from_kinematics`] for the state of [`planar_pass::bias_and_inertia`]:
+    /// the same tool point, wrench and `Jᵀ w_tool`, from the pass's world placements (the
+    /// tool velocity, when a law or `full` may need it, is a short sum over the tool's
+    /// ancestors there). An environment of half-spaces takes [`plane_wrench`] directly: it is
+    /// exact, so the bounds' quick exit would only repeat its distance; anything else goes to
+    /// [`Plant::planar_general_wrench`], kept out of line so that this hot path stays small.
+    #[inline]
+    fn planar_contact(
+        &self,
+        ws: &mut Workspace,
+        qd: &[f64],
+        full: bool,
+    ) -> Result<(), ContactError> {
+        let model = &self.model;
+        let data = &ws.data;
+        let (origin, center) = if self.point_at_origin {
+            let o = match self.tool_body {
+                Some(b) => planar_pass::body_point(model, data, b, &self.tool_translation),
+                None => self.tool_translation,
+            };
+            (o, o)
+        } else {
+            let x = planar_pass::frame_placement(model, data, self.tool_frame);
+            (
+                x.trans,
+                x.trans + x.rot * self.tool.offset().translation.vector,
+            )
+        };
+        ws.tool_point = Point3::from(center);
+        ws.jacobian_valid = false;
+        ws.tool_velocity = match self.tool_body {
+            Some(b) if full || self.needs_velocity => {
+                planar_pass::point_velocity(model, data, qd, b, &center)
+            }
+            _ => Vector3::zeros(),
+        };
+        let radius = self.tool.radius();
+        let closed_form = match &self.planes {
+            Some(planes) => plane_wrench(planes, &center, radius, &origin, &ws.tool_velocity),
+            None => None,
+        };
+        ws.summary = match closed_form {
+            Some(summary) => summary,
+            None => self.planar_general_wrench(data, &origin, &center, &ws.tool_velocity)?,
+        };
+        match self.tool_body {
+            Some(b) if ws.summary.count > 0 => {
+                let w = &ws.summary.wrench;
+                planar_pass::point_jacobian_transpose_times(
+                    model,
+                    data,
+                    b,
+                    &origin,
+                    &w.torque,
+                    &w.force,
+                    &mut ws.tau_contact,
+                );
+                ws.tau_contact_zero = false;
+            }
+            _ if ws.tau_contact_zero => {}
+            _ => {
+                ws.tau_contact.fill(0.0);
+                ws.tau_contact_zero = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// The tool's contact summary from the general query, after the bounds' quick exit, for
+    /// [`Plant::planar_contact`] (tool frame origin `origin`, tool point `center`).
+    #[cold]
+    #[inline(never)]
+    fn planar_general_wrench(
+        &self,
+        data: &Data,
+        origin: &Vector3<f64>,
+        center: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+    ) -> Result<ContactSummary, ContactError> {
+        let radius = self.tool.radius();
+        let clear = self
+            .bounds
+            .iter()
+            .all(|b| b.distance_bound(center) - radius > BOUND_MARGIN);
+        if clear {
+            return Ok(ContactSummary {
+                wrench: Wrench::zero(Point3::from(*origin)),
+                count: 0,
+                max_depth: 0.0,
+            });
+        }
+        let x = if self.point_at_origin {
+            Transform {
+                rot: Matrix3::identity(),
+                trans: *origin,
+            }
+        } else {
+            planar_pass::frame_placement(&self.model, data, self.tool_frame)
+        };
+        self.environment
+            .wrench(&self.tool, &self.isometry(&x), velocity)
+    }
+
     /// One derivative evaluation at a finite `z`: [`Plant::mechanics`] then
     /// [`Plant::electrical`]. `left_limit`: evaluate φ as its left limit φ(t⁻) (the last RK
     /// stage of a substep).
@@ -602,11 +746,13 @@ impl Plant {
         Ok(())
     }
 
-    /// The voltage-independent part of the derivative at a finite `z`: RNEA at `q̈ = 0` for the
-    /// bias `C q̇ + G` (it also computes the kinematics), the contact from those kinematics
-    /// (`full`: also the tool velocity and Jacobian, for measurements and records), D(q) from
-    /// the same kinematics plus `diag(J_m/r²)`, and a Cholesky solve. Leaves q̈ in the workspace
-    /// for [`Plant::electrical`].
+    /// The voltage-independent part of the derivative at a finite `z`, eqs. (1)–(2) with (7):
+    /// RNEA at `q̈ = 0` for the bias `C q̇ + G` (it also computes the kinematics), the contact
+    /// from those kinematics (`full`: also the tool velocity, and on the general path the
+    /// Jacobian, for measurements and records), D(q) from the same kinematics plus
+    /// `diag(J_m/r²)`, and a Cholesky solve; a planar model gets bias, inertia and tool
+    /// kinematics from one [`planar_pass::bias_and_inertia`]. Leaves q̈ in the workspace for
+    /// [`Plant::electrical`].
     #[inline]
     pub(crate) fn mechanics(
         &self,
@@ -617,17 +763,30 @@ impl Plant {
         let n = self.num_joints();
         let (q, rest) = z.split_at(n);
         let (qd, current) = rest.split_at(n);
-        // C q̇ + G into data.tau; kinematics at q.
-        rnea(&self.model, &mut ws.data, q, qd, &ws.zeros);
-        self.contact_from_kinematics(ws, qd, full)?;
-        let v_eps = self.options.friction_velocity;
-        for (i, d) in self.terms.iter().enumerate() {
-            let mut tau = d.torque_per_amp * current[i] - d.damping * qd[i] + ws.tau_contact[i]
-                - ws.data.tau[i];
-            if d.friction > 0.0 {
-                tau -= d.friction * (qd[i] / v_eps).tanh();
+        // C q̇ + G into data.tau and, on the planar path, D + diag(J_m/r²) too.
+        let planar = planar_pass::bias_and_inertia(&self.model, &mut ws.data, q, qd);
+        if planar {
+            self.planar_contact(ws, qd, full)?;
+            if !self.links.is_empty() {
+                // link contacts read the general kinematics fields
+                planar_pass::write_world_placements(&self.model, &mut ws.data);
             }
-            ws.tau[i] = tau;
+        } else {
+            rnea(&self.model, &mut ws.data, q, qd, &ws.zeros);
+            self.contact_from_kinematics(ws, qd, full)?;
+        }
+        let v_eps = self.options.friction_velocity;
+        // every slice cut to n, so that the loop needs no index checks
+        let current = &current[..n];
+        let (tau, terms) = (&mut ws.tau[..n], &self.terms[..n]);
+        let (contact, bias) = (&ws.tau_contact[..n], &ws.data.tau.as_slice()[..n]);
+        for i in 0..n {
+            let d = &terms[i];
+            let mut t = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
+            if d.friction > 0.0 {
+                t -= d.friction * (qd[i] / v_eps).tanh();
+            }
+            tau[i] = t;
         }
         // Contact on other links (crate::link_contact): τ += Σ J_pᵀ F; nothing without shapes.
         let links = &mut ws.links;
@@ -639,13 +798,15 @@ impl Plant {
             links,
             &mut ws.tau,
         )?;
-        // D(q) + diag(J_m/r²), factored in place (CRBA rewrites all of it next time).
-        mass_matrix_from_kinematics(&self.model, &mut ws.data);
-        let m = &mut ws.data.mass_matrix;
-        for (i, a) in self.model.armature().iter().enumerate() {
-            m[(i, i)] += a;
+        // D(q) + diag(J_m/r²) (eq. (7)), factored in place (rewritten in full next time).
+        if !planar {
+            mass_matrix_from_kinematics(&self.model, &mut ws.data);
+            let m = &mut ws.data.mass_matrix;
+            for (i, a) in self.model.armature().iter().enumerate() {
+                m[(i, i)] += a;
+            }
         }
-        cholesky_solve(m, &mut ws.tau);
+        cholesky_solve(&mut ws.data.mass_matrix, &mut ws.tau);
         Ok(())
     }
 

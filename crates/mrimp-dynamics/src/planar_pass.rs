@@ -1,0 +1,432 @@
+//! One fused pass over a planar model (see [`crate::planar`]) for a forward-dynamics
+//! evaluation: the bias `C(q, q̇) q̇ + G(q)` of eq. (1), the joint-space inertia
+//! `D(q) + diag(J_m/r²)` of eq. (1) with eq. (7)'s reflected rotor inertia, and the world
+//! placements of the bodies, which a contact query at a tool point needs.
+//!
+//! [`crate::rnea::rnea`] followed by [`crate::crba::mass_matrix_from_kinematics`] computes the
+//! same with spatial algebra in body coordinates: every body's velocity, acceleration and
+//! force is rotated into its parent, the kinematics are written as 3×3 transforms, and D needs
+//! world inertias on top. In the plane with `q̈ = 0` much of that is zero, and classical
+//! Newton–Euler in world axes needs about a third of the operations:
+//!
+//! * every angular acceleration vanishes, so the acceleration of joint i's origin is
+//!   `a_i = a_λ − ω_λ² r_i` (`r_i = p_i − p_λ`, `a_root's parent = −g`, the usual trick that
+//!   puts gravity into the inertial forces), and body i's inertial force is
+//!   `f_i = m_i a_i − ω_i² h_i` (`h_i` its first moment about its origin, world axes) with
+//!   the z-moment `n_i = (h_i × a_i)_z` about its origin; the bias is the z-moment of the
+//!   subtree's forces about each joint, summed child to parent with `n_λ += n_i + r_i × f_i`;
+//! * with the subtree's mass `M_i`, first moment `H_i` and `J_i = I_zz` about p_i (composites
+//!   moved to the parent's origin with the parallel-axis terms), `D_ii = J_i` and
+//!   `D_ij = σ_i σ_j (J_i + (p_i − p_j)·H_i)` for an ancestor j;
+//! * world rotations come from one `sin_cos` of the summed world angle per joint (rotations
+//!   about z compose by adding angles).
+//!
+//! Everything is relative to joint origins, so no world-origin lever arms cancel. World
+//! placements are kept in compact form and written to [`Data::world_x_body`] only on request
+//! ([`write_world_placements`]); the other fields of [`Data`] (spatial velocities,
+//! accelerations and forces, the Jacobian) are not written. Out-of-plane gravity and inertia
+//! products only load the bearings (see [`crate::planar`]). Tests compare every output with
+//! the general spatial code on random planar trees.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::data::Data;
+use crate::model::Model;
+use crate::spatial::Transform;
+use crate::trig::sin_cos;
+
+/// Per-body state of the pass, world axes.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PassBody {
+    /// World angle θ of the body frame about z and its (cos, sin).
+    angle: f64,
+    c: f64,
+    s: f64,
+    /// In-plane world origin of the body frame (its joint's origin); z is constant.
+    p: [f64; 2],
+    /// `p − p_λ`.
+    r: [f64; 2],
+    /// Angular velocity ω_z.
+    w: f64,
+    /// Acceleration of the origin at q̈ = 0, minus gravity.
+    a: [f64; 2],
+    /// Inertial force and its z-moment about the origin, summed over the subtree in the
+    /// backward sweep.
+    f: [f64; 2],
+    n: f64,
+    /// Mass, first moment about the origin and I_zz about the joint axis, summed over the
+    /// subtree in the backward sweep.
+    m: f64,
+    h: [f64; 2],
+    j: f64,
+}
+
+/// Whether [`bias_and_inertia`] applies to `model` (every joint revolute about ±z and every
+/// placement rotated about z only).
+pub fn applies(model: &Model) -> bool {
+    model.planar_joints().is_some()
+}
+
+/// For a planar model: `data.tau = C(q, q̇) q̇ + G(q)` and
+/// `data.mass_matrix = D(q) + diag(model.armature())` (both triangles), the left-hand side of
+/// eq. (1) with eq. (7)'s `J_m/r²` added, plus the state that [`frame_placement`],
+/// [`frame_origin`], [`body_point`], [`point_velocity`], [`point_jacobian_transpose_times`] and
+/// [`write_world_placements`] read. Returns `false` and writes nothing for a model that is not
+/// planar ([`applies`]); use [`crate::rnea::rnea`] and [`crate::crba`] then.
+pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> bool {
+    let Some(joints) = model.planar_joints() else {
+        return false;
+    };
+    let n = model.nv();
+    assert_eq!(q.len(), n, "q has the wrong length");
+    assert_eq!(qd.len(), n, "qd has the wrong length");
+    let g = model.gravity();
+    // every per-body slice cut to n, so that the loops need no index checks on i
+    let (joints, inertias) = (&joints[..n], &model.inertias()[..n]);
+    let bodies = &mut data.pass[..n];
+    for i in 0..n {
+        let pj = &joints[i];
+        // parents precede children, so the parent's state is final here
+        let (angle, cp, sp, pp, wp, ap) = match pj.parent {
+            Some(p) => {
+                let b = &bodies[p];
+                (b.angle, b.c, b.s, b.p, b.w, b.a)
+            }
+            None => (0.0, 1.0, 0.0, [0.0; 2], 0.0, [-g.x, -g.y]),
+        };
+        let angle = angle + pj.angle + pj.sign * q[i];
+        let (s, c) = sin_cos(angle);
+        let t = &pj.trans;
+        let r = [cp * t.x - sp * t.y, sp * t.x + cp * t.y];
+        let w = wp + pj.sign * qd[i];
+        let wp2 = wp * wp;
+        let a = [ap[0] - wp2 * r[0], ap[1] - wp2 * r[1]];
+        let inertia = &inertias[i];
+        let (m, hb) = (inertia.mass, &inertia.first_moment);
+        let h = [c * hb.x - s * hb.y, s * hb.x + c * hb.y];
+        let w2 = w * w;
+        bodies[i] = PassBody {
+            angle,
+            c,
+            s,
+            p: [pp[0] + r[0], pp[1] + r[1]],
+            r,
+            w,
+            a,
+            f: [m * a[0] - w2 * h[0], m * a[1] - w2 * h[1]],
+            n: h[0] * a[1] - h[1] * a[0],
+            m,
+            h,
+            // I_zz about the body origin does not change under rotations about z
+            j: inertia.rot_inertia[(2, 2)],
+        };
+    }
+    // Backward: when body i is reached every descendant has been added into it.
+    let tau = &mut data.tau.as_mut_slice()[..n];
+    let d = data.mass_matrix.as_mut_slice();
+    // Entries between bodies on different branches are zero; in a chain every entry is
+    // written below.
+    if !model.is_chain() {
+        d.fill(0.0);
+    }
+    let armature = &model.armature()[..n];
+    for i in (0..n).rev() {
+        // the fields used below, not a copy of the whole body
+        let PassBody {
+            p: pi,
+            r,
+            f,
+            n: nz,
+            m,
+            h,
+            j: j_zz,
+            ..
+        } = bodies[i];
+        let sign = joints[i].sign;
+        tau[i] = sign * nz;
+        d[i * n + i] = j_zz + armature[i];
+        for &j in &model.ancestors(i)[1..] {
+            let pj = &bodies[j].p;
+            let dij =
+                sign * joints[j].sign * (j_zz + (pi[0] - pj[0]) * h[0] + (pi[1] - pj[1]) * h[1]);
+            d[i * n + j] = dij;
+            d[j * n + i] = dij;
+        }
+        if let Some(p) = joints[i].parent {
+            let parent = &mut bodies[p];
+            parent.f[0] += f[0];
+            parent.f[1] += f[1];
+            parent.n += nz + (r[0] * f[1] - r[1] * f[0]);
+            parent.j += j_zz + 2.0 * (r[0] * h[0] + r[1] * h[1]) + m * (r[0] * r[0] + r[1] * r[1]);
+            parent.h[0] += h[0] + m * r[0];
+            parent.h[1] += h[1] + m * r[1];
+            parent.m += m;
+        }
+    }
+    true
+}
+
+#[inline(always)]
+fn rot_z(c: f64, s: f64) -> Matrix3<f64> {
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// World origin of body `i` (x, y from the last pass, z constant).
+#[inline(always)]
+fn origin(model: &Model, data: &Data, i: usize) -> Vector3<f64> {
+    let height = model.planar_joints().map_or(0.0, |j| j[i].height);
+    let p = &data.pass[i].p;
+    Vector3::new(p[0], p[1], height)
+}
+
+/// World placement `world_X_i` of body `i` from the last [`bias_and_inertia`].
+#[inline]
+pub fn body_placement(model: &Model, data: &Data, i: usize) -> Transform {
+    let b = &data.pass[i];
+    Transform {
+        rot: rot_z(b.c, b.s),
+        trans: origin(model, data, i),
+    }
+}
+
+/// Writes every body's world placement of the last [`bias_and_inertia`] into
+/// `data.world_x_body`, for code that reads the general kinematics fields (e.g. contact on
+/// link shapes). `data.parent_x_body` is not written.
+pub fn write_world_placements(model: &Model, data: &mut Data) {
+    for i in 0..model.nv() {
+        data.world_x_body[i] = body_placement(model, data, i);
+    }
+}
+
+/// World position of the point at `local` (body coordinates) of body `body` from the last
+/// [`bias_and_inertia`].
+#[inline]
+pub fn body_point(model: &Model, data: &Data, body: usize, local: &Vector3<f64>) -> Vector3<f64> {
+    let b = &data.pass[body];
+    let o = origin(model, data, body);
+    Vector3::new(
+        o.x + (b.c * local.x - b.s * local.y),
+        o.y + (b.s * local.x + b.c * local.y),
+        o.z + local.z,
+    )
+}
+
+/// World origin of frame `frame_id` from the last [`bias_and_inertia`]: the translation of
+/// [`frame_placement`] without the rotation.
+#[inline]
+pub fn frame_origin(model: &Model, data: &Data, frame_id: usize) -> Vector3<f64> {
+    let frame = model.frame(frame_id);
+    match frame.body {
+        Some(i) => body_point(model, data, i, &frame.placement.trans),
+        None => frame.placement.trans,
+    }
+}
+
+/// World placement `world_X_frame` of frame `frame_id` from the last [`bias_and_inertia`]
+/// (the frame's own placement may rotate about any axis).
+#[inline]
+pub fn frame_placement(model: &Model, data: &Data, frame_id: usize) -> Transform {
+    let frame = model.frame(frame_id);
+    match frame.body {
+        Some(i) => {
+            let b = &data.pass[i];
+            let r = &frame.placement.rot;
+            // Rot_z(θ) · R: only the first two rows mix
+            let mut rot = *r;
+            for k in 0..3 {
+                rot[(0, k)] = b.c * r[(0, k)] - b.s * r[(1, k)];
+                rot[(1, k)] = b.s * r[(0, k)] + b.c * r[(1, k)];
+            }
+            Transform {
+                rot,
+                trans: frame_origin(model, data, frame_id),
+            }
+        }
+        None => frame.placement,
+    }
+}
+
+/// World velocity `J_p q̇` of the point at world position `point` fixed to body `body`, at the
+/// `qd` of the last [`bias_and_inertia`] (`J_p` the point's world Jacobian):
+/// `Σ_j σ_j q̇_j ẑ × (point − p_j)` over the body's ancestors j. Its z component is zero.
+#[inline]
+pub fn point_velocity(
+    model: &Model,
+    data: &Data,
+    qd: &[f64],
+    body: usize,
+    point: &Vector3<f64>,
+) -> Vector3<f64> {
+    let Some(joints) = model.planar_joints() else {
+        return Vector3::zeros();
+    };
+    let (mut vx, mut vy) = (0.0, 0.0);
+    for &j in model.ancestors(body) {
+        let p = &data.pass[j].p;
+        let w = joints[j].sign * qd[j];
+        vx -= w * (point.y - p[1]);
+        vy += w * (point.x - p[0]);
+    }
+    Vector3::new(vx, vy, 0.0)
+}
+
+/// `out = J_pᵀ [torque; force]` for the world-aligned Jacobian `J_p` (rows angular then linear)
+/// of the point at world position `point` fixed to body `body`, from the last
+/// [`bias_and_inertia`]: the joint torques of a wrench on the body, `torque` about `point`.
+/// Per ancestor j `out_j = σ_j (torque_z + ((point − p_j) × force)_z)`, zero off the
+/// ancestors; the out-of-plane components only load the bearings.
+#[inline]
+pub fn point_jacobian_transpose_times(
+    model: &Model,
+    data: &Data,
+    body: usize,
+    point: &Vector3<f64>,
+    torque: &Vector3<f64>,
+    force: &Vector3<f64>,
+    out: &mut [f64],
+) {
+    let Some(joints) = model.planar_joints() else {
+        return;
+    };
+    let ancestors = model.ancestors(body);
+    if ancestors.len() < model.nv() {
+        out.fill(0.0);
+    }
+    for &j in ancestors {
+        let p = &data.pass[j].p;
+        let (dx, dy) = (point.x - p[0], point.y - p[1]);
+        out[j] = joints[j].sign * (torque.z + (dx * force.y - dy * force.x));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::jacobian::frame_jacobian;
+    use crate::kinematics::forward_kinematics;
+    use crate::random::{random_planar_model, random_state, rng};
+    use crate::{crba, rnea};
+    use nalgebra::DMatrix;
+    use rand::Rng;
+
+    /// Relative agreement: `|a − b| ≤ 1e-12 (1 + max|b|)`.
+    const TOL: f64 = 1e-12;
+
+    fn close(a: &[f64], b: &[f64]) -> bool {
+        let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= TOL * scale)
+    }
+
+    /// Bias, inertia with armature, placements, point velocities and Jᵀ w against RNEA, CRBA,
+    /// forward kinematics and the frame Jacobian of the general spatial code, on random planar
+    /// chains and trees (branches, ±z axes, rotated placements with z offsets, full 3-D
+    /// inertias, out-of-plane gravity, distinct drives).
+    #[test]
+    fn pass_equals_the_general_spatial_path() {
+        for (k, n) in [1, 2, 3, 4, 6, 9, 12].into_iter().enumerate() {
+            for branching in [0.0, 0.4] {
+                let seed = 100 + 10 * k as u64 + (branching > 0.0) as u64;
+                let fast = random_planar_model(n, branching, seed);
+                assert!(applies(&fast));
+                let general = fast.clone().without_fast_paths();
+                assert!(!applies(&general));
+                let (mut df, mut dg) = (Data::new(&fast), Data::new(&general));
+                let tool = fast.frame_index("tool").expect("tool frame");
+                let body = fast.frame(tool).body.expect("tool on a body");
+                let mut r = rng(seed);
+                for _ in 0..10 {
+                    let (q, qd, _) = random_state(&fast, &mut r);
+                    assert!(bias_and_inertia(&fast, &mut df, &q, &qd));
+                    let bias = rnea::rnea(&general, &mut dg, &q, &qd, &vec![0.0; n]).clone();
+                    assert!(
+                        close(df.tau.as_slice(), bias.as_slice()),
+                        "bias, n = {n}: {} vs {}",
+                        df.tau,
+                        bias
+                    );
+                    let mut d = crba::mass_matrix(&general, &mut dg, &q).clone();
+                    for (i, a) in general.armature().iter().enumerate() {
+                        d[(i, i)] += a;
+                    }
+                    assert!(
+                        close(df.mass_matrix.as_slice(), d.as_slice()),
+                        "D, n = {n}: {} vs {d}",
+                        df.mass_matrix
+                    );
+                    forward_kinematics(&general, &mut dg, &q);
+                    write_world_placements(&fast, &mut df);
+                    for i in 0..n {
+                        let (xf, xg) = (df.world_x_body[i], dg.world_x_body[i]);
+                        assert!((xf.rot - xg.rot).amax() <= 1e-13, "R_{i}, n = {n}");
+                        assert!((xf.trans - xg.trans).amax() <= 1e-13, "p_{i}, n = {n}");
+                        let x = body_placement(&fast, &df, i);
+                        assert!(x.rot == xf.rot && x.trans == xf.trans);
+                    }
+                    let xg = crate::kinematics::frame_placement(&general, &dg, tool);
+                    let xf = frame_placement(&fast, &df, tool);
+                    assert!((xf.rot - xg.rot).amax() <= 1e-13, "frame R, n = {n}");
+                    assert!((xf.trans - xg.trans).amax() <= 1e-13, "frame p, n = {n}");
+                    assert_eq!(frame_origin(&fast, &df, tool), xf.trans);
+                    let local = fast.frame(tool).placement.trans;
+                    assert_eq!(body_point(&fast, &df, body, &local), xf.trans);
+                    // a random point of the tool body, a random wrench about it
+                    let arm = Vector3::new(
+                        r.random_range(-0.3..0.3),
+                        r.random_range(-0.3..0.3),
+                        r.random_range(-0.3..0.3),
+                    );
+                    let point = xf.trans + arm;
+                    frame_jacobian(&general, &mut dg, &q, tool);
+                    let j = DMatrix::from_column_slice(6, n, dg.jacobian.as_slice());
+                    let qdv = DMatrix::from_column_slice(n, 1, &qd);
+                    let twist = &j * qdv;
+                    let w = Vector3::new(twist[0], twist[1], twist[2]);
+                    let expected = Vector3::new(twist[3], twist[4], twist[5]) + w.cross(&arm);
+                    let got = point_velocity(&fast, &df, &qd, body, &point);
+                    assert!((got - expected).amax() <= TOL * (1.0 + expected.amax()));
+                    let torque = Vector3::new(
+                        r.random_range(-5.0..5.0),
+                        r.random_range(-5.0..5.0),
+                        r.random_range(-5.0..5.0),
+                    );
+                    let force = Vector3::new(
+                        r.random_range(-50.0..50.0),
+                        r.random_range(-50.0..50.0),
+                        r.random_range(-50.0..50.0),
+                    );
+                    // the same wrench about the frame origin, for the frame Jacobian
+                    let about_origin = torque + arm.cross(&force);
+                    let wrench = [
+                        about_origin.x,
+                        about_origin.y,
+                        about_origin.z,
+                        force.x,
+                        force.y,
+                        force.z,
+                    ];
+                    let expected: Vec<f64> = (0..n)
+                        .map(|c| (0..6).map(|row| j[(row, c)] * wrench[row]).sum())
+                        .collect();
+                    let mut out = vec![f64::NAN; n];
+                    point_jacobian_transpose_times(
+                        &fast, &df, body, &point, &torque, &force, &mut out,
+                    );
+                    assert!(
+                        close(&out, &expected),
+                        "Jᵀw, n = {n}: {out:?} vs {expected:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn non_planar_models_are_left_alone() {
+        let model = crate::random::random_model(crate::random::RandomModelSpec::chain(3), 3);
+        let mut data = Data::new(&model);
+        data.tau.fill(7.0);
+        assert!(!applies(&model));
+        assert!(!bias_and_inertia(&model, &mut data, &[0.1; 3], &[0.2; 3]));
+        assert!(data.tau.iter().all(|&t| t == 7.0));
+    }
+}
