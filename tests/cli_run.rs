@@ -599,3 +599,36 @@ fn absurd_adaptation_gains_stop_the_run_naming_time_quantity_and_cause() {
     assert!(out.join("timeseries.csv").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `mrimp run … | head -1`: the reader goes away before the summary is printed. The run still
+/// finishes, moves its results into place and exits 0 (printing to a closed pipe used to panic
+/// and leave the results in the staging directory).
+#[test]
+fn a_closed_stdout_does_not_lose_the_results() {
+    let dir = temp_dir("pipe");
+    let scenario = short_wall(&dir, 0.2, &[]);
+    let out = dir.join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mrimp"))
+        .args([
+            "run",
+            "robots/two_link.urdf",
+            &scenario.to_string_lossy(),
+            "--out",
+            &out.to_string_lossy(),
+            "--no-plots",
+        ])
+        .current_dir(root())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot start mrimp: {e}"));
+    drop(child.stdout.take());
+    let o = child
+        .wait_with_output()
+        .unwrap_or_else(|e| panic!("mrimp did not finish: {e}"));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(summary(&out)["status"]["finished"], true);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -103,7 +103,7 @@ pub fn run(args: &CompareArgs) -> Result<(), Error> {
     }
     if !args.quiet {
         print!("{}", mrimp::compare::pretty(&summaries));
-        println!(
+        say!(
             "errors are x − x_m against the target impedance (t ≥ 1 s); results in {}",
             out.display()
         );

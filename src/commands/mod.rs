@@ -1,6 +1,16 @@
 //! The subcommands, one module each, and what they share: loading the robot and writing the
 //! output.
 
+/// `println!` for the human summaries on the terminal, which never fails: the results are in
+/// files, so a closed stdout (`mrimp run … | head`) must not abort a run before they are moved
+/// into place.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 pub mod compare;
 pub mod dynamics;
 pub mod inspect;

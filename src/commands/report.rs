@@ -26,7 +26,7 @@ pub fn write_report_titled(
     let path = dir.join("report.html");
     write_atomic(&path, |w| w.write_all(page.as_bytes()))?;
     if !quiet {
-        println!(
+        say!(
             "report: {} ({} figures, {} tables)",
             path.display(),
             input.figures.len(),

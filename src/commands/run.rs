@@ -39,7 +39,7 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
         Ok(()) | Err(Error::Diverged(_)) => {
             staging.commit()?;
             if !args.quiet {
-                println!("  results in {}", target.display());
+                say!("  results in {}", target.display());
             }
         }
         Err(_) => staging.discard(),
@@ -86,7 +86,7 @@ fn run_into(
                 let times = write_outputs(&result, &variant, &dir, args.no_plots)?;
                 print_summary(&result, &robot.model, &times, args.quiet);
                 if !args.quiet {
-                    println!(
+                    say!(
                         "  in sub-directory {}",
                         dir.strip_prefix(out).unwrap_or(&dir).display()
                     );
@@ -402,7 +402,7 @@ fn print_summary(
         .iter()
         .map(|v| format!("{v:.2}"))
         .collect();
-    println!(
+    say!(
         "{} on {} ({}): {}",
         s.scenario,
         s.robot,
@@ -414,49 +414,54 @@ fn print_summary(
         }
     );
     if let Some(reason) = &s.status.stopped_because {
-        println!("  stopped: {reason}");
+        say!("  stopped: {reason}");
     }
-    println!(
+    say!(
         "  simulated {:.3} s in {} steps, wall time {:.3} s",
-        s.sim_time_s, s.steps, s.wall_time_s
+        s.sim_time_s,
+        s.steps,
+        s.wall_time_s
     );
     let figures = match times.figures {
         Some((count, seconds)) => format!(", {count} figures {seconds:.3} s"),
         None => String::new(),
     };
-    println!(
+    say!(
         "  written in             CSV + JSON {:.3} s{figures}",
         times.data_s
     );
-    println!(
+    say!(
         "  contact onset          {}",
         fmt_opt(s.contact_onset_s, "s")
     );
-    println!(
+    say!(
         "  peak contact force     {:.2} N at {}",
         s.peak_contact_force_n,
         fmt_opt(s.peak_contact_time_s, "s")
     );
-    println!("  final contact force    {:.2} N", s.final_contact_force_n);
+    say!("  final contact force    {:.2} N", s.final_contact_force_n);
     for l in &s.link_contacts {
-        println!(
+        say!(
             "  link contact           {}: first at {:.4} s, peak {:.2} N at {:.4} s (not in F_e)",
-            l.link, l.first_contact_s, l.peak_normal_force_n, l.peak_time_s
+            l.link,
+            l.first_contact_s,
+            l.peak_normal_force_n,
+            l.peak_time_s
         );
     }
-    println!(
+    say!(
         "  max |e| (t ≥ 1 s)      {}",
         per_axis_milli(&s.reference_error_max_abs_m, &s.task_axes, model)
     );
-    println!(
+    say!(
         "  final x_d − x_m        {}",
         per_axis_milli(&s.final_xd_minus_xm_m, &s.task_axes, model)
     );
-    println!("  max |v|                [{}] V", volts.join(", "));
+    say!("  max |v|                [{}] V", volts.join(", "));
     if let (Some(w), Some(t)) = (s.min_manipulability, s.min_manipulability_time_s) {
-        println!("  min manipulability     {w:.3e} at {t:.4} s");
+        say!("  min manipulability     {w:.3e} at {t:.4} s");
     }
     for w in &s.warnings {
-        println!("  warning: {w}");
+        say!("  warning: {w}");
     }
 }

@@ -257,7 +257,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         }
     }
     if !args.quiet {
-        println!(
+        say!(
             "{}: {} of {} runs done ({finished} finished), table in {}",
             base.name,
             done.len(),
@@ -265,7 +265,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
             out.join("sweep.csv").display()
         );
         if keep_traces && !keep_records {
-            println!(
+            say!(
                 "  more than {MAX_OVERLAY_RUNS} runs: the figures show the median, 5–95 % and \
                  min–max bands instead of one line per run"
             );
@@ -487,7 +487,7 @@ fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Error> {
         );
     }
     let missing = meta.total_runs - lines.len().min(meta.total_runs);
-    println!(
+    say!(
         "merged {} runs of {} from {} directories into {}",
         lines.len(),
         meta.total_runs,
