@@ -7,15 +7,18 @@
 // iterator adaptors cost more than the products.
 #![allow(clippy::needless_range_loop)]
 
-use mrimp_dynamics::regressor::VoltageLayout;
+use mrimp_dynamics::regressor::{VoltageLayout, PLANAR_PARAMETERS};
 use mrimp_dynamics::spatial::PARAMS_PER_BODY;
 
 /// Where one adapted column of Y_v comes from (the layout of
 /// [`mrimp_dynamics::regressor::VoltageLayout`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Column {
-    /// Body column c of the Slotine-Li regressor Y_SL, row i scaled by `c_i/κ`.
+    /// Column c of the loaded Slotine-Li regressor (the full Y_SL, or the visible columns of
+    /// a planar model), row i scaled by `c_i/κ`.
     Body(usize),
+    /// A body column that a planar model's regressor never fills (exactly zero).
+    Zero,
     /// Rotor-inertia parameter of drive group g: q̈_r,i on the rows of the group.
     Inertia(usize),
     /// Damping/back-EMF parameter of drive group g: q̇_r,i on the rows of the group.
@@ -26,65 +29,83 @@ enum Column {
 /// Y_b (n × p) gathered from them.
 #[derive(Clone, Debug)]
 pub(crate) struct AdaptedColumns {
-    columns: Vec<Column>,
-    row_scale: Vec<f64>,
-    group_of_joint: Vec<usize>,
+    /// Per nonzero body entry of Y_b: (index in `y_b`, index in Y_SL, row scale c_i/κ).
+    body: Vec<(usize, usize, f64)>,
+    /// Per drive entry on the rows of its group: (index in `y_b`, joint i) for q̈_r,i (rotor
+    /// inertia) and q̇_r,i (damping/back-EMF).
+    inertia: Vec<(usize, usize)>,
+    damping: Vec<(usize, usize)>,
     /// Y_b, column-major: read once per tick ([`AdaptedColumns::load`]) for both products.
+    /// Entries that no list above names (other groups' rows, a planar model's invisible body
+    /// columns) are zero from construction on.
     y_b: Vec<f64>,
 }
 
 impl AdaptedColumns {
-    /// For the columns `independent` of Y_v of a model with `n` joints and this layout.
-    pub(crate) fn new(layout: &VoltageLayout, independent: &[usize], n: usize) -> Self {
-        let body = PARAMS_PER_BODY * n;
-        let columns: Vec<Column> = independent
-            .iter()
-            .map(|&c| {
-                if c < body {
-                    Column::Body(c)
-                } else if c < body + layout.num_groups {
-                    Column::Inertia(c - body)
-                } else {
-                    Column::Damping(c - body - layout.num_groups)
+    /// For the columns `independent` of Y_v of a model with `n` joints and this layout, read
+    /// from the full Y_SL (n × 10n) or, with `planar`, from the visible columns of a planar
+    /// model (n × 4n, `planar_slotine_li_regressor_from_kinematics`).
+    pub(crate) fn new(
+        layout: &VoltageLayout,
+        independent: &[usize],
+        n: usize,
+        planar: bool,
+    ) -> Self {
+        let body_columns = PARAMS_PER_BODY * n;
+        let mut columns = Self {
+            body: Vec::new(),
+            inertia: Vec::new(),
+            damping: Vec::new(),
+            y_b: vec![0.0; n * independent.len()],
+        };
+        for (k, &c) in independent.iter().enumerate() {
+            let kind = if c < body_columns && planar {
+                let (b, p) = (c / PARAMS_PER_BODY, c % PARAMS_PER_BODY);
+                match PLANAR_PARAMETERS.iter().position(|&v| v == p) {
+                    Some(v) => Column::Body(PLANAR_PARAMETERS.len() * b + v),
+                    None => Column::Zero,
                 }
-            })
-            .collect();
-        Self {
-            y_b: vec![0.0; n * columns.len()],
-            columns,
-            row_scale: layout.row_scale.clone(),
-            group_of_joint: layout.group_of_joint.clone(),
-        }
-    }
-
-    /// Gathers Y_b from Y_SL (n × 10n, column-major) and q̇_r, q̈_r: body column c row i is
-    /// `c_i/κ · Y_SL[i, c]`, the same product that `voltage_regressor` forms; a drive column is
-    /// q̈_r,i (rotor inertia) or q̇_r,i (damping/back-EMF) on the rows of its group, else 0.
-    pub(crate) fn load(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
-        let n = self.row_scale.len();
-        let (scale, groups) = (&self.row_scale[..n], &self.group_of_joint[..n]);
-        for (k, kind) in self.columns.iter().enumerate() {
-            let col = &mut self.y_b[n * k..n * (k + 1)];
-            match *kind {
-                Column::Body(c) => {
-                    let src = &y_sl[n * c..n * (c + 1)];
-                    for i in 0..n {
-                        col[i] = scale[i] * src[i];
+            } else if c < body_columns {
+                Column::Body(c)
+            } else if c < body_columns + layout.num_groups {
+                Column::Inertia(c - body_columns)
+            } else {
+                Column::Damping(c - body_columns - layout.num_groups)
+            };
+            for i in 0..n {
+                let dst = n * k + i;
+                match kind {
+                    Column::Body(src) => columns.body.push((dst, n * src + i, layout.row_scale[i])),
+                    Column::Zero => {}
+                    Column::Inertia(g) if layout.group_of_joint[i] == g => {
+                        columns.inertia.push((dst, i))
                     }
-                }
-                Column::Inertia(g) => {
-                    let src = &qdd_r[..n];
-                    for i in 0..n {
-                        col[i] = if groups[i] == g { src[i] } else { 0.0 };
+                    Column::Damping(g) if layout.group_of_joint[i] == g => {
+                        columns.damping.push((dst, i))
                     }
-                }
-                Column::Damping(g) => {
-                    let src = &qd_r[..n];
-                    for i in 0..n {
-                        col[i] = if groups[i] == g { src[i] } else { 0.0 };
-                    }
+                    Column::Inertia(_) | Column::Damping(_) => {}
                 }
             }
+        }
+        columns
+    }
+
+    /// Gathers Y_b from the Slotine-Li regressor `y_sl` (column-major, n rows; the layout
+    /// given to [`AdaptedColumns::new`]) and q̇_r, q̈_r: body column c row i is
+    /// `c_i/κ · Y_SL[i, c]`, the same product that `voltage_regressor` forms; a drive column is
+    /// q̈_r,i (rotor inertia) or q̇_r,i (damping/back-EMF) on the rows of its group, else 0.
+    /// (Flat lists of entries: at the controller's sizes, a loop per column cost more in setup
+    /// than its two or three entries.)
+    pub(crate) fn load(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
+        let y_b = &mut self.y_b;
+        for &(dst, src, scale) in &self.body {
+            y_b[dst] = scale * y_sl[src];
+        }
+        for &(dst, i) in &self.inertia {
+            y_b[dst] = qdd_r[i];
+        }
+        for &(dst, i) in &self.damping {
+            y_b[dst] = qd_r[i];
         }
     }
 
@@ -141,7 +162,7 @@ mod tests {
             let base = BaseParameters::voltage_regrouped(&model, 30, seed)
                 .retain_nonzero(&voltage_parameters(&model), 1e-12);
             let mut data = Data::new(&model);
-            let mut cols = AdaptedColumns::new(&data.voltage_layout, &base.independent, n);
+            let mut cols = AdaptedColumns::new(&data.voltage_layout, &base.independent, n, false);
             let mut r = rng(100 + seed);
             for _ in 0..10 {
                 let (q, qd, _) = random_state(&model, &mut r);
@@ -169,5 +190,57 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The planar gather (visible columns of a planar model, on the kinematics the controller's
+    /// J̇ call leaves) against the reduced full Y_v of the same model with every fast path off,
+    /// on random planar chains and trees.
+    #[test]
+    fn planar_columns_match_the_general_reduced_voltage_regressor() {
+        use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
+        use mrimp_dynamics::random::random_planar_model;
+        use mrimp_dynamics::regressor::planar_slotine_li_regressor_from_kinematics;
+        let mut checked = 0;
+        for seed in 0..12u64 {
+            let n = 1 + (seed as usize) % 6;
+            let model = random_planar_model(n, if seed % 3 == 0 { 0.4 } else { 0.0 }, 40 + seed);
+            let general = model.clone().without_fast_paths();
+            assert!(model.is_planar() && !general.is_planar());
+            let base = BaseParameters::voltage_regrouped(&model, 30, seed)
+                .retain_nonzero(&voltage_parameters(&model), 1e-12);
+            let (mut data, mut dg) = (Data::new(&model), Data::new(&general));
+            let mut cols = AdaptedColumns::new(&data.voltage_layout, &base.independent, n, true);
+            let mut r = rng(200 + seed);
+            for _ in 0..10 {
+                let (q, qd, _) = random_state(&model, &mut r);
+                let (_, qd_r, qdd_r) = random_state(&model, &mut r);
+                let (w, p, _) = random_state(&model, &mut r);
+                let p: Vec<f64> = (0..base.rank()).map(|k| p[k % n] + k as f64).collect();
+                voltage_regressor(&general, &mut dg, &q, &qd, &qd_r, &qdd_r);
+                let mut reduced = DMatrix::zeros(n, base.rank());
+                base.reduce_into(&dg.voltage_regressor, &mut reduced);
+                let yp_ref = &reduced * nalgebra::DVector::from_column_slice(&p);
+                let ytw_ref = reduced.transpose() * nalgebra::DVector::from_column_slice(&w);
+                frame_jacobian_time_derivative(&model, &mut data, &q, &qd, 0);
+                let y = planar_slotine_li_regressor_from_kinematics(
+                    &model, &mut data, &qd, &qd_r, &qdd_r,
+                )
+                .expect("planar");
+                cols.load(y.as_slice(), &qd_r, &qdd_r);
+                let mut yp = vec![0.0; n];
+                cols.times(&p, &mut yp);
+                let mut ytw = vec![0.0; base.rank()];
+                cols.transpose_times(&w, &mut ytw);
+                let scale = reduced.amax().max(1.0) * (p.len() as f64 + 10.0);
+                for i in 0..n {
+                    assert!((yp[i] - yp_ref[i]).abs() <= 1e-12 * scale, "seed {seed}");
+                }
+                for k in 0..base.rank() {
+                    assert!((ytw[k] - ytw_ref[k]).abs() <= 1e-12 * scale, "seed {seed}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 200, "{checked}");
     }
 }

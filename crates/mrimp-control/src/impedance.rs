@@ -21,7 +21,10 @@
 use mrimp_dynamics::base_parameters::BaseParameters;
 use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
 use mrimp_dynamics::kinematics::{frame_origin, frame_placement};
-use mrimp_dynamics::regressor::{slotine_li_regressor_from_kinematics, voltage_parameters};
+use mrimp_dynamics::regressor::{
+    planar_slotine_li_regressor_from_kinematics, slotine_li_regressor_from_kinematics,
+    voltage_parameters,
+};
 use mrimp_dynamics::{Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -185,6 +188,57 @@ struct OrientationState {
     x_m: Vector3<f64>,
 }
 
+/// δ e^{−σt} of v₁ (eq. 59) on the tick grid, by the exact identity
+/// e^{−σ(t+T)} = e^{−σt}·e^{−σT}: one product per tick instead of an exponential. It is
+/// re-anchored with `exp` on the first call, whenever t is not one period T after the last call
+/// (within a few ulp of t: a restart, a caller on another grid) and every [`Decay::REANCHOR`]
+/// ticks, so the products' rounding stays below REANCHOR·3·2⁻⁵³ ≈ 3.4e-13 relative
+/// (`tests::decay_follows_the_exponential`); the rounding of the grid time k·T itself does not
+/// accumulate, each product stands for the exact t_anchor + jT.
+#[derive(Clone, Copy, Debug)]
+struct Decay {
+    delta: f64,
+    sigma: f64,
+    period: f64,
+    /// e^{−σT}.
+    step: f64,
+    /// t and δ e^{−σt} of the last call; products since the last exponential.
+    time: f64,
+    value: f64,
+    run: u32,
+}
+
+impl Decay {
+    const REANCHOR: u32 = 1024;
+
+    fn new(delta: f64, sigma: f64, period: f64) -> Self {
+        Self {
+            delta,
+            sigma,
+            period,
+            step: (-sigma * period).exp(),
+            time: f64::NAN,
+            value: f64::NAN,
+            run: 0,
+        }
+    }
+
+    /// δ e^{−σt}.
+    #[inline]
+    fn at(&mut self, t: f64) -> f64 {
+        let next = (t - (self.time + self.period)).abs() <= 4.0 * f64::EPSILON * t.abs();
+        if next && self.run < Self::REANCHOR {
+            self.value *= self.step;
+            self.run += 1;
+        } else {
+            self.value = self.delta * (-self.sigma * t).exp();
+            self.run = 0;
+        }
+        self.time = t;
+        self.value
+    }
+}
+
 /// The controller; see the module docs.
 pub struct ImpedanceController {
     model: Model,
@@ -233,6 +287,8 @@ pub struct ImpedanceController {
     samplers: Vec<TrajectorySampler>,
     /// The membership functions of eqs. (13)–(15) for σ_f.
     fuzzy_sets: FuzzySets,
+    /// δ e^{−σt} of eq. (59).
+    decay: Decay,
     /// ẍ_m per position/joint task row at this tick's t (the reference model's first stage).
     xm_ddot: Vec<f64>,
     /// Fuzzy basis Y_im (n × 27), row-major like `psi`.
@@ -407,7 +463,12 @@ impl ImpedanceController {
             ),
         };
         let data = Data::new(&model);
-        let adapted = AdaptedColumns::new(&data.voltage_layout, &cfg.parameters.independent, n);
+        let adapted = AdaptedColumns::new(
+            &data.voltage_layout,
+            &cfg.parameters.independent,
+            n,
+            model.is_planar(),
+        );
         let lambda = data
             .voltage_layout
             .row_scale
@@ -488,6 +549,7 @@ impl ImpedanceController {
             desired: vec![(0.0, 0.0, 0.0); m],
             samplers: vec![TrajectorySampler::new(); m],
             fuzzy_sets: FuzzySets::new(cfg.sigma_f),
+            decay: Decay::new(cfg.delta, cfg.sigma, cfg.period),
             xm_ddot: vec![0.0; m],
             y_fuzzy: vec![0.0; n * RULES],
             adapted,
@@ -971,19 +1033,21 @@ impl Controller for ImpedanceController {
         self.references(m)?;
 
         // 5. Y(q, q̇, q̇_r, q̈_r) (eq. 51): its adapted columns, from Y_SL on the placements
-        // that step 1 computed at this q
-        slotine_li_regressor_from_kinematics(
+        // that step 1 computed at this q; a planar model's Y_SL only in its visible columns
+        let (qd_r, qdd_r) = (self.qd_r.as_slice(), self.qdd_r.as_slice());
+        let y_sl = match planar_slotine_li_regressor_from_kinematics(
             &self.model,
             &mut self.data,
             m.qd,
-            self.qd_r.as_slice(),
-            self.qdd_r.as_slice(),
-        );
-        self.adapted.load(
-            self.data.regressor.as_slice(),
-            self.qd_r.as_slice(),
-            self.qdd_r.as_slice(),
-        );
+            qd_r,
+            qdd_r,
+        ) {
+            Some(y) => y,
+            None => {
+                slotine_li_regressor_from_kinematics(&self.model, &mut self.data, m.qd, qd_r, qdd_r)
+            }
+        };
+        self.adapted.load(y_sl.as_slice(), qd_r, qdd_r);
 
         // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε)
         let slot = self.ticks % self.delay_ticks;
@@ -1010,7 +1074,11 @@ impl Controller for ImpedanceController {
 
         // 7. damping term, robustifying term v₁ (59) and control law (53).
         // `w` is the error that drives the law: Ξ (paper) or s (consistent).
-        let decay = self.cfg.delta * (-self.cfg.sigma * t).exp();
+        let decay = if self.cfg.robust_enabled {
+            self.decay.at(t)
+        } else {
+            0.0
+        };
         match self.cfg.variant {
             Variant::Paper => {
                 // J(q̇ − q̇_r) = Ξ; v₁ = η̂² Jᵀ J Ξ / (η̂ ‖J Ξ‖ + δ e^{−σt})
@@ -1190,5 +1258,30 @@ impl Controller for ImpedanceController {
 
     fn signals(&self) -> &Signals {
         &self.signals
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Decay;
+
+    /// The per-tick product against δ e^{−σt} by `exp` over 10⁵ ticks of a run's grid
+    /// (t = k·T as the simulator forms it), within 5e-13 relative; off the grid it is `exp`.
+    #[test]
+    fn decay_follows_the_exponential() {
+        for (delta, sigma, period) in [(0.1, 0.2, 1e-4), (2.0, 3.0, 1e-3), (0.5, 0.0, 2.5e-4)] {
+            let mut decay = Decay::new(delta, sigma, period);
+            let mut worst = 0.0f64;
+            for k in 0..100_000u32 {
+                let t = f64::from(k) * period;
+                let exact = delta * (-sigma * t).exp();
+                let got = decay.at(t);
+                worst = worst.max((got - exact).abs() / exact);
+            }
+            assert!(worst <= 5e-13, "σ = {sigma}, T = {period}: {worst:e}");
+            // a jump in time is re-anchored exactly
+            assert_eq!(decay.at(0.123), delta * (-sigma * 0.123f64).exp());
+            assert_eq!(decay.at(0.123), delta * (-sigma * 0.123f64).exp());
+        }
     }
 }

@@ -110,16 +110,42 @@ pub fn manipulability(j: &DMatrix<f64>, jjt: &mut DMatrix<f64>) -> f64 {
     w
 }
 
+/// `$f::<M>(args)` with the constant M = m for m = 1…6 (the task sizes of an arm: the
+/// compiler unrolls every loop over m and drops the bounds checks, which at these sizes cost
+/// more than the arithmetic), `$f::<0>` (m taken at run time) otherwise. Every size runs the
+/// same code, so the results are the same numbers.
+macro_rules! by_size {
+    ($m:expr, $f:ident($($arg:expr),* $(,)?)) => {
+        match $m {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            _ => $f::<0>($($arg),*),
+        }
+    };
+}
+
 /// Lower triangle of `J Jᵀ + λ² 1` for J (m×n, column-major slice), into `out` (m×m).
 #[inline]
 fn gram_lower(j: &[f64], m: usize, lambda: f64, out: &mut [f64]) {
+    by_size!(m, gram_lower_sized(j, m, lambda, out))
+}
+
+/// [`gram_lower`] for m = M (M > 0) or the run-time m (M = 0).
+#[inline(always)]
+fn gram_lower_sized<const M: usize>(j: &[f64], m: usize, lambda: f64, out: &mut [f64]) {
+    let m = if M == 0 { m } else { M };
     let n = j.len() / m;
+    let j = &j[..m * n];
     let out = &mut out[..m * m];
     for c in 0..m {
         for r in c..m {
             let mut s = 0.0;
-            for k in 0..n {
-                s += j[r + k * m] * j[c + k * m];
+            for col in j.chunks_exact(m) {
+                s += col[r] * col[c];
             }
             out[r + c * m] = s + if r == c { lambda * lambda } else { 0.0 };
         }
@@ -131,6 +157,13 @@ fn gram_lower(j: &[f64], m: usize, lambda: f64, out: &mut [f64]) {
 /// pivot is not positive).
 #[inline]
 fn cholesky_lower(a: &mut [f64], m: usize) -> (bool, f64) {
+    by_size!(m, cholesky_lower_sized(a, m))
+}
+
+/// [`cholesky_lower`] for m = M (M > 0) or the run-time m (M = 0).
+#[inline(always)]
+fn cholesky_lower_sized<const M: usize>(a: &mut [f64], m: usize) -> (bool, f64) {
+    let m = if M == 0 { m } else { M };
     let a = &mut a[..m * m];
     let mut ok = true;
     let mut w = 1.0;
@@ -155,6 +188,51 @@ fn cholesky_lower(a: &mut [f64], m: usize) -> (bool, f64) {
         }
     }
     (ok, w)
+}
+
+/// `out = Jᵀ (L Lᵀ)⁻¹ rhs` for the Cholesky factor L in the lower triangle of `a` (m×m,
+/// column-major), J (m×n, column-major); `y` (m) is scratch.
+#[inline]
+fn apply_factor(a: &[f64], j: &[f64], m: usize, rhs: &[f64], y: &mut [f64], out: &mut [f64]) {
+    by_size!(m, apply_factor_sized(a, j, m, rhs, y, out))
+}
+
+/// [`apply_factor`] for m = M (M > 0) or the run-time m (M = 0).
+#[inline(always)]
+fn apply_factor_sized<const M: usize>(
+    a: &[f64],
+    j: &[f64],
+    m: usize,
+    rhs: &[f64],
+    y: &mut [f64],
+    out: &mut [f64],
+) {
+    let m = if M == 0 { m } else { M };
+    let n = j.len() / m;
+    let a = &a[..m * m];
+    let y = &mut y[..m];
+    let rhs = &rhs[..m];
+    for i in 0..m {
+        let mut s = rhs[i];
+        for k in 0..i {
+            s -= a[i + k * m] * y[k];
+        }
+        y[i] = s / a[i + i * m];
+    }
+    for i in (0..m).rev() {
+        let mut s = y[i];
+        for k in i + 1..m {
+            s -= a[k + i * m] * y[k];
+        }
+        y[i] = s / a[i + i * m];
+    }
+    for (o, col) in out[..n].iter_mut().zip(j[..m * n].chunks_exact(m)) {
+        let mut s = 0.0;
+        for r in 0..m {
+            s += col[r] * y[r];
+        }
+        *o = s;
+    }
 }
 
 /// One tick's factorisation of the task Jacobian's Gram matrix, shared by the manipulability
@@ -217,37 +295,12 @@ impl GramFactor {
     /// `out = Jᵀ (J Jᵀ + λ² 1)⁻¹ rhs` with the factor of [`GramFactor::set_damping`] (which must
     /// have returned true).
     pub fn apply(&mut self, j: &DMatrix<f64>, rhs: &[f64], out: &mut [f64]) {
-        let (m, n) = j.shape();
         let a = if self.damped_in_use {
             &self.damped
         } else {
             &self.plain
         };
-        let a = &a[..m * m];
-        let y = &mut self.y[..m];
-        let rhs = &rhs[..m];
-        for i in 0..m {
-            let mut s = rhs[i];
-            for k in 0..i {
-                s -= a[i + k * m] * y[k];
-            }
-            y[i] = s / a[i + i * m];
-        }
-        for i in (0..m).rev() {
-            let mut s = y[i];
-            for k in i + 1..m {
-                s -= a[k + i * m] * y[k];
-            }
-            y[i] = s / a[i + i * m];
-        }
-        let js = &j.as_slice()[..m * n];
-        for c in 0..n {
-            let mut s = 0.0;
-            for r in 0..m {
-                s += js[r + c * m] * y[r];
-            }
-            out[c] = s;
-        }
+        apply_factor(a, j.as_slice(), j.nrows(), rhs, &mut self.y, out);
     }
 }
 

@@ -62,6 +62,9 @@ pub struct Data {
     pub(crate) world_subspace: Vec<Motion>,
     /// Inertial regressor Y (n × 10n) from [`crate::regressor`]; rows = joints.
     pub regressor: DMatrix<f64>,
+    /// The visible columns of a planar model's Y_SL (n × 4n, body i's m, m·c_x, m·c_y, I_zz at
+    /// 4i..4i + 4) from [`crate::regressor::planar_slotine_li_regressor_from_kinematics`].
+    pub planar_regressor: DMatrix<f64>,
     /// Voltage-level regressor Y_v (n × layout.num_parameters()) from
     /// [`crate::regressor::voltage_regressor`]; empty for a model without drives.
     pub voltage_regressor: DMatrix<f64>,
@@ -105,6 +108,7 @@ impl Data {
             jacobian_dot: Matrix6xX::zeros(n),
             world_subspace: vec![Motion::ZERO; n],
             regressor: DMatrix::zeros(n, PARAMS_PER_BODY * n),
+            planar_regressor: DMatrix::zeros(n, crate::planar::VISIBLE.len() * n),
             voltage_regressor: DMatrix::zeros(n, layout.num_parameters()),
             voltage_layout: layout,
             scratch: DVector::zeros(n),

@@ -513,9 +513,11 @@ impl Model {
         self.structure.planar.as_deref()
     }
 
-    /// Whether the planar fast path applies.
-    #[cfg(test)]
-    pub(crate) fn is_planar(&self) -> bool {
+    /// Whether the planar fast path applies (every joint revolute about ±z, every placement
+    /// rotated about z only; `planar.rs`): then the regressors have only the columns
+    /// [`crate::regressor::PLANAR_PARAMETERS`] of each body, and
+    /// [`crate::regressor::planar_slotine_li_regressor_from_kinematics`] computes just those.
+    pub fn is_planar(&self) -> bool {
         self.structure.planar.is_some()
     }
 

@@ -166,9 +166,14 @@ fn inv_act(x: &Transform, m: &[f64; 3]) -> [f64; 3] {
     [m[0], c * lx + s * ly, c * ly - s * lx]
 }
 
-/// Regressor (classical with `qd_r = None`, else Slotine-Li) into `data.regressor` from planar
-/// kinematics: the recursion of [`crate::regressor`] in the plane, then per (body i, ancestor j)
-/// the four visible entries of `u_jᵀ A_i` (u_j = S_j in body-i coordinates).
+/// The four parameters of a body that a planar model's τ depends on, as offsets in the body's
+/// block of π (`[m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`): m, m·c_x, m·c_y, I_zz.
+pub(crate) const VISIBLE: [usize; 4] = [0, 1, 2, 9];
+
+/// Regressor (classical with `qd_r = None`, else Slotine-Li) into `data.regressor` (n × 10n)
+/// from planar kinematics: the recursion of [`crate::regressor`] in the plane, then per (body
+/// i, ancestor j) the four visible entries of `u_jᵀ A_i` (u_j = S_j in body-i coordinates);
+/// the other six columns of each body are zero.
 pub(crate) fn regressor(
     model: &Model,
     joints: &[PlanarJoint],
@@ -177,15 +182,69 @@ pub(crate) fn regressor(
     qd_r: Option<&[f64]>,
     qdd_r: &[f64],
 ) {
+    let y = data.regressor.as_mut_slice();
+    sweep(
+        model,
+        joints,
+        &mut data.planar,
+        &data.parent_x_body,
+        &data.world_x_body,
+        (qd, qd_r, qdd_r),
+        y,
+        PARAMS_PER_BODY,
+        VISIBLE,
+    );
+}
+
+/// The visible columns only, into `data.planar_regressor` (n × 4n, body i's m, m·c_x, m·c_y,
+/// I_zz at columns 4i..4i + 4): the same numbers as those columns of [`regressor`], without
+/// writing (or zero-filling) the six columns per body that are zero anyway.
+pub(crate) fn visible_regressor(
+    model: &Model,
+    joints: &[PlanarJoint],
+    data: &mut Data,
+    qd: &[f64],
+    qd_r: Option<&[f64]>,
+    qdd_r: &[f64],
+) {
+    let y = data.planar_regressor.as_mut_slice();
+    sweep(
+        model,
+        joints,
+        &mut data.planar,
+        &data.parent_x_body,
+        &data.world_x_body,
+        (qd, qd_r, qdd_r),
+        y,
+        VISIBLE.len(),
+        [0, 1, 2, 3],
+    );
+}
+
+/// The regressor recursion of [`regressor`] into `y` (n × `per_body`·n, column-major), body i's
+/// visible parameter k in column `per_body·i + column[k]`; each body's block is zeroed first
+/// (entries of non-ancestor rows stay zero).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn sweep(
+    model: &Model,
+    joints: &[PlanarJoint],
+    scratch: &mut [PlanarBody],
+    parent_x: &[Transform],
+    world_x: &[Transform],
+    (qd, qd_r, qdd_r): (&[f64], Option<&[f64]>, &[f64]),
+    y: &mut [f64],
+    per_body: usize,
+    column: [usize; 4],
+) {
     let n = model.nv();
     let g = model.gravity();
     let a0 = [0.0, -g.x, -g.y];
-    let y = data.regressor.as_mut_slice();
     for (i, pj) in joints.iter().enumerate() {
-        let x = &data.parent_x_body[i];
+        let x = &parent_x[i];
         let (v_p, vr_p, a_p) = match model.joint(i).parent {
             Some(p) => {
-                let b = &data.planar[p];
+                let b = &scratch[p];
                 (b.v, b.v_r, b.a_r)
             }
             None => ([0.0; 3], [0.0; 3], a0),
@@ -206,33 +265,34 @@ pub(crate) fn regressor(
         a_r[0] += pj.sign * qdd_r[i];
         a_r[1] += w_rj * v[2];
         a_r[2] -= w_rj * v[1];
-        data.planar[i].v = v;
-        data.planar[i].v_r = v_r;
-        data.planar[i].a_r = a_r;
+        scratch[i].v = v;
+        scratch[i].v_r = v_r;
+        scratch[i].a_r = a_r;
 
         // body block: γ = β + ω_r × ν, α_z, P_zz = ω ω_r (see regressor/body.rs)
         let gx = a_r[1] - v_r[0] * v[2];
         let gy = a_r[2] + v_r[0] * v[1];
         let az = a_r[0];
         let pzz = v[0] * v_r[0];
-        let world = &data.world_x_body[i];
+        let world = &world_x[i];
         let (c, s) = (world.rot[(0, 0)], world.rot[(1, 0)]);
-        let cols = &mut y[PARAMS_PER_BODY * n * i..PARAMS_PER_BODY * n * (i + 1)];
+        let cols = &mut y[per_body * n * i..per_body * n * (i + 1)];
         cols.fill(0.0);
+        let [c_m, c_hx, c_hy, c_izz] = column.map(|k| k * n);
         for &j in model.ancestors(i) {
             // S_j in body-i coordinates: σ_j (1, R_iᵀ (d_y, −d_x)) with d = p_j − p_i
             let (uw, ux, uy) = if j == i {
                 (pj.sign, 0.0, 0.0)
             } else {
-                let o = &data.world_x_body[j].trans;
+                let o = &world_x[j].trans;
                 let (dy, mdx) = (o.y - world.trans.y, world.trans.x - o.x);
                 let sj = joints[j].sign;
                 (sj, sj * (c * dy + s * mdx), sj * (c * mdx - s * dy))
             };
-            cols[j] = ux * gx + uy * gy;
-            cols[n + j] = uw * gy - ux * pzz + uy * az;
-            cols[2 * n + j] = -uw * gx - ux * az - uy * pzz;
-            cols[9 * n + j] = uw * az;
+            cols[c_m + j] = ux * gx + uy * gy;
+            cols[c_hx + j] = uw * gy - ux * pzz + uy * az;
+            cols[c_hy + j] = -uw * gx - ux * az - uy * pzz;
+            cols[c_izz + j] = uw * az;
         }
     }
 }
@@ -360,6 +420,7 @@ fn in_plane_motion(m: &[f64; 3], lin_z: f64) -> crate::spatial::Motion {
 #[cfg(test)]
 mod tests {
     use crate::random::{random_inertia, random_state, rng};
+    use crate::spatial::PARAMS_PER_BODY;
     use crate::{crba, regressor, rnea, Data, Joint, JointKind, JointLimits, Model, ModelBuilder};
     use crate::{Frame, Transform};
     use nalgebra::{DMatrix, Vector3};
@@ -491,5 +552,65 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The visible-column regressor against the general path's Y_SL (every fast path off) on
+    /// random planar trees: its columns equal the general ones to 1e-12 relative, the general
+    /// path's other six columns per body are zero to rounding, and it holds exactly the numbers
+    /// of the planar full regressor. Also `None` for a model that is not planar.
+    #[test]
+    fn visible_columns_equal_the_general_regressor() {
+        use crate::random::random_planar_model;
+        use crate::regressor::{
+            planar_slotine_li_regressor_from_kinematics, slotine_li_regressor, PLANAR_PARAMETERS,
+        };
+        let mut checked = 0;
+        for (k, n) in [1, 2, 3, 4, 6, 9].into_iter().enumerate() {
+            let fast = random_planar_model(n, if k % 2 == 0 { 0.0 } else { 0.4 }, 500 + k as u64);
+            let general = fast.clone().without_fast_paths();
+            assert!(fast.is_planar() && !general.is_planar());
+            let (mut df, mut dg) = (Data::new(&fast), Data::new(&general));
+            let mut r = rng(60 + k as u64);
+            for _ in 0..10 {
+                let (q, qd, qdd_r) = random_state(&fast, &mut r);
+                let (_, qd_r, _) = random_state(&fast, &mut r);
+                let full = slotine_li_regressor(&fast, &mut df, &q, &qd, &qd_r, &qdd_r).clone();
+                let reference =
+                    slotine_li_regressor(&general, &mut dg, &q, &qd, &qd_r, &qdd_r).clone();
+                // on the kinematics that the full planar call left at q
+                let visible =
+                    planar_slotine_li_regressor_from_kinematics(&fast, &mut df, &qd, &qd_r, &qdd_r)
+                        .expect("planar")
+                        .clone();
+                assert_eq!(visible.shape(), (n, 4 * n));
+                let scale = 1.0 + reference.amax();
+                for body in 0..n {
+                    for p in 0..PARAMS_PER_BODY {
+                        let col = PARAMS_PER_BODY * body + p;
+                        let slot = PLANAR_PARAMETERS.iter().position(|&v| v == p);
+                        for row in 0..n {
+                            let want = reference[(row, col)];
+                            match slot {
+                                Some(s) => {
+                                    let got = visible[(row, 4 * body + s)];
+                                    assert_eq!(got, full[(row, col)]);
+                                    assert!(
+                                        (got - want).abs() <= 1e-12 * scale,
+                                        "n = {n}, body {body}, parameter {p}, row {row}: {got} vs {want}"
+                                    );
+                                    checked += 1;
+                                }
+                                None => assert!(want.abs() <= 1e-12 * scale, "{want}"),
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 3000, "{checked}");
+        let other = crate::random::random_model(crate::random::RandomModelSpec::chain(3), 2);
+        let mut d = Data::new(&other);
+        let z = [0.0; 3];
+        assert!(planar_slotine_li_regressor_from_kinematics(&other, &mut d, &z, &z, &z).is_none());
     }
 }

@@ -71,6 +71,30 @@ pub fn slotine_li_regressor_from_kinematics<'d>(
     &data.regressor
 }
 
+/// Offsets, in a body's block of π, of the only parameters a planar model's τ depends on (see
+/// `planar.rs`): m, m·c_x, m·c_y, I_zz. Every other column of its regressors is exactly zero.
+pub const PLANAR_PARAMETERS: [usize; 4] = planar::VISIBLE;
+
+/// For a planar model, the columns [`PLANAR_PARAMETERS`] of [`slotine_li_regressor_from_kinematics`]
+/// (the only ones that can be nonzero) into `data.planar_regressor` (n × 4n: body i's
+/// parameter `PLANAR_PARAMETERS[k]` in column 4i + k), the same numbers, from kinematics already
+/// at the current q; `None` (nothing written) for any other model. A controller that needs a few
+/// columns of Y_SL reads them here: 4 of 10 columns per body are computed and zeroed.
+pub fn planar_slotine_li_regressor_from_kinematics<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    qd: &[f64],
+    qd_r: &[f64],
+    qdd_r: &[f64],
+) -> Option<&'d nalgebra::DMatrix<f64>> {
+    let joints = model.planar_joints()?;
+    assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
+    assert_eq!(qd_r.len(), model.nv(), "qd_r has the wrong length");
+    assert_eq!(qdd_r.len(), model.nv(), "qdd_r has the wrong length");
+    planar::visible_regressor(model, joints, data, qd, Some(qd_r), qdd_r);
+    Some(&data.planar_regressor)
+}
+
 /// Kinematics and assembly, planar or general.
 fn dispatch(
     model: &Model,
