@@ -324,8 +324,31 @@ pub fn execute_observed(
         qd: vec![0.0; n],
         current: vec![0.0; n],
     };
+    let period = scenario.control_period;
+    let decimation = (scenario.record_period / period).round().max(1.0) as u64;
+    let m = scenario.task.dimension();
+    let e_index = ctrl.signals().index("e[0]");
+    let w_index = ctrl.signals().index("manipulability");
+    let xm0 = ctrl.signals().index("x_m[0]");
+    let xd0 = ctrl.signals().index("x_d[0]");
+    // The record keeps every `decimation`-th tick; the statistics below read e and w on every
+    // tick and x_d − x_m after the last, so the law's full signals are asked for only on
+    // recorded ticks when those are written every tick.
+    let every_tick = |i: Option<usize>, count: usize| {
+        i.is_none_or(|i| (i..i + count).all(|k| ctrl.signals().is_every_tick(k)))
+    };
+    let signal_period = if every_tick(e_index, m)
+        && every_tick(w_index, 1)
+        && every_tick(xm0, m)
+        && every_tick(xd0, m)
+    {
+        decimation
+    } else {
+        1
+    };
     let mut sim = Simulator::new(plant, initial, scenario.substeps)
-        .map_err(|e| RunError::Build(e.to_string()))?;
+        .map_err(|e| RunError::Build(e.to_string()))?
+        .with_signal_period(signal_period);
     // A preflight that fails (period, joint count) is reported by `run` below with its error.
     if let Ok(warnings) = sim.preflight(&*ctrl) {
         for w in &warnings {
@@ -333,15 +356,10 @@ pub fn execute_observed(
         }
     }
 
-    let period = scenario.control_period;
-    let decimation = (scenario.record_period / period).round().max(1.0) as u64;
     let total_ticks = (scenario.duration / period - 1e-9).ceil().max(0.0) as u64;
     let rows = (total_ticks / decimation + 2) as usize;
     let mut record = Record::new(columns(&model, ctrl.signals(), &link_names), rows);
-    let m = scenario.task.dimension();
-    let e_index = ctrl.signals().index("e[0]");
     let mut error_max = vec![0.0f64; m];
-    let w_index = ctrl.signals().index("manipulability");
     let mut w_first: Option<f64> = None;
     let mut w_min: Option<(f64, f64)> = None;
     let report_every = (total_ticks / 100).max(1);
@@ -422,8 +440,6 @@ pub fn execute_observed(
             last_good_time_s: e.last_good_time().unwrap_or(s.simulated_time),
         },
     };
-    let xm0 = ctrl.signals().index("x_m[0]");
-    let xd0 = ctrl.signals().index("x_d[0]");
     let final_dev = match (xm0, xd0) {
         (Some(xm), Some(xd)) => (0..m)
             .map(|k| ctrl.signals().values()[xd + k] - ctrl.signals().values()[xm + k])

@@ -65,4 +65,7 @@ impl<C: Controller + ?Sized> Controller for Box<C> {
     fn signals(&self) -> &crate::Signals {
         (**self).signals()
     }
+    fn set_signals_wanted(&mut self, wanted: bool) {
+        (**self).set_signals_wanted(wanted)
+    }
 }

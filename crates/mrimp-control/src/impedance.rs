@@ -300,6 +300,8 @@ pub struct ImpedanceController {
     p_rate: DVector<f64>,
     signals: Signals,
     idx: SignalIndex,
+    /// Whether this tick's caller reads every signal ([`Controller::set_signals_wanted`]).
+    signals_wanted: bool,
     orientation: Option<OrientationState>,
     posture: Option<Posture>,
     /// w₀ of the manipulability-scheduled damping; 0 = constant damping.
@@ -515,6 +517,13 @@ impl ImpedanceController {
             manipulability: signals.add("manipulability", "1"),
             damping: signals.add("jacobian_damping", "1"),
         };
+        // written on every tick: x_d, x_m and e (a run's statistics and final x_d − x_m), w,
+        // and ψ̂, which lives in the signals; the others only on ticks whose signals are wanted
+        signals.mark_every_tick(idx.x_d, m);
+        signals.mark_every_tick(idx.x_m, m);
+        signals.mark_every_tick(idx.e, m);
+        signals.mark_every_tick(idx.psi, RULES * n);
+        signals.mark_every_tick(idx.manipulability, 1);
         Ok(Self {
             data,
             reference,
@@ -558,6 +567,7 @@ impl ImpedanceController {
             p_rate: DVector::zeros(p),
             signals,
             idx,
+            signals_wanted: true,
             orientation: orientation_row.map(|row| OrientationState {
                 row,
                 reference: None,
@@ -1181,6 +1191,9 @@ impl Controller for ImpedanceController {
                             *p -= rate * (w * yl + leak);
                         }
                     }
+                    if !self.signals_wanted {
+                        continue;
+                    }
                     // ‖ψ̂_i‖ for the signals, in two interleaved partial sums (two lanes)
                     let (mut even, mut odd) = (0.0, 0.0);
                     for pair in psi.chunks_exact(2) {
@@ -1205,7 +1218,8 @@ impl Controller for ImpedanceController {
         self.history[n * slot..n * (slot + 1)].copy_from_slice(&voltages[..n]);
         self.ticks += 1;
 
-        // signals at t (before the reference model moves on)
+        // signals at t (before the reference model moves on): those marked every-tick
+        // always, the rest when wanted
         let idx = &self.idx;
         let values = self.signals.values_mut();
         for r in 0..self.x.len() {
@@ -1213,22 +1227,26 @@ impl Controller for ImpedanceController {
                 Some(o) if (o.row..o.row + 3).contains(&r) => o.x_m[r - o.row],
                 _ => self.reference[r].position,
             };
-            values[idx.x + r] = self.x[r];
             values[idx.x_d + r] = self.desired[r].0;
             values[idx.x_m + r] = x_m;
             values[idx.e + r] = self.e[r];
-            values[idx.xi + r] = self.xi[r];
         }
-        // ψ̂ and ‖ψ̂_i‖ are already in place (step 8)
-        for i in 0..n {
-            values[idx.mu_hat + i] = self.mu_hat[i];
-            values[idx.v1 + i] = self.v1[i];
-            values[idx.qd_r + i] = self.qd_r[i];
-        }
-        values[idx.eta_hat] = self.eta;
         values[idx.manipulability] = self.last_manipulability;
-        values[idx.damping] = self.last_damping;
-        values[idx.p_hat..idx.p_hat + self.p_hat.len()].copy_from_slice(self.p_hat.as_slice());
+        if self.signals_wanted {
+            for r in 0..self.x.len() {
+                values[idx.x + r] = self.x[r];
+                values[idx.xi + r] = self.xi[r];
+            }
+            // ψ̂ and ‖ψ̂_i‖ are already in place (step 8)
+            for i in 0..n {
+                values[idx.mu_hat + i] = self.mu_hat[i];
+                values[idx.v1 + i] = self.v1[i];
+                values[idx.qd_r + i] = self.qd_r[i];
+            }
+            values[idx.eta_hat] = self.eta;
+            values[idx.damping] = self.last_damping;
+            values[idx.p_hat..idx.p_hat + self.p_hat.len()].copy_from_slice(self.p_hat.as_slice());
+        }
 
         for r in 0..self.reference.len() {
             let a = self.cfg.task.axes[r];
@@ -1258,6 +1276,10 @@ impl Controller for ImpedanceController {
 
     fn signals(&self) -> &Signals {
         &self.signals
+    }
+
+    fn set_signals_wanted(&mut self, wanted: bool) {
+        self.signals_wanted = wanted;
     }
 }
 

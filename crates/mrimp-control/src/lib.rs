@@ -76,4 +76,10 @@ pub trait Controller {
     /// Internal signals after the last update (reference model, errors, estimates), with a
     /// fixed layout, for recording.
     fn signals(&self) -> &Signals;
+
+    /// Whether the caller will read [`Controller::signals`] after the next update (true until
+    /// told otherwise). Told false, a law may skip writing the signals that only a record reads;
+    /// those [`Signals::is_every_tick`] marks stay current on every tick. The default ignores it
+    /// (every signal is always current).
+    fn set_signals_wanted(&mut self, _wanted: bool) {}
 }

@@ -135,6 +135,10 @@ impl<C: Controller> Controller for NoisyController<C> {
     fn signals(&self) -> &Signals {
         self.inner.signals()
     }
+
+    fn set_signals_wanted(&mut self, wanted: bool) {
+        self.inner.set_signals_wanted(wanted)
+    }
 }
 
 impl<C: Estimates> Estimates for NoisyController<C> {

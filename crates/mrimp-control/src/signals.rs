@@ -6,6 +6,9 @@ pub struct Signals {
     names: Vec<String>,
     units: Vec<&'static str>,
     values: Vec<f64>,
+    /// Per signal: current after every update, even when the caller said it would not read
+    /// the signals ([`crate::Controller::set_signals_wanted`]).
+    every_tick: Vec<bool>,
 }
 
 impl Signals {
@@ -18,6 +21,7 @@ impl Signals {
         self.names.push(name.into());
         self.units.push(unit);
         self.values.push(0.0);
+        self.every_tick.push(false);
         self.values.len() - 1
     }
 
@@ -28,6 +32,19 @@ impl Signals {
             self.add(format!("{name}[{i}]"), unit);
         }
         first
+    }
+
+    /// Marks `count` signals from `first` as written on every update (construction time
+    /// only): a caller that reads the signals only on some ticks may still read these on every
+    /// tick, e.g. for statistics.
+    pub fn mark_every_tick(&mut self, first: usize, count: usize) {
+        self.every_tick[first..first + count].fill(true);
+    }
+
+    /// Whether signal `index` is written on every update ([`Signals::mark_every_tick`]); the
+    /// others may be left as they were on ticks whose signals the caller did not want.
+    pub fn is_every_tick(&self, index: usize) -> bool {
+        self.every_tick[index]
     }
 
     #[inline]

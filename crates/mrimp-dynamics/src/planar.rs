@@ -193,12 +193,15 @@ pub(crate) fn regressor(
         y,
         PARAMS_PER_BODY,
         VISIBLE,
+        true,
     );
 }
 
 /// The visible columns only, into `data.planar_regressor` (n × 4n, body i's m, m·c_x, m·c_y,
 /// I_zz at columns 4i..4i + 4): the same numbers as those columns of [`regressor`], without
-/// writing (or zero-filling) the six columns per body that are zero anyway.
+/// writing the six columns per body that are zero anyway. Nothing is zero-filled: only this
+/// function writes `data.planar_regressor`, always the same (ancestor) entries of a model, so
+/// the others keep the zeros of [`Data::new`].
 pub(crate) fn visible_regressor(
     model: &Model,
     joints: &[PlanarJoint],
@@ -218,12 +221,13 @@ pub(crate) fn visible_regressor(
         y,
         VISIBLE.len(),
         [0, 1, 2, 3],
+        false,
     );
 }
 
 /// The regressor recursion of [`regressor`] into `y` (n × `per_body`·n, column-major), body i's
-/// visible parameter k in column `per_body·i + column[k]`; each body's block is zeroed first
-/// (entries of non-ancestor rows stay zero).
+/// visible parameter k in column `per_body·i + column[k]`; with `zero`, each body's block is
+/// zeroed first (entries of non-ancestor rows and invisible columns stay zero).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn sweep(
@@ -236,6 +240,7 @@ fn sweep(
     y: &mut [f64],
     per_body: usize,
     column: [usize; 4],
+    zero: bool,
 ) {
     let n = model.nv();
     let g = model.gravity();
@@ -277,7 +282,9 @@ fn sweep(
         let world = &world_x[i];
         let (c, s) = (world.rot[(0, 0)], world.rot[(1, 0)]);
         let cols = &mut y[per_body * n * i..per_body * n * (i + 1)];
-        cols.fill(0.0);
+        if zero {
+            cols.fill(0.0);
+        }
         let [c_m, c_hx, c_hy, c_izz] = column.map(|k| k * n);
         for &j in model.ancestors(i) {
             // S_j in body-i coordinates: σ_j (1, R_iᵀ (d_y, −d_x)) with d = p_j − p_i

@@ -57,7 +57,9 @@ pub struct TickRecord<'a> {
     /// Per link with collision shapes ([`crate::LinkContacts::links`] order): the total normal
     /// force on it at t_k (N). Empty without link contacts. Not part of `contact_force`.
     pub link_contact_forces: &'a [f64],
-    /// The controller's `signals().values()` after this tick's update.
+    /// The controller's `signals().values()` after this tick's update. On ticks outside
+    /// [`crate::Simulator::with_signal_period`] only the signals marked
+    /// [`mrimp_control::Signals::is_every_tick`] are current.
     pub signals: &'a [f64],
     /// Contact events detected in `(t_{k−1}, t_k]` (substep resolution), oldest first.
     pub events: &'a [ContactEvent],

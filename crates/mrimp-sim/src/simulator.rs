@@ -118,6 +118,8 @@ pub struct Simulator {
     events_reported: usize,
     stats: Statistics,
     warnings: Vec<StepWarning>,
+    /// The controller's signals are wanted on ticks k with k mod `signal_period` = 0.
+    signal_period: u64,
 }
 
 impl Simulator {
@@ -167,6 +169,7 @@ impl Simulator {
             events_reported: 0,
             stats,
             warnings: Vec::new(),
+            signal_period: 1,
             ws,
             plant,
         })
@@ -190,6 +193,15 @@ impl Simulator {
         }
         self.bounds = bounds;
         Ok(self)
+    }
+
+    /// Asks the controller for its full signals only on ticks k with k mod `period` = 0 (≥ 1;
+    /// default 1, every tick), e.g. the ticks a record keeps: on the others
+    /// [`TickRecord::signals`] is current only in the signals the controller marks
+    /// [`mrimp_control::Signals::is_every_tick`] ([`Controller::set_signals_wanted`]).
+    pub fn with_signal_period(mut self, period: u64) -> Self {
+        self.signal_period = period.max(1);
+        self
     }
 
     /// Keeps at most `capacity` contact events (allocated now; later ones are counted only).
@@ -434,6 +446,7 @@ impl Simulator {
             current: &self.z[2 * n..],
             contact_force: [f.x, f.y, f.z],
         };
+        controller.set_signals_wanted(self.ticks.is_multiple_of(self.signal_period));
         controller
             .update(&measurement, &mut self.commanded)
             .map_err(|source| SimError::Controller {
