@@ -257,28 +257,28 @@ pub struct ImpedanceController {
     delay_ticks: usize,
     ticks: usize,
     /// 1/row_scale: Λ of the consistent variant.
-    lambda: DVector<f64>,
-    voltage_limit: DVector<f64>,
+    lambda: Vec<f64>,
+    voltage_limit: Vec<f64>,
     /// |q̇_r,i| beyond which the reference is a runaway ([`REFERENCE_RATE_FACTOR`]).
     qd_r_bound: Vec<f64>,
     /// Manipulability at the first tick, w(0): the scale for "near-singular".
     initial_manipulability: f64,
     // scratch, sized at construction
-    x: DVector<f64>,
-    xdot: DVector<f64>,
+    x: Vec<f64>,
+    xdot: Vec<f64>,
     jac: DMatrix<f64>,
     jac_dot: DMatrix<f64>,
-    e: DVector<f64>,
-    xi: DVector<f64>,
-    xr_dot: DVector<f64>,
-    xr_ddot: DVector<f64>,
-    qd_r: DVector<f64>,
-    qdd_r: DVector<f64>,
-    s: DVector<f64>,
-    task_tmp: DVector<f64>,
-    task_tmp2: DVector<f64>,
-    joint_tmp: DVector<f64>,
-    joint_tmp2: DVector<f64>,
+    e: Vec<f64>,
+    xi: Vec<f64>,
+    xr_dot: Vec<f64>,
+    xr_ddot: Vec<f64>,
+    qd_r: Vec<f64>,
+    qdd_r: Vec<f64>,
+    s: Vec<f64>,
+    task_tmp: Vec<f64>,
+    task_tmp2: Vec<f64>,
+    joint_tmp: Vec<f64>,
+    joint_tmp2: Vec<f64>,
     /// This tick's factor of J Jᵀ (+ λ²), shared by w and every inverse.
     gram: GramFactor,
     /// (x_d, ẋ_d, ẍ_d) per task row at this tick's t.
@@ -295,9 +295,9 @@ pub struct ImpedanceController {
     y_fuzzy: Vec<f64>,
     /// The adapted columns of Y_v, read from the Slotine-Li regressor.
     adapted: AdaptedColumns,
-    mu_hat: DVector<f64>,
-    v1: DVector<f64>,
-    p_rate: DVector<f64>,
+    mu_hat: Vec<f64>,
+    v1: Vec<f64>,
+    p_rate: Vec<f64>,
     signals: Signals,
     idx: SignalIndex,
     /// Whether this tick's caller reads every signal ([`Controller::set_signals_wanted`]).
@@ -310,7 +310,7 @@ pub struct ImpedanceController {
     last_manipulability: f64,
     last_damping: f64,
     min_manipulability: (f64, f64),
-    null_tmp: DVector<f64>,
+    null_tmp: Vec<f64>,
 }
 
 fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
@@ -535,25 +535,25 @@ impl ImpedanceController {
             history: vec![0.0; n * delay_ticks],
             delay_ticks,
             ticks: 0,
-            lambda: DVector::from_vec(lambda),
-            voltage_limit: DVector::from_vec(voltage_limit),
+            lambda,
+            voltage_limit,
             qd_r_bound,
             initial_manipulability: f64::NAN,
-            x: DVector::zeros(m),
-            xdot: DVector::zeros(m),
+            x: vec![0.0; m],
+            xdot: vec![0.0; m],
             jac: DMatrix::zeros(m, n),
             jac_dot: DMatrix::zeros(m, n),
-            e: DVector::zeros(m),
-            xi: DVector::zeros(m),
-            xr_dot: DVector::zeros(m),
-            xr_ddot: DVector::zeros(m),
-            qd_r: DVector::zeros(n),
-            qdd_r: DVector::zeros(n),
-            s: DVector::zeros(n),
-            task_tmp: DVector::zeros(m),
-            task_tmp2: DVector::zeros(m),
-            joint_tmp: DVector::zeros(n),
-            joint_tmp2: DVector::zeros(n),
+            e: vec![0.0; m],
+            xi: vec![0.0; m],
+            xr_dot: vec![0.0; m],
+            xr_ddot: vec![0.0; m],
+            qd_r: vec![0.0; n],
+            qdd_r: vec![0.0; n],
+            s: vec![0.0; n],
+            task_tmp: vec![0.0; m],
+            task_tmp2: vec![0.0; m],
+            joint_tmp: vec![0.0; n],
+            joint_tmp2: vec![0.0; n],
             gram: GramFactor::new(m),
             desired: vec![(0.0, 0.0, 0.0); m],
             samplers: vec![TrajectorySampler::new(); m],
@@ -562,9 +562,9 @@ impl ImpedanceController {
             xm_ddot: vec![0.0; m],
             y_fuzzy: vec![0.0; n * RULES],
             adapted,
-            mu_hat: DVector::zeros(n),
-            v1: DVector::zeros(n),
-            p_rate: DVector::zeros(p),
+            mu_hat: vec![0.0; n],
+            v1: vec![0.0; n],
+            p_rate: vec![0.0; p],
             signals,
             idx,
             signals_wanted: true,
@@ -579,7 +579,7 @@ impl ImpedanceController {
             last_manipulability: f64::NAN,
             last_damping: 0.0,
             min_manipulability: (f64::INFINITY, 0.0),
-            null_tmp: DVector::zeros(n),
+            null_tmp: vec![0.0; n],
             model,
             cfg,
         })
@@ -1167,10 +1167,21 @@ impl Controller for ImpedanceController {
             }
             self.adapted
                 .transpose_times(self.joint_tmp2.as_slice(), self.p_rate.as_mut_slice());
-            for k in 0..self.p_hat.len() {
-                let leak = self.cfg.leakage.parameters * (self.p_hat[k] - self.p_initial[k]);
-                let rate = -self.cfg.gamma[k] * (self.p_rate[k] + leak);
-                self.p_hat[k] = (self.p_hat[k] + dt * rate).clamp(self.p_lower[k], self.p_upper[k]);
+            let p_hat = self.p_hat.as_mut_slice();
+            let (p_initial, p_lower, p_upper) = (
+                self.p_initial.as_slice(),
+                self.p_lower.as_slice(),
+                self.p_upper.as_slice(),
+            );
+            let (gamma, p_rate, leak_p) = (
+                &self.cfg.gamma[..p_hat.len()],
+                &self.p_rate[..p_hat.len()],
+                self.cfg.leakage.parameters,
+            );
+            for k in 0..p_hat.len() {
+                let leak = leak_p * (p_hat[k] - p_initial[k]);
+                let rate = -gamma[k] * (p_rate[k] + leak);
+                p_hat[k] = (p_hat[k] + dt * rate).clamp(p_lower[k], p_upper[k]);
             }
             if self.cfg.fuzzy_enabled {
                 let (rate, leak_f) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
