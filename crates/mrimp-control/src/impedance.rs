@@ -816,8 +816,12 @@ impl ImpedanceController {
             self.qd_r.as_slice(),
             self.task_tmp.as_mut_slice(),
         );
-        for r in 0..rows {
-            self.task_tmp2[r] = self.xr_ddot[r] - self.task_tmp[r];
+        for ((o, a), b) in self.task_tmp2[..rows]
+            .iter_mut()
+            .zip(&self.xr_ddot)
+            .zip(&self.task_tmp)
+        {
+            *o = a - b;
         }
         self.gram.apply(
             &self.jac,
@@ -831,8 +835,8 @@ impl ImpedanceController {
             }
             self.add_null_space_projection(true);
         }
-        for i in 0..n {
-            self.s[i] = m.qd[i] - self.qd_r[i];
+        for ((s, qd), qd_r) in self.s[..n].iter_mut().zip(m.qd).zip(&self.qd_r) {
+            *s = qd - qd_r;
         }
         Ok(())
     }
@@ -1104,9 +1108,11 @@ impl Controller for ImpedanceController {
                 } else {
                     0.0
                 };
+                let (v1, law) = (&mut self.v1[..n], &mut self.joint_tmp2[..n]);
+                let (jt, k2, xi) = (&self.joint_tmp[..n], &self.cfg.k2[..n], &self.xi[..n]);
                 for i in 0..n {
-                    self.v1[i] = gain * self.joint_tmp[i];
-                    self.joint_tmp2[i] = self.cfg.k2[i] * self.xi[i];
+                    v1[i] = gain * jt[i];
+                    law[i] = k2[i] * xi[i];
                 }
             }
             Variant::Consistent => {
@@ -1140,10 +1146,12 @@ impl Controller for ImpedanceController {
         // Y_b P̂
         self.adapted
             .times(self.p_hat.as_slice(), self.joint_tmp.as_mut_slice());
+        let (model_term, law) = (&self.joint_tmp[..n], &self.joint_tmp2[..n]);
+        let (mu_hat, v1, limits) = (&self.mu_hat[..n], &self.v1[..n], &self.voltage_limit[..n]);
         for i in 0..n {
-            let mut v = self.joint_tmp[i] - self.joint_tmp2[i] + self.mu_hat[i] - self.v1[i];
+            let mut v = model_term[i] - law[i] + mu_hat[i] - v1[i];
             if self.cfg.saturate {
-                let limit = self.voltage_limit[i];
+                let limit = limits[i];
                 v = v.clamp(-limit, limit);
             }
             if !v.is_finite() {
@@ -1159,11 +1167,14 @@ impl Controller for ImpedanceController {
         let weighted_norm = norm(self.task_tmp.as_slice());
         if self.cfg.adaptation_enabled {
             // error weights per joint row: Ξ_i (paper) or Λ_ii s_i (consistent)
-            for i in 0..n {
-                self.joint_tmp2[i] = match self.cfg.variant {
-                    Variant::Paper => self.xi[i],
-                    Variant::Consistent => self.lambda[i] * self.s[i],
-                };
+            let weights = &mut self.joint_tmp2[..n];
+            match self.cfg.variant {
+                Variant::Paper => weights.copy_from_slice(&self.xi[..n]),
+                Variant::Consistent => {
+                    for ((w, l), s) in weights.iter_mut().zip(&self.lambda).zip(&self.s) {
+                        *w = l * s;
+                    }
+                }
             }
             self.adapted
                 .transpose_times(self.joint_tmp2.as_slice(), self.p_rate.as_mut_slice());
@@ -1233,27 +1244,31 @@ impl Controller for ImpedanceController {
         // always, the rest when wanted
         let idx = &self.idx;
         let values = self.signals.values_mut();
-        for r in 0..self.x.len() {
-            let x_m = match &self.orientation {
-                Some(o) if (o.row..o.row + 3).contains(&r) => o.x_m[r - o.row],
-                _ => self.reference[r].position,
-            };
-            values[idx.x_d + r] = self.desired[r].0;
-            values[idx.x_m + r] = x_m;
-            values[idx.e + r] = self.e[r];
+        let rows = self.x.len();
+        for (o, d) in values[idx.x_d..idx.x_d + rows]
+            .iter_mut()
+            .zip(&self.desired)
+        {
+            *o = d.0;
         }
+        for (o, r) in values[idx.x_m..idx.x_m + rows]
+            .iter_mut()
+            .zip(&self.reference)
+        {
+            *o = r.position;
+        }
+        if let Some(o) = &self.orientation {
+            values[idx.x_m + o.row..idx.x_m + o.row + 3].copy_from_slice(o.x_m.as_slice());
+        }
+        values[idx.e..idx.e + rows].copy_from_slice(&self.e[..rows]);
         values[idx.manipulability] = self.last_manipulability;
         if self.signals_wanted {
-            for r in 0..self.x.len() {
-                values[idx.x + r] = self.x[r];
-                values[idx.xi + r] = self.xi[r];
-            }
+            values[idx.x..idx.x + rows].copy_from_slice(&self.x[..rows]);
+            values[idx.xi..idx.xi + rows].copy_from_slice(&self.xi[..rows]);
             // ψ̂ and ‖ψ̂_i‖ are already in place (step 8)
-            for i in 0..n {
-                values[idx.mu_hat + i] = self.mu_hat[i];
-                values[idx.v1 + i] = self.v1[i];
-                values[idx.qd_r + i] = self.qd_r[i];
-            }
+            values[idx.mu_hat..idx.mu_hat + n].copy_from_slice(&self.mu_hat[..n]);
+            values[idx.v1..idx.v1 + n].copy_from_slice(&self.v1[..n]);
+            values[idx.qd_r..idx.qd_r + n].copy_from_slice(&self.qd_r[..n]);
             values[idx.eta_hat] = self.eta;
             values[idx.damping] = self.last_damping;
             values[idx.p_hat..idx.p_hat + self.p_hat.len()].copy_from_slice(self.p_hat.as_slice());
