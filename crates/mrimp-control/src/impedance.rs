@@ -21,7 +21,10 @@
 use mrimp_dynamics::base_parameters::BaseParameters;
 use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
 use mrimp_dynamics::kinematics::{frame_origin, frame_placement};
-use mrimp_dynamics::regressor::{slotine_li_regressor_from_kinematics, voltage_parameters};
+use mrimp_dynamics::regressor::{
+    planar_slotine_li_regressor_from_kinematics, slotine_li_regressor_from_kinematics,
+    voltage_parameters,
+};
 use mrimp_dynamics::{Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -185,6 +188,57 @@ struct OrientationState {
     x_m: Vector3<f64>,
 }
 
+/// δ e^{−σt} of v₁ (eq. 59) on the tick grid, by the exact identity
+/// e^{−σ(t+T)} = e^{−σt}·e^{−σT}: one product per tick instead of an exponential. It is
+/// re-anchored with `exp` on the first call, whenever t is not one period T after the last call
+/// (within a few ulp of t: a restart, a caller on another grid) and every [`Decay::REANCHOR`]
+/// ticks, so the products' rounding stays below REANCHOR·3·2⁻⁵³ ≈ 3.4e-13 relative
+/// (`tests::decay_follows_the_exponential`); the rounding of the grid time k·T itself does not
+/// accumulate, each product stands for the exact t_anchor + jT.
+#[derive(Clone, Copy, Debug)]
+struct Decay {
+    delta: f64,
+    sigma: f64,
+    period: f64,
+    /// e^{−σT}.
+    step: f64,
+    /// t and δ e^{−σt} of the last call; products since the last exponential.
+    time: f64,
+    value: f64,
+    run: u32,
+}
+
+impl Decay {
+    const REANCHOR: u32 = 1024;
+
+    fn new(delta: f64, sigma: f64, period: f64) -> Self {
+        Self {
+            delta,
+            sigma,
+            period,
+            step: (-sigma * period).exp(),
+            time: f64::NAN,
+            value: f64::NAN,
+            run: 0,
+        }
+    }
+
+    /// δ e^{−σt}.
+    #[inline]
+    fn at(&mut self, t: f64) -> f64 {
+        let next = (t - (self.time + self.period)).abs() <= 4.0 * f64::EPSILON * t.abs();
+        if next && self.run < Self::REANCHOR {
+            self.value *= self.step;
+            self.run += 1;
+        } else {
+            self.value = self.delta * (-self.sigma * t).exp();
+            self.run = 0;
+        }
+        self.time = t;
+        self.value
+    }
+}
+
 /// The controller; see the module docs.
 pub struct ImpedanceController {
     model: Model,
@@ -203,28 +257,28 @@ pub struct ImpedanceController {
     delay_ticks: usize,
     ticks: usize,
     /// 1/row_scale: Λ of the consistent variant.
-    lambda: DVector<f64>,
-    voltage_limit: DVector<f64>,
+    lambda: Vec<f64>,
+    voltage_limit: Vec<f64>,
     /// |q̇_r,i| beyond which the reference is a runaway ([`REFERENCE_RATE_FACTOR`]).
     qd_r_bound: Vec<f64>,
     /// Manipulability at the first tick, w(0): the scale for "near-singular".
     initial_manipulability: f64,
     // scratch, sized at construction
-    x: DVector<f64>,
-    xdot: DVector<f64>,
+    x: Vec<f64>,
+    xdot: Vec<f64>,
     jac: DMatrix<f64>,
     jac_dot: DMatrix<f64>,
-    e: DVector<f64>,
-    xi: DVector<f64>,
-    xr_dot: DVector<f64>,
-    xr_ddot: DVector<f64>,
-    qd_r: DVector<f64>,
-    qdd_r: DVector<f64>,
-    s: DVector<f64>,
-    task_tmp: DVector<f64>,
-    task_tmp2: DVector<f64>,
-    joint_tmp: DVector<f64>,
-    joint_tmp2: DVector<f64>,
+    e: Vec<f64>,
+    xi: Vec<f64>,
+    xr_dot: Vec<f64>,
+    xr_ddot: Vec<f64>,
+    qd_r: Vec<f64>,
+    qdd_r: Vec<f64>,
+    s: Vec<f64>,
+    task_tmp: Vec<f64>,
+    task_tmp2: Vec<f64>,
+    joint_tmp: Vec<f64>,
+    joint_tmp2: Vec<f64>,
     /// This tick's factor of J Jᵀ (+ λ²), shared by w and every inverse.
     gram: GramFactor,
     /// (x_d, ẋ_d, ẍ_d) per task row at this tick's t.
@@ -233,17 +287,21 @@ pub struct ImpedanceController {
     samplers: Vec<TrajectorySampler>,
     /// The membership functions of eqs. (13)–(15) for σ_f.
     fuzzy_sets: FuzzySets,
+    /// δ e^{−σt} of eq. (59).
+    decay: Decay,
     /// ẍ_m per position/joint task row at this tick's t (the reference model's first stage).
     xm_ddot: Vec<f64>,
     /// Fuzzy basis Y_im (n × 27), row-major like `psi`.
     y_fuzzy: Vec<f64>,
     /// The adapted columns of Y_v, read from the Slotine-Li regressor.
     adapted: AdaptedColumns,
-    mu_hat: DVector<f64>,
-    v1: DVector<f64>,
-    p_rate: DVector<f64>,
+    mu_hat: Vec<f64>,
+    v1: Vec<f64>,
+    p_rate: Vec<f64>,
     signals: Signals,
     idx: SignalIndex,
+    /// Whether this tick's caller reads every signal ([`Controller::set_signals_wanted`]).
+    signals_wanted: bool,
     orientation: Option<OrientationState>,
     posture: Option<Posture>,
     /// w₀ of the manipulability-scheduled damping; 0 = constant damping.
@@ -252,7 +310,7 @@ pub struct ImpedanceController {
     last_manipulability: f64,
     last_damping: f64,
     min_manipulability: (f64, f64),
-    null_tmp: DVector<f64>,
+    null_tmp: Vec<f64>,
 }
 
 fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
@@ -407,7 +465,12 @@ impl ImpedanceController {
             ),
         };
         let data = Data::new(&model);
-        let adapted = AdaptedColumns::new(&data.voltage_layout, &cfg.parameters.independent, n);
+        let adapted = AdaptedColumns::new(
+            &data.voltage_layout,
+            &cfg.parameters.independent,
+            n,
+            model.is_planar(),
+        );
         let lambda = data
             .voltage_layout
             .row_scale
@@ -454,6 +517,13 @@ impl ImpedanceController {
             manipulability: signals.add("manipulability", "1"),
             damping: signals.add("jacobian_damping", "1"),
         };
+        // written on every tick: x_d, x_m and e (a run's statistics and final x_d − x_m), w,
+        // and ψ̂, which lives in the signals; the others only on ticks whose signals are wanted
+        signals.mark_every_tick(idx.x_d, m);
+        signals.mark_every_tick(idx.x_m, m);
+        signals.mark_every_tick(idx.e, m);
+        signals.mark_every_tick(idx.psi, RULES * n);
+        signals.mark_every_tick(idx.manipulability, 1);
         Ok(Self {
             data,
             reference,
@@ -465,37 +535,39 @@ impl ImpedanceController {
             history: vec![0.0; n * delay_ticks],
             delay_ticks,
             ticks: 0,
-            lambda: DVector::from_vec(lambda),
-            voltage_limit: DVector::from_vec(voltage_limit),
+            lambda,
+            voltage_limit,
             qd_r_bound,
             initial_manipulability: f64::NAN,
-            x: DVector::zeros(m),
-            xdot: DVector::zeros(m),
+            x: vec![0.0; m],
+            xdot: vec![0.0; m],
             jac: DMatrix::zeros(m, n),
             jac_dot: DMatrix::zeros(m, n),
-            e: DVector::zeros(m),
-            xi: DVector::zeros(m),
-            xr_dot: DVector::zeros(m),
-            xr_ddot: DVector::zeros(m),
-            qd_r: DVector::zeros(n),
-            qdd_r: DVector::zeros(n),
-            s: DVector::zeros(n),
-            task_tmp: DVector::zeros(m),
-            task_tmp2: DVector::zeros(m),
-            joint_tmp: DVector::zeros(n),
-            joint_tmp2: DVector::zeros(n),
+            e: vec![0.0; m],
+            xi: vec![0.0; m],
+            xr_dot: vec![0.0; m],
+            xr_ddot: vec![0.0; m],
+            qd_r: vec![0.0; n],
+            qdd_r: vec![0.0; n],
+            s: vec![0.0; n],
+            task_tmp: vec![0.0; m],
+            task_tmp2: vec![0.0; m],
+            joint_tmp: vec![0.0; n],
+            joint_tmp2: vec![0.0; n],
             gram: GramFactor::new(m),
             desired: vec![(0.0, 0.0, 0.0); m],
             samplers: vec![TrajectorySampler::new(); m],
             fuzzy_sets: FuzzySets::new(cfg.sigma_f),
+            decay: Decay::new(cfg.delta, cfg.sigma, cfg.period),
             xm_ddot: vec![0.0; m],
             y_fuzzy: vec![0.0; n * RULES],
             adapted,
-            mu_hat: DVector::zeros(n),
-            v1: DVector::zeros(n),
-            p_rate: DVector::zeros(p),
+            mu_hat: vec![0.0; n],
+            v1: vec![0.0; n],
+            p_rate: vec![0.0; p],
             signals,
             idx,
+            signals_wanted: true,
             orientation: orientation_row.map(|row| OrientationState {
                 row,
                 reference: None,
@@ -507,7 +579,7 @@ impl ImpedanceController {
             last_manipulability: f64::NAN,
             last_damping: 0.0,
             min_manipulability: (f64::INFINITY, 0.0),
-            null_tmp: DVector::zeros(n),
+            null_tmp: vec![0.0; n],
             model,
             cfg,
         })
@@ -744,8 +816,12 @@ impl ImpedanceController {
             self.qd_r.as_slice(),
             self.task_tmp.as_mut_slice(),
         );
-        for r in 0..rows {
-            self.task_tmp2[r] = self.xr_ddot[r] - self.task_tmp[r];
+        for ((o, a), b) in self.task_tmp2[..rows]
+            .iter_mut()
+            .zip(&self.xr_ddot)
+            .zip(&self.task_tmp)
+        {
+            *o = a - b;
         }
         self.gram.apply(
             &self.jac,
@@ -759,8 +835,8 @@ impl ImpedanceController {
             }
             self.add_null_space_projection(true);
         }
-        for i in 0..n {
-            self.s[i] = m.qd[i] - self.qd_r[i];
+        for ((s, qd), qd_r) in self.s[..n].iter_mut().zip(m.qd).zip(&self.qd_r) {
+            *s = qd - qd_r;
         }
         Ok(())
     }
@@ -971,19 +1047,21 @@ impl Controller for ImpedanceController {
         self.references(m)?;
 
         // 5. Y(q, q̇, q̇_r, q̈_r) (eq. 51): its adapted columns, from Y_SL on the placements
-        // that step 1 computed at this q
-        slotine_li_regressor_from_kinematics(
+        // that step 1 computed at this q; a planar model's Y_SL only in its visible columns
+        let (qd_r, qdd_r) = (self.qd_r.as_slice(), self.qdd_r.as_slice());
+        let y_sl = match planar_slotine_li_regressor_from_kinematics(
             &self.model,
             &mut self.data,
             m.qd,
-            self.qd_r.as_slice(),
-            self.qdd_r.as_slice(),
-        );
-        self.adapted.load(
-            self.data.regressor.as_slice(),
-            self.qd_r.as_slice(),
-            self.qdd_r.as_slice(),
-        );
+            qd_r,
+            qdd_r,
+        ) {
+            Some(y) => y,
+            None => {
+                slotine_li_regressor_from_kinematics(&self.model, &mut self.data, m.qd, qd_r, qdd_r)
+            }
+        };
+        self.adapted.load(y_sl.as_slice(), qd_r, qdd_r);
 
         // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε)
         let slot = self.ticks % self.delay_ticks;
@@ -1010,7 +1088,11 @@ impl Controller for ImpedanceController {
 
         // 7. damping term, robustifying term v₁ (59) and control law (53).
         // `w` is the error that drives the law: Ξ (paper) or s (consistent).
-        let decay = self.cfg.delta * (-self.cfg.sigma * t).exp();
+        let decay = if self.cfg.robust_enabled {
+            self.decay.at(t)
+        } else {
+            0.0
+        };
         match self.cfg.variant {
             Variant::Paper => {
                 // J(q̇ − q̇_r) = Ξ; v₁ = η̂² Jᵀ J Ξ / (η̂ ‖J Ξ‖ + δ e^{−σt})
@@ -1026,9 +1108,11 @@ impl Controller for ImpedanceController {
                 } else {
                     0.0
                 };
+                let (v1, law) = (&mut self.v1[..n], &mut self.joint_tmp2[..n]);
+                let (jt, k2, xi) = (&self.joint_tmp[..n], &self.cfg.k2[..n], &self.xi[..n]);
                 for i in 0..n {
-                    self.v1[i] = gain * self.joint_tmp[i];
-                    self.joint_tmp2[i] = self.cfg.k2[i] * self.xi[i];
+                    v1[i] = gain * jt[i];
+                    law[i] = k2[i] * xi[i];
                 }
             }
             Variant::Consistent => {
@@ -1062,10 +1146,12 @@ impl Controller for ImpedanceController {
         // Y_b P̂
         self.adapted
             .times(self.p_hat.as_slice(), self.joint_tmp.as_mut_slice());
+        let (model_term, law) = (&self.joint_tmp[..n], &self.joint_tmp2[..n]);
+        let (mu_hat, v1, limits) = (&self.mu_hat[..n], &self.v1[..n], &self.voltage_limit[..n]);
         for i in 0..n {
-            let mut v = self.joint_tmp[i] - self.joint_tmp2[i] + self.mu_hat[i] - self.v1[i];
+            let mut v = model_term[i] - law[i] + mu_hat[i] - v1[i];
             if self.cfg.saturate {
-                let limit = self.voltage_limit[i];
+                let limit = limits[i];
                 v = v.clamp(-limit, limit);
             }
             if !v.is_finite() {
@@ -1081,18 +1167,32 @@ impl Controller for ImpedanceController {
         let weighted_norm = norm(self.task_tmp.as_slice());
         if self.cfg.adaptation_enabled {
             // error weights per joint row: Ξ_i (paper) or Λ_ii s_i (consistent)
-            for i in 0..n {
-                self.joint_tmp2[i] = match self.cfg.variant {
-                    Variant::Paper => self.xi[i],
-                    Variant::Consistent => self.lambda[i] * self.s[i],
-                };
+            let weights = &mut self.joint_tmp2[..n];
+            match self.cfg.variant {
+                Variant::Paper => weights.copy_from_slice(&self.xi[..n]),
+                Variant::Consistent => {
+                    for ((w, l), s) in weights.iter_mut().zip(&self.lambda).zip(&self.s) {
+                        *w = l * s;
+                    }
+                }
             }
             self.adapted
                 .transpose_times(self.joint_tmp2.as_slice(), self.p_rate.as_mut_slice());
-            for k in 0..self.p_hat.len() {
-                let leak = self.cfg.leakage.parameters * (self.p_hat[k] - self.p_initial[k]);
-                let rate = -self.cfg.gamma[k] * (self.p_rate[k] + leak);
-                self.p_hat[k] = (self.p_hat[k] + dt * rate).clamp(self.p_lower[k], self.p_upper[k]);
+            let p_hat = self.p_hat.as_mut_slice();
+            let (p_initial, p_lower, p_upper) = (
+                self.p_initial.as_slice(),
+                self.p_lower.as_slice(),
+                self.p_upper.as_slice(),
+            );
+            let (gamma, p_rate, leak_p) = (
+                &self.cfg.gamma[..p_hat.len()],
+                &self.p_rate[..p_hat.len()],
+                self.cfg.leakage.parameters,
+            );
+            for k in 0..p_hat.len() {
+                let leak = leak_p * (p_hat[k] - p_initial[k]);
+                let rate = -gamma[k] * (p_rate[k] + leak);
+                p_hat[k] = (p_hat[k] + dt * rate).clamp(p_lower[k], p_upper[k]);
             }
             if self.cfg.fuzzy_enabled {
                 let (rate, leak_f) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
@@ -1112,6 +1212,9 @@ impl Controller for ImpedanceController {
                             let leak = leak_f * *p;
                             *p -= rate * (w * yl + leak);
                         }
+                    }
+                    if !self.signals_wanted {
+                        continue;
                     }
                     // ‖ψ̂_i‖ for the signals, in two interleaved partial sums (two lanes)
                     let (mut even, mut odd) = (0.0, 0.0);
@@ -1137,30 +1240,39 @@ impl Controller for ImpedanceController {
         self.history[n * slot..n * (slot + 1)].copy_from_slice(&voltages[..n]);
         self.ticks += 1;
 
-        // signals at t (before the reference model moves on)
+        // signals at t (before the reference model moves on): those marked every-tick
+        // always, the rest when wanted
         let idx = &self.idx;
         let values = self.signals.values_mut();
-        for r in 0..self.x.len() {
-            let x_m = match &self.orientation {
-                Some(o) if (o.row..o.row + 3).contains(&r) => o.x_m[r - o.row],
-                _ => self.reference[r].position,
-            };
-            values[idx.x + r] = self.x[r];
-            values[idx.x_d + r] = self.desired[r].0;
-            values[idx.x_m + r] = x_m;
-            values[idx.e + r] = self.e[r];
-            values[idx.xi + r] = self.xi[r];
+        let rows = self.x.len();
+        for (o, d) in values[idx.x_d..idx.x_d + rows]
+            .iter_mut()
+            .zip(&self.desired)
+        {
+            *o = d.0;
         }
-        // ψ̂ and ‖ψ̂_i‖ are already in place (step 8)
-        for i in 0..n {
-            values[idx.mu_hat + i] = self.mu_hat[i];
-            values[idx.v1 + i] = self.v1[i];
-            values[idx.qd_r + i] = self.qd_r[i];
+        for (o, r) in values[idx.x_m..idx.x_m + rows]
+            .iter_mut()
+            .zip(&self.reference)
+        {
+            *o = r.position;
         }
-        values[idx.eta_hat] = self.eta;
+        if let Some(o) = &self.orientation {
+            values[idx.x_m + o.row..idx.x_m + o.row + 3].copy_from_slice(o.x_m.as_slice());
+        }
+        values[idx.e..idx.e + rows].copy_from_slice(&self.e[..rows]);
         values[idx.manipulability] = self.last_manipulability;
-        values[idx.damping] = self.last_damping;
-        values[idx.p_hat..idx.p_hat + self.p_hat.len()].copy_from_slice(self.p_hat.as_slice());
+        if self.signals_wanted {
+            values[idx.x..idx.x + rows].copy_from_slice(&self.x[..rows]);
+            values[idx.xi..idx.xi + rows].copy_from_slice(&self.xi[..rows]);
+            // ψ̂ and ‖ψ̂_i‖ are already in place (step 8)
+            values[idx.mu_hat..idx.mu_hat + n].copy_from_slice(&self.mu_hat[..n]);
+            values[idx.v1..idx.v1 + n].copy_from_slice(&self.v1[..n]);
+            values[idx.qd_r..idx.qd_r + n].copy_from_slice(&self.qd_r[..n]);
+            values[idx.eta_hat] = self.eta;
+            values[idx.damping] = self.last_damping;
+            values[idx.p_hat..idx.p_hat + self.p_hat.len()].copy_from_slice(self.p_hat.as_slice());
+        }
 
         for r in 0..self.reference.len() {
             let a = self.cfg.task.axes[r];
@@ -1190,5 +1302,34 @@ impl Controller for ImpedanceController {
 
     fn signals(&self) -> &Signals {
         &self.signals
+    }
+
+    fn set_signals_wanted(&mut self, wanted: bool) {
+        self.signals_wanted = wanted;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Decay;
+
+    /// The per-tick product against δ e^{−σt} by `exp` over 10⁵ ticks of a run's grid
+    /// (t = k·T as the simulator forms it), within 5e-13 relative; off the grid it is `exp`.
+    #[test]
+    fn decay_follows_the_exponential() {
+        for (delta, sigma, period) in [(0.1, 0.2, 1e-4), (2.0, 3.0, 1e-3), (0.5, 0.0, 2.5e-4)] {
+            let mut decay = Decay::new(delta, sigma, period);
+            let mut worst = 0.0f64;
+            for k in 0..100_000u32 {
+                let t = f64::from(k) * period;
+                let exact = delta * (-sigma * t).exp();
+                let got = decay.at(t);
+                worst = worst.max((got - exact).abs() / exact);
+            }
+            assert!(worst <= 5e-13, "σ = {sigma}, T = {period}: {worst:e}");
+            // a jump in time is re-anchored exactly
+            assert_eq!(decay.at(0.123), delta * (-sigma * 0.123f64).exp());
+            assert_eq!(decay.at(0.123), delta * (-sigma * 0.123f64).exp());
+        }
     }
 }
