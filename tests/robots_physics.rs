@@ -215,3 +215,65 @@ fn energy_is_conserved_in_free_motion_on_every_shipped_robot() {
         );
     }
 }
+
+/// The plant's q̈ on every shipped robot (general path: forward kinematics, contact, then the
+/// articulated-body algorithm on the same placements; the planar two-link arm: its fused pass)
+/// against a dense solve of `(D + diag(J_m/r²)) q̈ = τ − (C q̇ + G)` with D from CRBA and the
+/// bias from RNEA (the plant's former path), for `τ = K_m r⁻¹ I − B_m r⁻² q̇ + Jᵀ w_tool`, free
+/// and with the tool pressed 5 mm into a damped half-space: to 1e-10 of the largest |q̈|.
+#[test]
+fn plant_accelerations_match_the_dense_solve_on_every_shipped_robot() {
+    use mrimp_contact::{ContactLaw, EnvShape, Environment, ToolShape};
+    use mrimp_sim::{Plant, PlantState};
+    use nalgebra::{Point3, Vector3};
+    for model in robots() {
+        let name = model.name().to_string();
+        let n = model.nv();
+        let tool = tip(&model);
+        let mut data = Data::new(&model);
+        let mut r = rng(11);
+        let mut contacts = 0;
+        for trial in 0..20 {
+            let (q, qd, current) = random_state(&model, &mut r);
+            let mut env = Environment::new();
+            if trial % 2 == 1 {
+                forward_kinematics(&model, &mut data, &q);
+                let p = frame_placement(&model, &data, tool).trans;
+                let normal = Vector3::new(q[0].sin(), 0.3, q[0].cos()).normalize();
+                let surface = Point3::from(p + normal * 0.005);
+                let law = ContactLaw::new(5e3, 20.0).expect("valid law");
+                env.push(EnvShape::half_space(surface, normal).expect("plane"), law);
+            }
+            let plant = Plant::new(model.clone(), env, tool, ToolShape::point(), vec![])
+                .expect("plant of a shipped robot");
+            let mut ws = plant.workspace();
+            let state = PlantState {
+                q: q.clone(),
+                qd: qd.clone(),
+                current: current.clone(),
+            };
+            let dz = plant
+                .derivative(&mut ws, 0.0, &state, &vec![0.0; n])
+                .expect("finite derivative");
+            contacts += usize::from(ws.contact_summary().count > 0);
+            let tau: Vec<f64> = (0..n)
+                .map(|i| {
+                    let d = &model.drives()[i];
+                    d.torque_per_amp() * current[i] - d.reflected_damping() * qd[i]
+                        + ws.contact_torque()[i]
+                })
+                .collect();
+            let bias = rnea(&model, &mut data, &q, &qd, &vec![0.0; n]).clone();
+            let mut d = mass_matrix(&model, &mut data, &q).clone();
+            for i in 0..n {
+                d[(i, i)] += model.armature()[i];
+            }
+            let rhs = DVector::from_column_slice(&tau) - bias;
+            let expected = d.cholesky().expect("positive definite").solve(&rhs);
+            let got = DVector::from_column_slice(&dz.qdd);
+            let err = (&got - &expected).amax() / expected.amax();
+            assert!(err <= 1e-10, "{name}, trial {trial}: q̈ error {err:e}");
+        }
+        assert_eq!(contacts, 10, "{name}: every second state in contact");
+    }
+}

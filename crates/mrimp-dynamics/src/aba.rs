@@ -15,6 +15,7 @@ use crate::data::Data;
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
 use crate::rnea::base_acceleration;
+use crate::spatial::Motion;
 
 /// Joint accelerations q̈ for torques `tau` (length n) into `data.qdd` (also returned).
 /// Includes gravity and the model's reflected rotor inertia; rotor damping, joint friction and
@@ -27,42 +28,60 @@ pub fn forward_dynamics<'d>(
     qd: &[f64],
     tau: &[f64],
 ) -> &'d nalgebra::DVector<f64> {
+    forward_kinematics(model, data, q);
+    forward_dynamics_from_kinematics(model, data, qd, tau)
+}
+
+/// [`forward_dynamics`] for the world placements already in `data.world_x_body` (from
+/// [`forward_kinematics`] at the current q): the plant computes them first for its contact
+/// query, whose torques are part of `tau`, and this spares it a second kinematics sweep.
+/// Writes `data.qdd` (also returned) and ABA's scratch; the kinematics fields are only read.
+pub fn forward_dynamics_from_kinematics<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    qd: &[f64],
+    tau: &[f64],
+) -> &'d nalgebra::DVector<f64> {
     let n = model.nv();
     assert_eq!(qd.len(), n, "qd has the wrong length");
     assert_eq!(tau.len(), n, "tau has the wrong length");
-    forward_kinematics(model, data, q);
+    let armature = &model.armature()[..n];
     // Pass 1: world velocities v_i = v_λ + S_i q̇_i, the velocity-product accelerations
-    // c_i = v_i × S_i q̇_i (Ṡ_i = v_i × S_i in world coordinates), rigid inertias and the bias
-    // forces p_i = v_i ×* I_i v_i.
+    // c_i = v_i × S_i q̇_i = v_λ × S_i q̇_i (Ṡ_i = v_i × S_i in world coordinates; S q̇ × S q̇
+    // vanishes, exactly in floating point too, so a root body has c = 0), rigid inertias and
+    // the bias forces p_i = v_i ×* I_i v_i.
     for (i, joint) in model.joints().iter().enumerate() {
         let x = &data.world_x_body[i];
         let s = model.subspace_in(i, x);
         let inertia = x.act_inertia(model.inertia(i));
         let vj = s.scale(qd[i]);
-        let v = match joint.parent {
-            Some(p) => data.ab_v[p] + vj,
-            None => vj,
+        let (v, c) = match joint.parent {
+            Some(p) => {
+                let vp = data.ab_v[p];
+                (vp + vj, vp.cross_motion(&vj))
+            }
+            None => (vj, Motion::ZERO),
         };
         data.world_subspace[i] = s;
         data.ab_v[i] = v;
-        data.ab_c[i] = v.cross_motion(&vj);
+        data.ab_c[i] = c;
         data.ab_bias[i] = v.cross_force(&inertia.mul_motion(&v));
         data.ab_inertia[i] = ArticulatedInertia::from_rigid(&inertia);
     }
-    // Pass 2 (leaves first): U_i = I_A,i S_i, d_i, u_i = τ_i − S_iᵀ p_i, and the parent's
-    // I_A,λ += I_A,i − U_i U_iᵀ/d_i, p_λ += p_i + I_A,i c_i + U_i (u_i − U_iᵀ c_i)/d_i.
+    // Pass 2 (leaves first): U_i = I_A,i S_i, d_i = S_iᵀ U_i + J_m,i/r_i² (eq. (7)),
+    // u_i = τ_i − S_iᵀ p_i, and the parent's I_A,λ += I_A,i − U_i U_iᵀ/d_i,
+    // p_λ += p_i + I_A,i c_i + U_i (u_i − U_iᵀ c_i)/d_i. 1/d_i is kept for pass 3.
     for i in (0..n).rev() {
         let s = data.world_subspace[i];
         let (head, tail) = data.ab_inertia.split_at_mut(i);
         let ia = &tail[0];
         let u_vec = ia.mul_motion(&s);
-        let d = s.dot(&u_vec) + model.armature()[i];
+        let inv_d = 1.0 / (s.dot(&u_vec) + armature[i]);
         let u = tau[i] - s.dot(&data.ab_bias[i]);
         data.ab_u[i] = u_vec;
-        data.ab_d[i] = d;
+        data.ab_d[i] = inv_d;
         data.ab_uu[i] = u;
         if let Some(p) = model.joint(i).parent {
-            let inv_d = 1.0 / d;
             let c = data.ab_c[i];
             ia.add_projected_to(&u_vec, inv_d, &mut head[p]);
             let pa = data.ab_bias[i] + ia.mul_motion(&c) + u_vec.scale((u - c.dot(&u_vec)) * inv_d);
@@ -75,7 +94,7 @@ pub fn forward_dynamics<'d>(
     for (i, joint) in model.joints().iter().enumerate() {
         let a_parent = joint.parent.map_or(a0, |p| data.ab_a[p]);
         let a = a_parent + data.ab_c[i];
-        let qdd_i = (data.ab_uu[i] - a.dot(&data.ab_u[i])) / data.ab_d[i];
+        let qdd_i = (data.ab_uu[i] - a.dot(&data.ab_u[i])) * data.ab_d[i];
         data.qdd[i] = qdd_i;
         data.ab_a[i] = a + data.world_subspace[i].scale(qdd_i);
     }

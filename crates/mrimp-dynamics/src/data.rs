@@ -51,6 +51,7 @@ pub struct Data {
     pub(crate) ab_v: Vec<Motion>,
     pub(crate) ab_c: Vec<Motion>,
     pub(crate) ab_a: Vec<Motion>,
+    /// ABA's 1/d_i, d_i = S_iᵀ U_i + J_m,i/r_i².
     pub(crate) ab_d: Vec<f64>,
     pub(crate) ab_uu: Vec<f64>,
     /// Frame Jacobian (6×n, rows: angular then linear, world-aligned) from

@@ -18,14 +18,15 @@
 //!
 //! # Evaluation
 //!
-//! One derivative evaluation is: one recursive Newton–Euler pass at `q̈ = 0`, which computes the
-//! kinematics and the bias `C q̇ + G` ([`mrimp_dynamics::rnea::rnea`]); the contact at the tool
-//! pose from those kinematics; the joint-space inertia `D(q)` from the same kinematics
-//! ([`mrimp_dynamics::crba`]) plus `diag(J_m/r²)` (eq. (7)); and an in-place Cholesky solve for
-//! q̈. On the two-link arm this is cheaper than the articulated-body algorithm of
-//! [`mrimp_dynamics::aba`] (one forward-kinematics pass shared with the contact query, no dense
-//! 6×6 products; RNEA + CRBA measured at about half of ABA's time) and gives the same q̈ to
-//! rounding (tested on random trees against ABA).
+//! One derivative evaluation is: one forward-kinematics sweep (world placements); the contact
+//! at the tool pose from those placements; the torque `K_m r⁻¹ I_a − B_m r⁻² q̇ + Jᵀ w_tool`;
+//! and the articulated-body algorithm on the same placements
+//! ([`mrimp_dynamics::aba::forward_dynamics_from_kinematics`], world coordinates, `J_m/r²`
+//! added to each joint's pivot d_i, eq. (7)), which takes the bias `C q̇ + G` into its
+//! recursion and returns q̈ without forming D(q). On the Panda this is about half the
+//! instructions of the RNEA bias + CRBA D(q) + Cholesky solve it replaced (one kinematics sweep
+//! either way, but no n×n matrix, no factorisation); the two agree to rounding (tested on
+//! random trees and the shipped arms, `tests/plant.rs`).
 //!
 //! A planar model (every joint about ±z, like the paper's arm) takes one fused pass instead,
 //! [`mrimp_dynamics::planar_pass::bias_and_inertia`]: classical Newton–Euler in world axes
@@ -48,12 +49,11 @@
 use mrimp_contact::{
     ContactError, ContactLaw, ContactSummary, EnvGeometry, Environment, ToolShape, Wrench,
 };
-use mrimp_dynamics::crba::mass_matrix_from_kinematics;
+use mrimp_dynamics::aba::forward_dynamics_from_kinematics;
 use mrimp_dynamics::energy::mechanical_energy;
 use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
 use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
 use mrimp_dynamics::planar_pass;
-use mrimp_dynamics::rnea::rnea;
 use mrimp_dynamics::{Data, JointKind, Model, Transform};
 use nalgebra::{
     Isometry3, Matrix3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
@@ -747,11 +747,11 @@ impl Plant {
     }
 
     /// The voltage-independent part of the derivative at a finite `z`, eqs. (1)–(2) with (7):
-    /// RNEA at `q̈ = 0` for the bias `C q̇ + G` (it also computes the kinematics), the contact
-    /// from those kinematics (`full`: also the tool velocity, and on the general path the
-    /// Jacobian, for measurements and records), D(q) from the same kinematics plus
-    /// `diag(J_m/r²)`, and a Cholesky solve; a planar model gets bias, inertia and tool
-    /// kinematics from one [`planar_pass::bias_and_inertia`]. Leaves q̈ in the workspace for
+    /// forward kinematics, the contact from those kinematics (`full`: also the tool velocity,
+    /// and on the general path the Jacobian, for measurements and records), and the
+    /// articulated-body algorithm on the same kinematics for q̈ (bias and `J_m/r²` included);
+    /// a planar model gets bias, D + `diag(J_m/r²)` and tool kinematics from one
+    /// [`planar_pass::bias_and_inertia`] and a Cholesky solve. Leaves q̈ in the workspace for
     /// [`Plant::electrical`].
     #[inline]
     pub(crate) fn mechanics(
@@ -763,7 +763,9 @@ impl Plant {
         let n = self.num_joints();
         let (q, rest) = z.split_at(n);
         let (qd, current) = rest.split_at(n);
-        // C q̇ + G into data.tau and, on the planar path, D + diag(J_m/r²) too.
+        // Planar: C q̇ + G into data.tau and D + diag(J_m/r²) into data.mass_matrix, solved
+        // below. General: only the world placements here; the bias enters the
+        // articulated-body recursion below instead of being subtracted here.
         let planar = planar_pass::bias_and_inertia(&self.model, &mut ws.data, q, qd);
         if planar {
             self.planar_contact(ws, qd, full)?;
@@ -772,14 +774,19 @@ impl Plant {
                 planar_pass::write_world_placements(&self.model, &mut ws.data);
             }
         } else {
-            rnea(&self.model, &mut ws.data, q, qd, &ws.zeros);
+            forward_kinematics(&self.model, &mut ws.data, q);
             self.contact_from_kinematics(ws, qd, full)?;
         }
         let v_eps = self.options.friction_velocity;
         // every slice cut to n, so that the loop needs no index checks
         let current = &current[..n];
         let (tau, terms) = (&mut ws.tau[..n], &self.terms[..n]);
-        let (contact, bias) = (&ws.tau_contact[..n], &ws.data.tau.as_slice()[..n]);
+        let contact = &ws.tau_contact[..n];
+        let bias = if planar {
+            &ws.data.tau.as_slice()[..n]
+        } else {
+            &ws.zeros[..n]
+        };
         for i in 0..n {
             let d = &terms[i];
             let mut t = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
@@ -798,15 +805,15 @@ impl Plant {
             links,
             &mut ws.tau,
         )?;
-        // D(q) + diag(J_m/r²) (eq. (7)), factored in place (rewritten in full next time).
-        if !planar {
-            mass_matrix_from_kinematics(&self.model, &mut ws.data);
-            let m = &mut ws.data.mass_matrix;
-            for (i, a) in self.model.armature().iter().enumerate() {
-                m[(i, i)] += a;
-            }
+        if planar {
+            // D(q) + diag(J_m/r²) (eq. (7)), factored in place (rewritten in full next time).
+            cholesky_solve(&mut ws.data.mass_matrix, &mut ws.tau);
+        } else {
+            // (D(q) + diag(J_m/r²)) q̈ = τ − C q̇ − G (eq. (7) on the link side) by the
+            // articulated-body algorithm on the placements above: no D, no factorisation.
+            let qdd = forward_dynamics_from_kinematics(&self.model, &mut ws.data, qd, &ws.tau);
+            ws.tau.copy_from_slice(qdd.as_slice());
         }
-        cholesky_solve(&mut ws.data.mass_matrix, &mut ws.tau);
         Ok(())
     }
 

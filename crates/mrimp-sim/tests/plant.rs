@@ -1,78 +1,120 @@
-//! The plant's derivative against independent references: q̈ against the articulated-body
-//! algorithm on random trees, and the contact evaluation (with its quick-exit bounds) against
+//! The plant's derivative against independent references: q̈ against a dense solve with RNEA
+//! and CRBA on random trees, and the contact evaluation (with its quick-exit bounds) against
 //! the contact crate's own query for every shape kind.
 
 mod support;
 
 use mrimp_contact::{ContactLaw, EnvShape, Environment, ToolShape};
-use mrimp_dynamics::aba::forward_dynamics;
+use mrimp_dynamics::crba::mass_matrix;
+use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
 use mrimp_dynamics::random::{random_model, random_state, rng, RandomModelSpec};
+use mrimp_dynamics::rnea::rnea;
 use mrimp_dynamics::{
-    Data, Frame, Inertia, Joint, JointKind, JointLimits, ModelBuilder, Transform,
+    Data, Frame, Inertia, Joint, JointKind, JointLimits, Model, ModelBuilder, Transform,
 };
 use mrimp_sim::{Plant, PlantState};
-use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3,
+};
 use support::*;
 
-/// Without contact, q̈ of the plant (RNEA bias + CRBA + Cholesky) equals ABA's for the torque
-/// K_m r⁻¹ I − B_m r⁻² q̇, on random chains and trees of 1–12 joints with prismatic joints and
-/// distinct drives, to 1e-9 relative; İ follows eq. (3) exactly.
+/// q̈ of `(D + diag(J_m/r²)) q̈ = τ − (C q̇ + G)` by the plant's former path, kept here as the
+/// independent reference: the RNEA bias at q̈ = 0, D from CRBA plus the reflected rotor
+/// inertia (eq. (7)) and a dense Cholesky solve.
+fn dense_solve(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], tau: &[f64]) -> DVector<f64> {
+    let n = model.nv();
+    let bias = rnea(model, data, q, qd, &vec![0.0; n]).clone();
+    let mut d: DMatrix<f64> = mass_matrix(model, data, q).clone();
+    for i in 0..n {
+        d[(i, i)] += model.armature()[i];
+    }
+    let rhs = DVector::from_column_slice(tau) - bias;
+    d.cholesky()
+        .expect("D + J_m/r² is positive definite")
+        .solve(&rhs)
+}
+
+/// The plant's q̈ (forward kinematics, contact, then the articulated-body algorithm on the
+/// same placements) against [`dense_solve`] for the torque
+/// `K_m r⁻¹ I − B_m r⁻² q̇ + Jᵀ w_tool`, on random chains and trees of 1–12 joints with
+/// prismatic joints, rotated placements and distinct drives, at random states: without an
+/// environment, and pressed 5 mm into a damped half-space of random normal through the tool
+/// point (so `Jᵀ w_tool` and the tool velocity enter). Agreement to 1e-10 of the largest |q̈|
+/// (the two differ by rounding times the condition number of D + J_m/r², below 10⁴ here); İ
+/// follows eq. (3) exactly.
 #[test]
-fn joint_accelerations_match_the_articulated_body_algorithm() {
-    for (n, seed) in [(1, 1u64), (2, 2), (3, 3), (5, 4), (7, 5), (12, 6)] {
-        let spec = RandomModelSpec {
-            joints: n,
-            branching: 0.3,
-            prismatic: 0.2,
-            distinct_drives: true,
-        };
-        let model = random_model(spec, seed);
-        let tool = model.frame_index("tool").unwrap();
-        let plant = Plant::new(
-            model.clone(),
-            Environment::new(),
-            tool,
-            ToolShape::point(),
-            vec![],
-        )
-        .unwrap();
-        let mut ws = plant.workspace();
-        let mut data = Data::new(&model);
-        let mut r = rng(seed);
-        for _ in 0..5 {
-            let (q, qd, current) = random_state(&model, &mut r);
-            let v: Vec<f64> = current.iter().map(|c| 3.0 * c).collect();
-            let state = PlantState {
-                q: q.clone(),
-                qd: qd.clone(),
-                current: current.clone(),
+fn joint_accelerations_match_the_dense_solve() {
+    let mut contacts = 0;
+    for (n, seed) in [(1, 1u64), (2, 2), (3, 3), (5, 4), (7, 5), (8, 7), (12, 6)] {
+        for branching in [0.0, 0.4] {
+            let spec = RandomModelSpec {
+                joints: n,
+                branching,
+                prismatic: 0.2,
+                distinct_drives: true,
             };
-            let dz = plant.derivative(&mut ws, 0.0, &state, &v).unwrap();
-            let tau: Vec<f64> = (0..n)
-                .map(|i| {
+            let model = random_model(spec, seed);
+            let tool = model.frame_index("tool").unwrap();
+            let mut data = Data::new(&model);
+            let mut r = rng(seed);
+            for trial in 0..6 {
+                let (q, qd, current) = random_state(&model, &mut r);
+                let env = if trial % 2 == 0 {
+                    Environment::new()
+                } else {
+                    forward_kinematics(&model, &mut data, &q);
+                    let p = frame_placement(&model, &data, tool).trans;
+                    let normal = Vector3::new(q[0].cos(), q[0].sin(), 0.5 + 0.1 * trial as f64);
+                    let normal = normal.normalize();
+                    let mut env = Environment::new();
+                    let law = ContactLaw::new(2e4, 40.0).unwrap();
+                    let surface = Point3::from(p + normal * 0.005);
+                    env.push(EnvShape::half_space(surface, normal).unwrap(), law);
+                    env
+                };
+                let plant =
+                    Plant::new(model.clone(), env, tool, ToolShape::point(), vec![]).unwrap();
+                let mut ws = plant.workspace();
+                let v: Vec<f64> = current.iter().map(|c| 3.0 * c).collect();
+                let state = PlantState {
+                    q: q.clone(),
+                    qd: qd.clone(),
+                    current: current.clone(),
+                };
+                let dz = plant.derivative(&mut ws, 0.0, &state, &v).unwrap();
+                let in_contact = ws.contact_summary().count > 0;
+                assert_eq!(in_contact, trial % 2 == 1, "{}: contact", model.name());
+                contacts += usize::from(in_contact);
+                let tau: Vec<f64> = (0..n)
+                    .map(|i| {
+                        let d = &model.drives()[i];
+                        d.torque_per_amp() * current[i] - d.reflected_damping() * qd[i]
+                            + ws.contact_torque()[i]
+                    })
+                    .collect();
+                let qdd = dense_solve(&model, &mut data, &q, &qd, &tau);
+                let scale = qdd.amax();
+                for i in 0..n {
+                    let err = (dz.qdd[i] - qdd[i]).abs() / scale;
+                    assert!(
+                        err <= 1e-10,
+                        "{}: q̈[{i}] {} vs dense {} ({err:e})",
+                        model.name(),
+                        dz.qdd[i],
+                        qdd[i]
+                    );
                     let d = &model.drives()[i];
-                    d.torque_per_amp() * current[i] - d.reflected_damping() * qd[i]
-                })
-                .collect();
-            let qdd = forward_dynamics(&model, &mut data, &q, &qd, &tau);
-            let scale = 1.0 + qdd.amax();
-            for i in 0..n {
-                assert!(
-                    (dz.qdd[i] - qdd[i]).abs() < 1e-9 * scale,
-                    "{}: q̈[{i}] {} vs ABA {}",
-                    model.name(),
-                    dz.qdd[i],
-                    qdd[i]
-                );
-                let d = &model.drives()[i];
-                let di =
-                    (v[i] - d.resistance * current[i] - d.back_emf_constant / d.gear_ratio * qd[i])
+                    let di = (v[i]
+                        - d.resistance * current[i]
+                        - d.back_emf_constant / d.gear_ratio * qd[i])
                         / d.inductance;
-                assert!((dz.current_rate[i] - di).abs() < 1e-12 * (1.0 + di.abs()));
-                assert_eq!(dz.qd[i], qd[i]);
+                    assert!((dz.current_rate[i] - di).abs() < 1e-12 * (1.0 + di.abs()));
+                    assert_eq!(dz.qd[i], qd[i]);
+                }
             }
         }
     }
+    assert_eq!(contacts, 7 * 2 * 3);
 }
 
 /// A Cartesian x–y–z gantry (three prismatic joints) whose tool point is at q: lets the test
@@ -272,9 +314,7 @@ fn environment_around(
 #[test]
 fn planar_fast_path_matches_the_general_path() {
     use mrimp_contact::{LinkGeometry, LinkShape};
-    use mrimp_dynamics::kinematics::forward_kinematics;
     use mrimp_dynamics::random::random_planar_model;
-    use mrimp_dynamics::rnea::rnea;
     use mrimp_sim::{LinkContacts, LinkShapeOnBody};
     let close = |a: &[f64], b: &[f64], what: &str| {
         let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
