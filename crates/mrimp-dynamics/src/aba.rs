@@ -14,8 +14,7 @@ use crate::articulated::ArticulatedInertia;
 use crate::data::Data;
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
-use crate::rnea::base_acceleration;
-use crate::spatial::Motion;
+use crate::spatial::Inertia;
 
 /// Joint accelerations q̈ for torques `tau` (length n) into `data.qdd` (also returned).
 /// Includes gravity and the model's reflected rotor inertia; rotor damping, joint friction and
@@ -45,60 +44,164 @@ pub fn forward_dynamics_from_kinematics<'d>(
     let n = model.nv();
     assert_eq!(qd.len(), n, "qd has the wrong length");
     assert_eq!(tau.len(), n, "tau has the wrong length");
-    let armature = &model.armature()[..n];
+    // every per-body slice cut to n, so that the loops need no index checks on i
+    let (joints, armature) = (&model.joints()[..n], &model.armature()[..n]);
+    let (placements, inertias) = (&data.world_x_body[..n], &model.inertias()[..n]);
+    let bodies = &mut data.aba[..n];
     // Pass 1: world velocities v_i = v_λ + S_i q̇_i, the velocity-product accelerations
     // c_i = v_i × S_i q̇_i = v_λ × S_i q̇_i (Ṡ_i = v_i × S_i in world coordinates; S q̇ × S q̇
     // vanishes, exactly in floating point too, so a root body has c = 0), rigid inertias and
     // the bias forces p_i = v_i ×* I_i v_i.
-    for (i, joint) in model.joints().iter().enumerate() {
-        let x = &data.world_x_body[i];
+    for i in 0..n {
+        let x = &placements[i];
         let s = model.subspace_in(i, x);
-        let inertia = x.act_inertia(model.inertia(i));
-        let vj = s.scale(qd[i]);
-        let (v, c) = match joint.parent {
+        let s = [s.ang.x, s.ang.y, s.ang.z, s.lin.x, s.lin.y, s.lin.z];
+        let inertia = x.act_inertia(&inertias[i]);
+        let vj = s.map(|e| e * qd[i]);
+        let (v, c) = match joints[i].parent {
             Some(p) => {
-                let vp = data.ab_v[p];
-                (vp + vj, vp.cross_motion(&vj))
+                let vp = &bodies[p].v;
+                (add6(vp, &vj), cross_motion(vp, &vj))
             }
-            None => (vj, Motion::ZERO),
+            None => (vj, [0.0; 6]),
         };
-        data.world_subspace[i] = s;
-        data.ab_v[i] = v;
-        data.ab_c[i] = c;
-        data.ab_bias[i] = v.cross_force(&inertia.mul_motion(&v));
-        data.ab_inertia[i] = ArticulatedInertia::from_rigid(&inertia);
+        let b = &mut bodies[i];
+        b.s = s;
+        b.v = v;
+        b.c = c;
+        b.p = cross_force(&v, &rigid_mul(&inertia, &v));
+        b.ia = ArticulatedInertia::from_rigid(&inertia);
     }
     // Pass 2 (leaves first): U_i = I_A,i S_i, d_i = S_iᵀ U_i + J_m,i/r_i² (eq. (7)),
     // u_i = τ_i − S_iᵀ p_i, and the parent's I_A,λ += I_A,i − U_i U_iᵀ/d_i,
     // p_λ += p_i + I_A,i c_i + U_i (u_i − U_iᵀ c_i)/d_i. 1/d_i is kept for pass 3.
     for i in (0..n).rev() {
-        let s = data.world_subspace[i];
-        let (head, tail) = data.ab_inertia.split_at_mut(i);
-        let ia = &tail[0];
-        let u_vec = ia.mul_motion(&s);
-        let inv_d = 1.0 / (s.dot(&u_vec) + armature[i]);
-        let u = tau[i] - s.dot(&data.ab_bias[i]);
-        data.ab_u[i] = u_vec;
-        data.ab_d[i] = inv_d;
-        data.ab_uu[i] = u;
-        if let Some(p) = model.joint(i).parent {
-            let c = data.ab_c[i];
-            ia.add_projected_to(&u_vec, inv_d, &mut head[p]);
-            let pa = data.ab_bias[i] + ia.mul_motion(&c) + u_vec.scale((u - c.dot(&u_vec)) * inv_d);
-            data.ab_bias[p] += pa;
+        let (head, tail) = bodies.split_at_mut(i);
+        let b = &mut tail[0];
+        let u_vec = b.ia.mul6(&b.s);
+        let inv_d = 1.0 / (dot6(&b.s, &u_vec) + armature[i]);
+        let u = tau[i] - dot6(&b.s, &b.p);
+        b.u = u_vec;
+        b.inv_d = inv_d;
+        b.uu = u;
+        if let Some(p) = joints[i].parent {
+            let parent = &mut head[p];
+            b.ia.add_projected_to(&u_vec, inv_d, &mut parent.ia);
+            let ic = b.ia.mul6(&b.c);
+            let k = (u - dot6(&b.c, &u_vec)) * inv_d;
+            for e in 0..6 {
+                parent.p[e] += b.p[e] + ic[e] + u_vec[e] * k;
+            }
         }
     }
     // Pass 3 (root first): a_i = a_λ + c_i + S_i q̈_i with q̈_i = (u_i − U_iᵀ(a_λ + c_i))/d_i,
     // gravity entering as the base acceleration −g.
-    let a0 = base_acceleration(model, true);
-    for (i, joint) in model.joints().iter().enumerate() {
-        let a_parent = joint.parent.map_or(a0, |p| data.ab_a[p]);
-        let a = a_parent + data.ab_c[i];
-        let qdd_i = (data.ab_uu[i] - a.dot(&data.ab_u[i])) * data.ab_d[i];
-        data.qdd[i] = qdd_i;
-        data.ab_a[i] = a + data.world_subspace[i].scale(qdd_i);
+    let g = model.gravity();
+    let a0 = [0.0, 0.0, 0.0, -g.x, -g.y, -g.z];
+    let qdd = &mut data.qdd.as_mut_slice()[..n];
+    for i in 0..n {
+        let a_parent = match joints[i].parent {
+            Some(p) => bodies[p].a,
+            None => a0,
+        };
+        let b = &mut bodies[i];
+        let a = add6(&a_parent, &b.c);
+        let qdd_i = (b.uu - dot6(&a, &b.u)) * b.inv_d;
+        qdd[i] = qdd_i;
+        for e in 0..6 {
+            b.a[e] = a[e] + b.s[e] * qdd_i;
+        }
     }
     &data.qdd
+}
+
+/// Per-body state of [`forward_dynamics_from_kinematics`], world coordinates, spatial vectors
+/// as `[angular; linear]`: kept together so that each sweep touches one record per body.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct AbaBody {
+    /// Motion subspace S_i.
+    s: [f64; 6],
+    /// Velocity v_i.
+    v: [f64; 6],
+    /// Velocity-product acceleration c_i.
+    c: [f64; 6],
+    /// Bias force p_i, then (children added) the articulated bias force.
+    p: [f64; 6],
+    /// U_i = I_A,i S_i.
+    u: [f64; 6],
+    /// Articulated inertia I_A,i.
+    ia: ArticulatedInertia,
+    /// 1/d_i.
+    inv_d: f64,
+    /// u_i = τ_i − S_iᵀ p_i.
+    uu: f64,
+    /// Acceleration a_i.
+    a: [f64; 6],
+}
+
+#[inline(always)]
+fn add6(a: &[f64; 6], b: &[f64; 6]) -> [f64; 6] {
+    std::array::from_fn(|k| a[k] + b[k])
+}
+
+#[inline(always)]
+fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) + (a[3] * b[3] + a[4] * b[4] + a[5] * b[5])
+}
+
+#[inline(always)]
+fn cross3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline(always)]
+fn split(x: &[f64; 6]) -> ([f64; 3], [f64; 3]) {
+    ([x[0], x[1], x[2]], [x[3], x[4], x[5]])
+}
+
+#[inline(always)]
+fn join(a: [f64; 3], b: [f64; 3]) -> [f64; 6] {
+    [a[0], a[1], a[2], b[0], b[1], b[2]]
+}
+
+/// Motion cross product `x × y` (Featherstone's crm).
+#[inline(always)]
+fn cross_motion(x: &[f64; 6], y: &[f64; 6]) -> [f64; 6] {
+    let ((xw, xv), (yw, yv)) = (split(x), split(y));
+    let (l1, l2) = (cross3(xw, yv), cross3(xv, yw));
+    join(cross3(xw, yw), std::array::from_fn(|k| l1[k] + l2[k]))
+}
+
+/// Force cross product `x ×* f` (Featherstone's crf).
+#[inline(always)]
+fn cross_force(x: &[f64; 6], f: &[f64; 6]) -> [f64; 6] {
+    let ((xw, xv), (fn_, ff)) = (split(x), split(f));
+    let (a1, a2) = (cross3(xw, fn_), cross3(xv, ff));
+    join(std::array::from_fn(|k| a1[k] + a2[k]), cross3(xw, ff))
+}
+
+/// Rigid-body inertia times a motion, `(Ī ω + h × ν, m ν − h × ω)`.
+#[inline(always)]
+fn rigid_mul(inertia: &Inertia, x: &[f64; 6]) -> [f64; 6] {
+    let (w, v) = split(x);
+    let i = &inertia.rot_inertia;
+    let h = [
+        inertia.first_moment.x,
+        inertia.first_moment.y,
+        inertia.first_moment.z,
+    ];
+    let m = inertia.mass;
+    let (hv, hw) = (cross3(h, v), cross3(h, w));
+    let iw: [f64; 3] =
+        std::array::from_fn(|r| i[(r, 0)] * w[0] + i[(r, 1)] * w[1] + i[(r, 2)] * w[2]);
+    join(
+        std::array::from_fn(|k| iw[k] + hv[k]),
+        std::array::from_fn(|k| m * v[k] - hw[k]),
+    )
 }
 
 #[cfg(test)]

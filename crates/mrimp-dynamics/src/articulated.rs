@@ -6,7 +6,9 @@
 //! Storing them flat keeps the per-body accumulation `I_A,λ += …` a 21-wide add the compiler
 //! vectorises, instead of the 36 entries (and 6×6×6 products) of a dense matrix.
 
-use crate::spatial::{Force, Inertia, Motion};
+use crate::spatial::Inertia;
+#[cfg(test)]
+use crate::spatial::{Force, Motion};
 
 /// Entries: A as (xx, xy, xz, yy, yz, zz) in 0..6, B row-major in 6..15, C like A in 15..21.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,34 +71,41 @@ impl ArticulatedInertia {
         }
     }
 
-    /// `I_A · x` as a force.
-    #[inline(always)]
+    /// `I_A · x` as a force ([`ArticulatedInertia::mul6`] on the named parts).
+    #[cfg(test)]
     pub(crate) fn mul_motion(&self, x: &Motion) -> Force {
+        let r = self.mul6(&[x.ang.x, x.ang.y, x.ang.z, x.lin.x, x.lin.y, x.lin.z]);
+        Force::new(
+            nalgebra::Vector3::new(r[0], r[1], r[2]),
+            nalgebra::Vector3::new(r[3], r[4], r[5]),
+        )
+    }
+
+    /// `I_A · x` for `x = [ω; ν]`, giving the force `[n; f]`.
+    #[inline(always)]
+    pub(crate) fn mul6(&self, x: &[f64; 6]) -> [f64; 6] {
         let m = &self.m;
-        let w = [x.ang.x, x.ang.y, x.ang.z];
-        let v = [x.lin.x, x.lin.y, x.lin.z];
+        let w = [x[0], x[1], x[2]];
+        let v = [x[3], x[4], x[5]];
         let aw = sym_mul(m, A, w);
         let cv = sym_mul(m, C, v);
         let b = |r: usize, c: usize| m[B + 3 * r + c];
-        let n = [
+        [
             aw[0] + b(0, 0) * v[0] + b(0, 1) * v[1] + b(0, 2) * v[2],
             aw[1] + b(1, 0) * v[0] + b(1, 1) * v[1] + b(1, 2) * v[2],
             aw[2] + b(2, 0) * v[0] + b(2, 1) * v[1] + b(2, 2) * v[2],
-        ];
-        let f = [
             cv[0] + b(0, 0) * w[0] + b(1, 0) * w[1] + b(2, 0) * w[2],
             cv[1] + b(0, 1) * w[0] + b(1, 1) * w[1] + b(2, 1) * w[2],
             cv[2] + b(0, 2) * w[0] + b(1, 2) * w[1] + b(2, 2) * w[2],
-        ];
-        Force::new(n.into(), f.into())
+        ]
     }
 
-    /// `target += self − U Uᵀ / d` (`inv_d` = 1/d): the articulated inertia that body i passes
-    /// to its parent, both in the same (world) coordinates.
+    /// `target += self − U Uᵀ / d` (`inv_d` = 1/d, `u` = `[U_n; U_f]`): the articulated
+    /// inertia that body i passes to its parent, both in the same (world) coordinates.
     #[inline(always)]
-    pub(crate) fn add_projected_to(&self, u: &Force, inv_d: f64, target: &mut Self) {
-        let un = [u.ang.x, u.ang.y, u.ang.z];
-        let uf = [u.lin.x, u.lin.y, u.lin.z];
+    pub(crate) fn add_projected_to(&self, u: &[f64; 6], inv_d: f64, target: &mut Self) {
+        let un = [u[0], u[1], u[2]];
+        let uf = [u[3], u[4], u[5]];
         let (sn, sf) = (un.map(|x| x * inv_d), uf.map(|x| x * inv_d));
         let outer_sym = |p: [f64; 3], s: [f64; 3]| {
             [
@@ -156,7 +165,8 @@ mod tests {
         let u = Force::new(Vector3::new(0.3, -0.2, 0.9), Vector3::new(1.1, 0.4, -0.6));
         let d = 1.7;
         let mut projected = ArticulatedInertia::default();
-        i.add_projected_to(&u, 1.0 / d, &mut projected);
+        let u6 = [u.ang.x, u.ang.y, u.ang.z, u.lin.x, u.lin.y, u.lin.z];
+        i.add_projected_to(&u6, 1.0 / d, &mut projected);
         let x = Motion::new(Vector3::new(0.5, -1.0, 0.2), Vector3::new(-0.4, 0.8, 1.3));
         let expected = i.mul_motion(&x) - u.scale(x.dot(&u) / d);
         assert!(close(&projected.mul_motion(&x), &expected));

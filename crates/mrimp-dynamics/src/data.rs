@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix6xX};
 
-use crate::articulated::ArticulatedInertia;
+use crate::aba::AbaBody;
 
 use crate::model::Model;
 use crate::planar::PlanarBody;
@@ -41,19 +41,8 @@ pub struct Data {
     pub coriolis: DMatrix<f64>,
     /// Composite inertias (CRBA) in world coordinates.
     pub(crate) composite: Vec<Inertia>,
-    /// Articulated-body inertias (ABA), world coordinates.
-    pub(crate) ab_inertia: Vec<ArticulatedInertia>,
-    /// ABA bias forces, world coordinates.
-    pub(crate) ab_bias: Vec<Force>,
-    /// ABA's U_i = I_A,i S_i, world coordinates.
-    pub(crate) ab_u: Vec<Force>,
-    /// ABA's body velocities, velocity-product and total accelerations, world coordinates.
-    pub(crate) ab_v: Vec<Motion>,
-    pub(crate) ab_c: Vec<Motion>,
-    pub(crate) ab_a: Vec<Motion>,
-    /// ABA's 1/d_i, d_i = S_iᵀ U_i + J_m,i/r_i².
-    pub(crate) ab_d: Vec<f64>,
-    pub(crate) ab_uu: Vec<f64>,
+    /// Per-body state of the articulated-body algorithm ([`crate::aba`]).
+    pub(crate) aba: Vec<AbaBody>,
     /// Frame Jacobian (6×n, rows: angular then linear, world-aligned) from
     /// [`crate::jacobian::frame_jacobian`].
     pub jacobian: Matrix6xX<f64>,
@@ -94,14 +83,7 @@ impl Data {
             mass_matrix: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
             composite: vec![Inertia::ZERO; n],
-            ab_inertia: vec![ArticulatedInertia::default(); n],
-            ab_bias: vec![Force::ZERO; n],
-            ab_u: vec![Force::ZERO; n],
-            ab_v: vec![Motion::ZERO; n],
-            ab_c: vec![Motion::ZERO; n],
-            ab_a: vec![Motion::ZERO; n],
-            ab_d: vec![0.0; n],
-            ab_uu: vec![0.0; n],
+            aba: vec![AbaBody::default(); n],
             jacobian: Matrix6xX::zeros(n),
             jacobian_dot: Matrix6xX::zeros(n),
             world_subspace: vec![Motion::ZERO; n],
