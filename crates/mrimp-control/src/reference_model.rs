@@ -206,6 +206,13 @@ mod tests {
 /// Desired orientation R_d(t) = exp(θ_d(t)) R_ref with θ_d a world-frame rotation vector given
 /// per component, and its spatial angular velocity and acceleration:
 /// ω_d = J_l(θ_d) θ̇_d, ω̇_d = J_l(θ_d) θ̈_d + J̇_l θ̇_d.
+///
+/// Evaluated in vector form with the coefficients of exp, J_l and J̇_l from one angle
+/// ([`so3::left_jacobian_terms`]): with `J_l = 1 + a[θ]× + b[θ]×²`,
+/// `J_l x = x + a θ×x + b θ×(θ×x)` and, since θ̇ × θ̇ = 0,
+/// `J̇_l θ̇ = ȧ θ×θ̇ + ḃ θ×(θ×θ̇) + b θ̇×(θ×θ̇)`, instead of the 3×3 matrices of
+/// [`so3::left_jacobian`] and [`so3::left_jacobian_rate`] (R_d is the same bit for bit, ω_d and
+/// ω̇_d the same to rounding: checked to 1e-12 against the matrix forms).
 pub fn desired_orientation(
     trajectory: &[AxisTrajectory],
     reference: &Matrix3<f64>,
@@ -220,10 +227,27 @@ pub fn desired_orientation(
         thd[k] = v;
         thdd[k] = a;
     }
-    let jl = so3::left_jacobian(&th);
-    let omega = jl * thd;
-    let alpha = jl * thdd + so3::left_jacobian_rate(&th, &thd) * thd;
-    (so3::exp(&th) * reference, omega, alpha)
+    let terms = so3::left_jacobian_terms(&th);
+    let cross = th.cross(&thd);
+    let cross2 = th.cross(&cross);
+    let omega = thd + cross * terms.a + cross2 * terms.b;
+    let rate = th.dot(&thd);
+    let jl_thdd = {
+        let c = th.cross(&thdd);
+        thdd + c * terms.a + th.cross(&c) * terms.b
+    };
+    let jl_dot_thd =
+        cross * (terms.da * rate) + cross2 * (terms.db * rate) + thd.cross(&cross) * terms.b;
+    let alpha = jl_thdd + jl_dot_thd;
+    (terms.exp(&th) * reference, omega, alpha)
+}
+
+/// One sample of [`desired_orientation`] remembered with its time and R_ref.
+#[derive(Clone, Copy, Debug)]
+struct DesiredSample {
+    time: f64,
+    reference: Matrix3<f64>,
+    value: (Matrix3<f64>, Vector3<f64>, Vector3<f64>),
 }
 
 /// The rotational reference model (`docs/controller.md` §5): eq. (26) with the position
@@ -231,13 +255,29 @@ pub fn desired_orientation(
 /// `M_o(ω̇_d − ω̇_m) + B_o(ω_d − ω_m) + K_o log(R_d R_mᵀ) = τ_e`, per world axis (diagonal
 /// gains). With R_m(0) = R_d(0), ω_m(0) = ω_d(0) and τ_e = 0 its solution is R_m = R_d; a
 /// constant τ_e settles at K_o log(R_d R_mᵀ) = τ_e.
-#[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// One model follows one trajectory θ_d (the `trajectory` argument of every call): each
+/// [`ReferenceOrientation::advance`] remembers R_d, ω_d, ω̇_d at its end time t + dt, which is
+/// the next step's (and the controller's next tick's) t, and hands that sample back when asked
+/// for exactly that time and R_ref — the same numbers, like
+/// [`crate::trajectory::TrajectorySampler`]. Equality compares the state, not that sample.
+#[derive(Clone, Copy, Debug)]
 pub struct ReferenceOrientation {
     pub gains: [ImpedanceGains; 3],
     /// R_m (world).
     pub rotation: Matrix3<f64>,
     /// ω_m (world).
     pub velocity: Vector3<f64>,
+    /// The desired orientation at the end of the last step.
+    desired: DesiredSample,
+}
+
+impl PartialEq for ReferenceOrientation {
+    fn eq(&self, other: &Self) -> bool {
+        self.gains == other.gains
+            && self.rotation == other.rotation
+            && self.velocity == other.velocity
+    }
 }
 
 impl ReferenceOrientation {
@@ -248,10 +288,32 @@ impl ReferenceOrientation {
         reference: &Matrix3<f64>,
         t0: f64,
     ) -> Self {
+        let value = desired_orientation(trajectory, reference, t0);
         Self {
             gains,
-            rotation: desired_orientation(trajectory, reference, t0).0,
+            rotation: value.0,
             velocity: Vector3::zeros(),
+            desired: DesiredSample {
+                time: t0,
+                reference: *reference,
+                value,
+            },
+        }
+    }
+
+    /// [`desired_orientation`] at t: the remembered sample if it is of exactly t and R_ref.
+    #[inline]
+    fn desired_at(
+        &self,
+        trajectory: &[AxisTrajectory],
+        reference: &Matrix3<f64>,
+        t: f64,
+    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        let d = &self.desired;
+        if d.time == t && d.reference == *reference {
+            d.value
+        } else {
+            desired_orientation(trajectory, reference, t)
         }
     }
 
@@ -265,7 +327,21 @@ impl ReferenceOrientation {
         velocity: &Vector3<f64>,
         torque: &Vector3<f64>,
     ) -> Vector3<f64> {
-        let (r_d, w_d, a_d) = desired_orientation(trajectory, reference, t);
+        let desired = self.desired_at(trajectory, reference, t);
+        self.acceleration_at(&desired, rotation, velocity, torque)
+    }
+
+    /// [`ReferenceOrientation::acceleration`] for the desired sample `(R_d, ω_d, ω̇_d)` at that
+    /// time.
+    #[inline]
+    fn acceleration_at(
+        &self,
+        desired: &(Matrix3<f64>, Vector3<f64>, Vector3<f64>),
+        rotation: &Matrix3<f64>,
+        velocity: &Vector3<f64>,
+        torque: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let (r_d, w_d, a_d) = desired;
         let err = so3::log(&(r_d * rotation.transpose()));
         Vector3::from_fn(|k, _| {
             let g = &self.gains[k];
@@ -276,7 +352,8 @@ impl ReferenceOrientation {
 
     /// Advances (R_m, ω_m) over [t, t + dt] with τ_e held, by fourth-order Runge–Kutta–Munthe-Kaas:
     /// classical RK4 in the local coordinates ξ of R = exp(ξ) R_m(t), ξ̇ = J_l(ξ)⁻¹ ω, so that
-    /// R_m stays a rotation exactly.
+    /// R_m stays a rotation exactly. The desired orientation is evaluated once per distinct
+    /// stage time (the two middle stages share t + dt/2) and the one at t + dt is remembered.
     pub fn advance(
         &mut self,
         trajectory: &[AxisTrajectory],
@@ -287,22 +364,30 @@ impl ReferenceOrientation {
     ) {
         let r0 = self.rotation;
         let w0 = self.velocity;
-        let stage = |xi: &Vector3<f64>, w: &Vector3<f64>, ts: f64| {
+        let start = self.desired_at(trajectory, reference, t);
+        let mid = desired_orientation(trajectory, reference, t + 0.5 * dt);
+        let end = desired_orientation(trajectory, reference, t + dt);
+        let stage = |xi: &Vector3<f64>, w: &Vector3<f64>, desired| {
             let r = so3::exp(xi) * r0;
             let xi_dot = so3::left_jacobian_inverse(xi) * w;
-            let a = self.acceleration(trajectory, reference, ts, &r, w, torque);
+            let a = self.acceleration_at(desired, &r, w, torque);
             (xi_dot, a)
         };
-        let (d1, a1) = stage(&Vector3::zeros(), &w0, t);
+        let (d1, a1) = stage(&Vector3::zeros(), &w0, &start);
         let (xi2, w2) = (d1 * (0.5 * dt), w0 + a1 * (0.5 * dt));
-        let (d2, a2) = stage(&xi2, &w2, t + 0.5 * dt);
+        let (d2, a2) = stage(&xi2, &w2, &mid);
         let (xi3, w3) = (d2 * (0.5 * dt), w0 + a2 * (0.5 * dt));
-        let (d3, a3) = stage(&xi3, &w3, t + 0.5 * dt);
+        let (d3, a3) = stage(&xi3, &w3, &mid);
         let (xi4, w4) = (d3 * dt, w0 + a3 * dt);
-        let (d4, a4) = stage(&xi4, &w4, t + dt);
+        let (d4, a4) = stage(&xi4, &w4, &end);
         let xi = (d1 + d2 * 2.0 + d3 * 2.0 + d4) * (dt / 6.0);
         self.rotation = so3::exp(&xi) * r0;
         self.velocity = w0 + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (dt / 6.0);
+        self.desired = DesiredSample {
+            time: t + dt,
+            reference: *reference,
+            value: end,
+        };
     }
 }
 
@@ -371,6 +456,151 @@ mod orientation_tests {
         }
         assert!(worst < 1e-10, "{worst}");
         assert!((model.rotation.transpose() * model.rotation - Matrix3::identity()).amax() < 1e-13);
+    }
+
+    /// The former matrix form: J_l and J̇_l as 3×3 matrices, exp(θ) R_ref.
+    fn desired_matrix_form(
+        trajectory: &[AxisTrajectory],
+        reference: &Matrix3<f64>,
+        t: f64,
+    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        let mut th = Vector3::zeros();
+        let mut thd = Vector3::zeros();
+        let mut thdd = Vector3::zeros();
+        for k in 0..3 {
+            let (x, v, a) = trajectory[k].eval(t);
+            th[k] = x;
+            thd[k] = v;
+            thdd[k] = a;
+        }
+        let jl = so3::left_jacobian(&th);
+        let omega = jl * thd;
+        let alpha = jl * thdd + so3::left_jacobian_rate(&th, &thd) * thd;
+        (so3::exp(&th) * reference, omega, alpha)
+    }
+
+    /// Tumbling θ_d(t) through both sides of the series switch (|θ| from 0 to about 2.6 rad).
+    fn tumbling() -> [AxisTrajectory; 3] {
+        [
+            AxisTrajectory::CosineBlend {
+                from: 0.0,
+                to: 1.6,
+                start: 0.0,
+                duration: 1.0,
+            },
+            AxisTrajectory::Sine {
+                offset: 0.02,
+                amplitude: 0.9,
+                frequency_hz: 0.7,
+                phase: 0.3,
+            },
+            AxisTrajectory::CosineBlend {
+                from: 0.0,
+                to: -1.9,
+                start: 0.2,
+                duration: 0.6,
+            },
+        ]
+    }
+
+    /// The vector form of `desired_orientation` against the matrix form: R_d bit for bit, ω_d
+    /// and ω̇_d to 1e-12 of their size, along a tumbling trajectory and at θ = 0.
+    #[test]
+    fn desired_orientation_matches_the_matrix_form() {
+        let r_ref = reference();
+        let zero = [
+            AxisTrajectory::Constant { value: 0.0 },
+            AxisTrajectory::Constant { value: 0.0 },
+            AxisTrajectory::Constant { value: 0.0 },
+        ];
+        let (mut below, mut above) = (0, 0);
+        for traj in [tumbling(), zero] {
+            for k in 0..=1200 {
+                let t = k as f64 * 1e-3;
+                let (r, w, a) = desired_orientation(&traj, &r_ref, t);
+                let (r0, w0, a0) = desired_matrix_form(&traj, &r_ref, t);
+                assert_eq!(r, r0, "t = {t}");
+                assert!(
+                    (w - w0).amax() <= 1e-12 * (1.0 + w0.amax()),
+                    "t = {t}: {w} vs {w0}"
+                );
+                assert!(
+                    (a - a0).amax() <= 1e-12 * (1.0 + a0.amax()),
+                    "t = {t}: {a} vs {a0}"
+                );
+                let phi = Vector3::from_fn(|i, _| traj[i].eval(t).0).norm();
+                below += usize::from(phi < 0.1);
+                above += usize::from(phi >= 0.1);
+            }
+        }
+        assert!(
+            below > 1200 && above > 900,
+            "{below} below, {above} above the switch"
+        );
+    }
+
+    /// The former `advance`: every stage evaluates the desired orientation afresh.
+    fn advance_uncached(
+        model: &mut ReferenceOrientation,
+        trajectory: &[AxisTrajectory],
+        reference: &Matrix3<f64>,
+        t: f64,
+        dt: f64,
+        torque: &Vector3<f64>,
+    ) {
+        let r0 = model.rotation;
+        let w0 = model.velocity;
+        let m = *model;
+        let stage = |xi: &Vector3<f64>, w: &Vector3<f64>, ts: f64| {
+            let r = so3::exp(xi) * r0;
+            let xi_dot = so3::left_jacobian_inverse(xi) * w;
+            let desired = desired_orientation(trajectory, reference, ts);
+            (xi_dot, m.acceleration_at(&desired, &r, w, torque))
+        };
+        let (d1, a1) = stage(&Vector3::zeros(), &w0, t);
+        let (xi2, w2) = (d1 * (0.5 * dt), w0 + a1 * (0.5 * dt));
+        let (d2, a2) = stage(&xi2, &w2, t + 0.5 * dt);
+        let (xi3, w3) = (d2 * (0.5 * dt), w0 + a2 * (0.5 * dt));
+        let (d3, a3) = stage(&xi3, &w3, t + 0.5 * dt);
+        let (xi4, w4) = (d3 * dt, w0 + a3 * dt);
+        let (d4, a4) = stage(&xi4, &w4, t + dt);
+        let xi = (d1 + d2 * 2.0 + d3 * 2.0 + d4) * (dt / 6.0);
+        model.rotation = so3::exp(&xi) * r0;
+        model.velocity = w0 + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (dt / 6.0);
+    }
+
+    /// `advance` with its remembered desired sample is the uncached step bit for bit along a
+    /// controller's time grid k·T (where k·T and (k − 1)·T + T sometimes differ, so both the
+    /// remembered and the fresh branch run), under a varying torque; and `acceleration` at
+    /// the next tick's t (what the controller asks of a copy) is the fresh evaluation's.
+    #[test]
+    fn remembered_desired_samples_change_nothing() {
+        let traj = tumbling();
+        let r_ref = reference();
+        let mut a = ReferenceOrientation::new(gains(), &traj, &r_ref, 0.0);
+        let mut b = a;
+        let dt = 2e-4;
+        let mut remembered = 0;
+        for k in 0..6000 {
+            let t = k as f64 * dt;
+            let torque = Vector3::new((3.0 * t).sin(), 0.5, -(2.0 * t).cos()) * 0.8;
+            remembered += usize::from(a.desired.time == t);
+            let copy = a;
+            let fresh = desired_orientation(&traj, &r_ref, t);
+            assert_eq!(
+                copy.acceleration(&traj, &r_ref, t, &a.rotation, &a.velocity, &torque),
+                a.acceleration_at(&fresh, &a.rotation, &a.velocity, &torque),
+                "t = {t}"
+            );
+            a.advance(&traj, &r_ref, t, dt, &torque);
+            advance_uncached(&mut b, &traj, &r_ref, t, dt, &torque);
+            assert_eq!(a.rotation, b.rotation, "t = {t}");
+            assert_eq!(a.velocity, b.velocity, "t = {t}");
+        }
+        assert!(
+            remembered > 1000 && remembered < 6000,
+            "{remembered} remembered"
+        );
     }
 
     #[test]

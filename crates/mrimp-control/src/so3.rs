@@ -88,9 +88,45 @@ pub fn left_jacobian_inverse(theta: &Vector3<f64>) -> Matrix3<f64> {
 
 /// d/dt J_l(θ(t)) for the rate θ̇.
 pub fn left_jacobian_rate(theta: &Vector3<f64>, theta_dot: &Vector3<f64>) -> Matrix3<f64> {
+    let LeftJacobianTerms { a, b, da, db, .. } = left_jacobian_terms(theta);
+    let rate = theta.dot(theta_dot);
+    let k = skew(theta);
+    let kd = skew(theta_dot);
+    k * (da * rate) + kd * a + k * k * (db * rate) + (kd * k + k * kd) * b
+}
+
+/// The scalar coefficients of exp(θ), J_l(θ) and d/dt J_l at one θ, from one angle φ = ‖θ‖
+/// and one `sin_cos`: `exp = 1 + sinc [θ]× + a [θ]×²`, `J_l = 1 + a [θ]× + b [θ]×²`,
+/// `d/dt J_l = (da θ·θ̇) [θ]× + a [θ̇]× + (db θ·θ̇) [θ]×² + b ([θ̇]×[θ]× + [θ]×[θ̇]×)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeftJacobianTerms {
+    /// sin φ/φ.
+    pub sinc: f64,
+    /// (1 − cos φ)/φ².
+    pub a: f64,
+    /// (φ − sin φ)/φ³.
+    pub b: f64,
+    /// a'(φ)/φ, so that ȧ = da θ·θ̇ without dividing by φ.
+    pub da: f64,
+    /// b'(φ)/φ.
+    pub db: f64,
+}
+
+impl LeftJacobianTerms {
+    /// exp([θ]×) for the θ of these terms: [`exp`]'s formula and coefficients, so the same
+    /// matrix bit for bit.
+    #[inline]
+    pub fn exp(&self, theta: &Vector3<f64>) -> Matrix3<f64> {
+        let k = skew(theta);
+        Matrix3::identity() + k * self.sinc + k * k * self.a
+    }
+}
+
+/// [`LeftJacobianTerms`] at θ (below [`SERIES`], their Taylor series).
+#[inline]
+pub fn left_jacobian_terms(theta: &Vector3<f64>) -> LeftJacobianTerms {
     let phi = theta.norm();
-    let (_, a, b) = coefficients(phi);
-    // a'(φ)/φ and b'(φ)/φ, so that ȧ = (a'/φ) θ·θ̇ without dividing by φ
+    let (sinc, a, b) = coefficients(phi);
     let (da, db) = if phi < SERIES {
         let p2 = phi * phi;
         let p4 = p2 * p2;
@@ -100,6 +136,7 @@ pub fn left_jacobian_rate(theta: &Vector3<f64>, theta_dot: &Vector3<f64>) -> Mat
             -1.0 / 60.0 + p2 / 1260.0 - p4 / 60_480.0 + p6 / 4_989_600.0,
         )
     } else {
+        // the same sin φ, cos φ as in `coefficients`
         let (s, c) = phi.sin_cos();
         let p2 = phi * phi;
         let p4 = p2 * p2;
@@ -108,10 +145,7 @@ pub fn left_jacobian_rate(theta: &Vector3<f64>, theta_dot: &Vector3<f64>) -> Mat
             (1.0 - c) / p4 - 3.0 * (phi - s) / (p4 * phi),
         )
     };
-    let rate = theta.dot(theta_dot);
-    let k = skew(theta);
-    let kd = skew(theta_dot);
-    k * (da * rate) + kd * a + k * k * (db * rate) + (kd * k + k * kd) * b
+    LeftJacobianTerms { sinc, a, b, da, db }
 }
 
 #[cfg(test)]
