@@ -29,6 +29,29 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
     }
 }
 
+/// The world placements of [`forward_kinematics`] only (`data.world_x_body`, the same numbers
+/// bit for bit), for callers that work in world coordinates, like the plant's contact query
+/// and [`crate::aba::forward_dynamics_from_kinematics`]: `data.parent_x_body` is not written,
+/// which spares the joint rotations in parent coordinates wherever the world rotation does not
+/// need them (a signed-permutation placement about a coordinate axis, see
+/// [`crate::structure`]).
+pub fn world_placements(model: &Model, data: &mut Data, q: &[f64]) {
+    assert_eq!(q.len(), model.nv(), "q has the wrong length");
+    for (i, joint) in model.joints().iter().enumerate() {
+        let trans = model.joint_translation(i, q[i]);
+        let parent = joint.parent.map(|p| &data.world_x_body[p]);
+        let (_, world_rot) = model.joint_and_world_rotation(i, q[i], parent.map(|x| &x.rot));
+        let world_trans = match parent {
+            Some(x) => x.rot * trans + x.trans,
+            None => trans,
+        };
+        // field-wise stores, as in `forward_kinematics`
+        let world = &mut data.world_x_body[i];
+        world.rot = world_rot;
+        world.trans = world_trans;
+    }
+}
+
 /// Forward kinematics plus body velocities and accelerations (body coordinates, no gravity).
 ///
 /// Writes `data.parent_x_body`, `data.world_x_body`, `data.v` and `data.a`.
@@ -89,4 +112,42 @@ pub fn frame_origin(model: &Model, data: &Data, frame_id: usize) -> [f64; 3] {
         None => frame.placement.trans,
     };
     [p.x, p.y, p.z]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::{random_model, random_state, rng, RandomModelSpec};
+
+    /// `world_placements` writes the world placements of `forward_kinematics` bit for bit, on
+    /// random chains and trees with prismatic joints, with and without the fast paths (signed
+    /// permutations, coordinate axes), and leaves `parent_x_body` alone.
+    #[test]
+    fn world_placements_are_those_of_forward_kinematics() {
+        for (k, n) in [1usize, 2, 4, 7, 12].into_iter().enumerate() {
+            for branching in [0.0, 0.4] {
+                let spec = RandomModelSpec {
+                    joints: n,
+                    branching,
+                    prismatic: 0.2,
+                    distinct_drives: false,
+                };
+                let fast = random_model(spec, 40 + k as u64);
+                for model in [fast.clone(), fast.without_fast_paths()] {
+                    let (mut full, mut world) = (Data::new(&model), Data::new(&model));
+                    let mut r = rng(3 + k as u64);
+                    for _ in 0..5 {
+                        let (q, _, _) = random_state(&model, &mut r);
+                        forward_kinematics(&model, &mut full, &q);
+                        world_placements(&model, &mut world, &q);
+                        assert_eq!(world.world_x_body, full.world_x_body, "n = {n}");
+                        assert!(world
+                            .parent_x_body
+                            .iter()
+                            .all(|x| *x == Transform::IDENTITY));
+                    }
+                }
+            }
+        }
+    }
 }

@@ -18,7 +18,8 @@
 //!
 //! # Evaluation
 //!
-//! One derivative evaluation is: one forward-kinematics sweep (world placements); the contact
+//! One derivative evaluation is: one forward-kinematics sweep for the world placements only
+//! ([`mrimp_dynamics::kinematics::world_placements`]); the contact
 //! at the tool pose from those placements; the torque `K_m r⁻¹ I_a − B_m r⁻² q̇ + Jᵀ w_tool`;
 //! and the articulated-body algorithm on the same placements
 //! ([`mrimp_dynamics::aba::forward_dynamics_from_kinematics`], world coordinates, `J_m/r²`
@@ -52,7 +53,7 @@ use mrimp_contact::{
 use mrimp_dynamics::aba::forward_dynamics_from_kinematics;
 use mrimp_dynamics::energy::mechanical_energy;
 use mrimp_dynamics::jacobian::frame_jacobian_from_kinematics;
-use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement};
+use mrimp_dynamics::kinematics::{forward_kinematics, frame_placement, world_placements};
 use mrimp_dynamics::planar_pass;
 use mrimp_dynamics::{Data, JointKind, Model, Transform};
 use nalgebra::{
@@ -166,7 +167,8 @@ pub struct Workspace {
 
 impl Workspace {
     /// The dynamics workspace: kinematics and Jacobian of the last evaluation on the general
-    /// path and of [`Plant::evaluate_contact`]. A derivative of a planar plant leaves its
+    /// path (there only the world placements `world_x_body`; `parent_x_body` is written by
+    /// [`Plant::evaluate_contact`] alone) and of [`Plant::evaluate_contact`]. A derivative of a planar plant leaves its
     /// placements in the state of [`planar_pass`] instead (in `world_x_body` only with link
     /// contacts) and writes no Jacobian.
     pub fn data(&self) -> &Data {
@@ -774,7 +776,7 @@ impl Plant {
                 planar_pass::write_world_placements(&self.model, &mut ws.data);
             }
         } else {
-            forward_kinematics(&self.model, &mut ws.data, q);
+            world_placements(&self.model, &mut ws.data, q);
             self.contact_from_kinematics(ws, qd, full)?;
         }
         let v_eps = self.options.friction_velocity;
