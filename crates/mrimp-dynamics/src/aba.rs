@@ -108,9 +108,7 @@ pub fn forward_dynamics_from_kinematics<'d>(
         let a = add6(&a_parent, &b.c);
         let qdd_i = (b.uu - dot6(&a, &b.u)) * b.inv_d;
         qdd[i] = qdd_i;
-        for e in 0..6 {
-            b.a[e] = a[e] + b.s[e] * qdd_i;
-        }
+        b.a = std::array::from_fn(|e| a[e] + b.s[e] * qdd_i);
     }
     &data.qdd
 }
