@@ -24,18 +24,19 @@
 //! and the articulated-body algorithm on the same placements
 //! ([`mrimp_dynamics::aba::forward_dynamics_from_kinematics`], world coordinates, `J_m/r²`
 //! added to each joint's pivot d_i, eq. (7)), which takes the bias `C q̇ + G` into its
-//! recursion and returns q̈ without forming D(q). On the Panda this is about half the
-//! instructions of the RNEA bias + CRBA D(q) + Cholesky solve it replaced (one kinematics sweep
-//! either way, but no n×n matrix, no factorisation); the two agree to rounding (tested on
-//! random trees and the shipped arms, `tests/plant.rs`).
+//! recursion and returns q̈ without forming D(q). On the Panda this is about 7 100 instructions
+//! against 9 500 for the RNEA bias + CRBA D(q) + Cholesky solve it replaced (one kinematics
+//! sweep either way, but no n×n matrix, no factorisation); the two agree to rounding (tested on
+//! random trees, `tests/plant.rs`, and on the shipped arms, `tests/robots_physics.rs`).
 //!
 //! A planar model (every joint about ±z, like the paper's arm) takes one fused pass instead,
 //! [`mrimp_dynamics::planar_pass::bias_and_inertia`]: classical Newton–Euler in world axes
 //! relative to the joint origins gives `C q̇ + G` and `D + diag(J_m/r²)` together with one
 //! `sin_cos` per joint, and the tool point, its velocity and `Jᵀ w_tool` come from the same
-//! pass's world placements (about half the instructions of the path above on the two-link
-//! arm; tested against it on random planar trees, contact and link contacts included). World
-//! placements in [`Data::world_x_body`] are written only when link contacts read them.
+//! pass's world placements (about half the instructions of the former general path, RNEA +
+//! CRBA + Cholesky, on the two-link arm; tested against the general path on random planar
+//! trees, contact and link contacts included). World placements in [`Data::world_x_body`] are
+//! written only when link contacts read them.
 //!
 //! The contact query ([`Environment::wrench`]) runs only when the tool ball may touch a shape:
 //! each shape has a conservative distance bound precomputed in world coordinates (exact for a
