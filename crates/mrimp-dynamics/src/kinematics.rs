@@ -34,7 +34,7 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
 /// and [`crate::aba::forward_dynamics_from_kinematics`]: `data.parent_x_body` is not written,
 /// which spares the joint rotations in parent coordinates wherever the world rotation does not
 /// need them (a signed-permutation placement about a coordinate axis, see
-/// [`crate::structure`]).
+/// `structure.rs`).
 pub fn world_placements(model: &Model, data: &mut Data, q: &[f64]) {
     assert_eq!(q.len(), model.nv(), "q has the wrong length");
     for (i, joint) in model.joints().iter().enumerate() {
