@@ -122,7 +122,7 @@ impl LeftJacobianTerms {
     }
 }
 
-/// [`LeftJacobianTerms`] at θ (below [`SERIES`], their Taylor series).
+/// [`LeftJacobianTerms`] at θ (below `SERIES`, their Taylor series).
 #[inline]
 pub fn left_jacobian_terms(theta: &Vector3<f64>) -> LeftJacobianTerms {
     let phi = theta.norm();
