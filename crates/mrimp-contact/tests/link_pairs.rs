@@ -38,21 +38,7 @@ fn hit(env: &EnvShape, s: &LinkShape, p: &Isometry3<f64>) -> LinkContact {
 }
 
 fn check(c: &LinkContact, depth: f64, normal: Vector3<f64>, point: Point3<f64>) {
-    assert!(
-        (c.depth - depth).abs() <= TOL,
-        "depth {} vs {depth}",
-        c.depth
-    );
-    assert!(
-        (c.normal.into_inner() - normal).amax() <= TOL,
-        "normal {} vs {normal}",
-        c.normal.into_inner()
-    );
-    assert!(
-        (c.point - point).amax() <= TOL,
-        "point {} vs {point}",
-        c.point
-    );
+    check_within(c, TOL, TOL, depth, normal, point);
 }
 
 // ---------------------------------------------------------------- half-space
@@ -290,6 +276,17 @@ fn only_box_against_cylinder_is_refused() {
 // there): CURVED_POINT_TOL = 1e-7 m, which at 300 N moves the torque by 3e-5 N·m.
 
 const GJK_TOL: f64 = 1e-9;
+
+/// Uniform draws in [0, 1) from a xorshift64 state (deterministic, no dependency).
+fn uniform_from(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
 const CURVED_POINT_TOL: f64 = 1e-7;
 
 fn check_within(
@@ -484,13 +481,7 @@ fn capsule_box_depth_matches_a_direct_minimisation() {
         );
         outside.norm()
     };
-    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-    let mut uniform = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut uniform = uniform_from(0x9E37_79B9_7F4A_7C15);
     let mut contacts = 0;
     for _ in 0..400 {
         let q =
@@ -638,13 +629,7 @@ fn the_depth_gradient_is_the_normal_at_the_point() {
             radius: 0.03,
         }),
     ];
-    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
-    let mut uniform = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut uniform = uniform_from(0x2545_F491_4F6C_DD1D);
     let h = 1e-6;
     let mut checked = 0;
     for env in &obstacles {

@@ -203,6 +203,23 @@ mod tests {
     }
 }
 
+/// θ_d(t), θ̇_d(t), θ̈_d(t): the three per-component rotation-vector trajectories at `t`.
+fn rotation_vector_samples(
+    trajectory: &[AxisTrajectory],
+    t: f64,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let mut th = Vector3::zeros();
+    let mut thd = Vector3::zeros();
+    let mut thdd = Vector3::zeros();
+    for k in 0..3 {
+        let (x, v, a) = trajectory[k].eval(t);
+        th[k] = x;
+        thd[k] = v;
+        thdd[k] = a;
+    }
+    (th, thd, thdd)
+}
+
 /// Desired orientation R_d(t) = exp(θ_d(t)) R_ref with θ_d a world-frame rotation vector given
 /// per component, and its spatial angular velocity and acceleration:
 /// ω_d = J_l(θ_d) θ̇_d, ω̇_d = J_l(θ_d) θ̈_d + J̇_l θ̇_d.
@@ -218,15 +235,7 @@ pub fn desired_orientation(
     reference: &Matrix3<f64>,
     t: f64,
 ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
-    let mut th = Vector3::zeros();
-    let mut thd = Vector3::zeros();
-    let mut thdd = Vector3::zeros();
-    for k in 0..3 {
-        let (x, v, a) = trajectory[k].eval(t);
-        th[k] = x;
-        thd[k] = v;
-        thdd[k] = a;
-    }
+    let (th, thd, thdd) = rotation_vector_samples(trajectory, t);
     let terms = so3::left_jacobian_terms(&th);
     let cross = th.cross(&thd);
     let cross2 = th.cross(&cross);
@@ -464,15 +473,7 @@ mod orientation_tests {
         reference: &Matrix3<f64>,
         t: f64,
     ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
-        let mut th = Vector3::zeros();
-        let mut thd = Vector3::zeros();
-        let mut thdd = Vector3::zeros();
-        for k in 0..3 {
-            let (x, v, a) = trajectory[k].eval(t);
-            th[k] = x;
-            thd[k] = v;
-            thdd[k] = a;
-        }
+        let (th, thd, thdd) = super::rotation_vector_samples(trajectory, t);
         let jl = so3::left_jacobian(&th);
         let omega = jl * thd;
         let alpha = jl * thdd + so3::left_jacobian_rate(&th, &thd) * thd;

@@ -426,56 +426,10 @@ fn in_plane_motion(m: &[f64; 3], lin_z: f64) -> crate::spatial::Motion {
 
 #[cfg(test)]
 mod tests {
-    use crate::random::{random_inertia, random_state, rng};
+    use crate::random::{random_planar_model, random_state, rng};
     use crate::spatial::PARAMS_PER_BODY;
-    use crate::{crba, regressor, rnea, Data, Joint, JointKind, JointLimits, Model, ModelBuilder};
-    use crate::{Frame, Transform};
-    use nalgebra::{DMatrix, Vector3};
-    use rand::Rng;
-
-    /// A random planar tree: ±z axes, placements rotated about z with any offset (z too),
-    /// full random 3D inertias, gravity with an out-of-plane component.
-    fn planar_model(n: usize, seed: u64) -> Model {
-        let mut r = rng(seed);
-        let mut b = ModelBuilder::new("planar", "base");
-        for i in 0..n {
-            let parent = match i {
-                0 => None,
-                _ if r.random_bool(0.3) => Some(r.random_range(0..i)),
-                _ => Some(i - 1),
-            };
-            let yaw = r.random_range(-3.0..3.0);
-            let offset = Vector3::new(
-                r.random_range(-0.5..0.5),
-                r.random_range(-0.5..0.5),
-                r.random_range(-0.2..0.2),
-            );
-            let joint = Joint {
-                name: format!("j{i}"),
-                body_name: format!("b{i}"),
-                kind: JointKind::Revolute,
-                axis: Vector3::z() * if r.random_bool(0.5) { 1.0 } else { -1.0 },
-                parent,
-                placement: Transform::from_xyz_rpy([offset.x, offset.y, offset.z], [0.0, 0.0, yaw]),
-                limits: JointLimits {
-                    lower: -3.0,
-                    upper: 3.0,
-                    velocity: 5.0,
-                    effort: 100.0,
-                },
-                damping: 0.0,
-                friction: 0.0,
-            };
-            b.add_joint(joint, random_inertia(&mut r));
-        }
-        b.add_frame(Frame {
-            name: "tool".into(),
-            body: Some(n - 1),
-            placement: Transform::IDENTITY,
-        });
-        b.gravity(Vector3::new(1.2, -9.81, 3.0));
-        b.build().expect("valid planar model")
-    }
+    use crate::{crba, regressor, rnea, Data};
+    use nalgebra::DMatrix;
 
     fn close(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
         (a - b).amax() <= 1e-12 * (1.0 + a.amax())
@@ -483,7 +437,7 @@ mod tests {
 
     #[test]
     fn planar_models_are_detected() {
-        assert!(planar_model(3, 1).is_planar());
+        assert!(random_planar_model(3, 0.3, 1).is_planar());
         assert!(
             !crate::random::random_model(crate::random::RandomModelSpec::chain(3), 1).is_planar()
         );
@@ -492,7 +446,7 @@ mod tests {
     #[test]
     fn planar_path_equals_general_path() {
         for (k, n) in [1, 2, 3, 5, 8].into_iter().enumerate() {
-            let fast = planar_model(n, 40 + k as u64);
+            let fast = random_planar_model(n, 0.3, 40 + k as u64);
             let general = fast.clone().without_fast_paths();
             assert!(fast.is_planar() && !general.is_planar());
             let (mut df, mut dg) = (Data::new(&fast), Data::new(&general));
@@ -567,7 +521,6 @@ mod tests {
     /// of the planar full regressor. Also `None` for a model that is not planar.
     #[test]
     fn visible_columns_equal_the_general_regressor() {
-        use crate::random::random_planar_model;
         use crate::regressor::{
             planar_slotine_li_regressor_from_kinematics, slotine_li_regressor, PLANAR_PARAMETERS,
         };

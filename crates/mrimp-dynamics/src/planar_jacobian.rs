@@ -76,9 +76,9 @@ pub(crate) fn frame_jacobian_time_derivative(
 #[cfg(test)]
 mod tests {
     use crate::jacobian::{frame_jacobian, frame_jacobian_time_derivative};
-    use crate::random::{random_inertia, random_state, rng};
+    use crate::random::{random_planar_joints, random_state, rng};
     use crate::spatial::rotation_rpy;
-    use crate::{Data, Frame, Joint, JointKind, JointLimits, Model, ModelBuilder, Transform};
+    use crate::{Data, Frame, Model, Transform};
     use nalgebra::Vector3;
     use rand::Rng;
 
@@ -86,39 +86,7 @@ mod tests {
     /// a frame on every body, each at a random full 3D placement, and one on the base.
     fn planar_tree(n: usize, seed: u64) -> Model {
         let mut r = rng(seed);
-        let mut b = ModelBuilder::new("planar", "base");
-        for i in 0..n {
-            let parent = match i {
-                0 => None,
-                _ if r.random_bool(0.4) => Some(r.random_range(0..i)),
-                _ => Some(i - 1),
-            };
-            let yaw = r.random_range(-3.1..3.1);
-            let offset = [
-                r.random_range(-0.6..0.6),
-                r.random_range(-0.6..0.6),
-                r.random_range(-0.3..0.3),
-            ];
-            b.add_joint(
-                Joint {
-                    name: format!("j{i}"),
-                    body_name: format!("b{i}"),
-                    kind: JointKind::Revolute,
-                    axis: Vector3::z() * if r.random_bool(0.5) { 1.0 } else { -1.0 },
-                    parent,
-                    placement: Transform::from_xyz_rpy(offset, [0.0, 0.0, yaw]),
-                    limits: JointLimits {
-                        lower: -3.0,
-                        upper: 3.0,
-                        velocity: 5.0,
-                        effort: 100.0,
-                    },
-                    damping: 0.0,
-                    friction: 0.0,
-                },
-                random_inertia(&mut r),
-            );
-        }
+        let mut b = random_planar_joints(n, 0.4, &mut r);
         for i in 0..n {
             let rpy = [
                 r.random_range(-3.1..3.1),

@@ -163,7 +163,24 @@ pub fn random_model(spec: RandomModelSpec, seed: u64) -> Model {
 /// any axis. `branching` as in [`RandomModelSpec`].
 pub fn random_planar_model(joints: usize, branching: f64, seed: u64) -> Model {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut builder = ModelBuilder::new(format!("random_planar_{seed}"), "base");
+    let mut builder = random_planar_joints(joints, branching, &mut rng);
+    builder.add_frame(Frame {
+        name: "tool".into(),
+        body: Some(joints - 1),
+        placement: Transform::new(rotation_rpy(rpy(&mut rng)), Vector3::new(0.3, -0.1, 0.05)),
+    });
+    builder.gravity(Vector3::new(1.2, -9.81, 3.0));
+    let drives = (0..joints).map(|_| random_drive(&mut rng)).collect();
+    builder
+        .build()
+        .and_then(|m| m.with_drives(drives))
+        .expect("random planar models are valid by construction")
+}
+
+/// The joints and bodies of [`random_planar_model`] (no frames, default gravity), for tests
+/// that add frames of their own.
+pub fn random_planar_joints(joints: usize, branching: f64, rng: &mut ChaCha8Rng) -> ModelBuilder {
+    let mut builder = ModelBuilder::new("random_planar", "base");
     for i in 0..joints {
         let parent = match i {
             0 => None,
@@ -192,20 +209,10 @@ pub fn random_planar_model(joints: usize, branching: f64, seed: u64) -> Model {
             damping: 0.0,
             friction: 0.0,
         };
-        let inertia = random_inertia(&mut rng);
+        let inertia = random_inertia(rng);
         builder.add_joint(joint, inertia);
     }
-    builder.add_frame(Frame {
-        name: "tool".into(),
-        body: Some(joints - 1),
-        placement: Transform::new(rotation_rpy(rpy(&mut rng)), Vector3::new(0.3, -0.1, 0.05)),
-    });
-    builder.gravity(Vector3::new(1.2, -9.81, 3.0));
-    let drives = (0..joints).map(|_| random_drive(&mut rng)).collect();
     builder
-        .build()
-        .and_then(|m| m.with_drives(drives))
-        .expect("random planar models are valid by construction")
 }
 
 /// Random joint state (q, q̇, q̈) with q in the limits, q̇ in [−2, 2], q̈ in [−5, 5].
