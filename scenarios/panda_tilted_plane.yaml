@@ -4,7 +4,7 @@ name: panda_tilted_plane
 description: "panda: pressing on a plane tilted 20 deg about y; K_e = 2000 N/m, desired 2 cm into it"
 duration: 2.00
 control_period: 2.0e-4
-substeps: 2
+substeps: 1                  # plant RK4 steps per tick: converged (tests/arms.rs, docs/benchmarks.md)
 record_period: 2.0e-3
 gravity: [0.0, 0.0, -9.81]
 task:

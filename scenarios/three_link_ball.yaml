@@ -4,7 +4,7 @@ name: three_link_ball
 description: "three_link: pressing on a ball (r = 5 cm, K_e = 2000 N/m), desired 2 cm into it"
 duration: 2.00
 control_period: 2.0e-4
-substeps: 2
+substeps: 1                  # plant RK4 steps per tick: converged (tests/arms.rs, docs/benchmarks.md)
 record_period: 2.0e-3
 gravity: [0.0, 0.0, -9.81]
 task:

@@ -4,7 +4,7 @@ name: three_link_link_contact
 description: "three_link: tool pressing on a ball (K_e = 2000 N/m) while the upper arm swings onto an obstacle ball near the elbow (link contact, K_e = 5000 N/m)"
 duration: 2.00
 control_period: 2.0e-4
-substeps: 2
+substeps: 1                  # plant RK4 steps per tick: converged (tests/arms.rs, docs/benchmarks.md)
 record_period: 2.0e-3
 gravity: [0.0, 0.0, -9.81]
 task:

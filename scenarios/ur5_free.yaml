@@ -4,7 +4,7 @@ name: ur5_free
 description: "ur5: free-space tracking of a 3D reference (impedance never meets a contact)"
 duration: 2.00
 control_period: 2.0e-4
-substeps: 2
+substeps: 1                  # plant RK4 steps per tick: converged (tests/arms.rs, docs/benchmarks.md)
 record_period: 2.0e-3
 gravity: [0.0, 0.0, -9.81]
 task:

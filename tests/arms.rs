@@ -225,6 +225,62 @@ fn panda_ball() {
     contact("panda", "ball");
 }
 
+/// The shipped arm scenarios integrate the plant with one RK4 step per control tick. Halving that
+/// step (two substeps) changes the headline figures of each arm's contact run by far less than
+/// the 0.5 % the wall scenario's convergence test allows (measured: ≤ 5e-4 relative on every
+/// summary figure against four substeps); the contact onset may move by one substep.
+#[test]
+fn one_plant_step_per_tick_is_converged_on_every_arm() {
+    for robot_name in ["three_link", "ur5", "panda"] {
+        let coarse_file = scenario(&format!("{robot_name}_tilted_plane"));
+        assert_eq!(
+            coarse_file.substeps, 1,
+            "{robot_name}: the shipped substeps"
+        );
+        let mut fine_file = coarse_file.clone();
+        fine_file.substeps = 2;
+        let (coarse, fine) = (run(robot_name, &coarse_file), run(robot_name, &fine_file));
+        let (a, b) = (&coarse.summary, &fine.summary);
+        let step = coarse_file.control_period;
+        let (onset_a, onset_b) = match (a.contact_onset_s, b.contact_onset_s) {
+            (Some(x), Some(y)) => (x, y),
+            other => panic!("{robot_name}: no contact in both runs: {other:?}"),
+        };
+        assert!(
+            (onset_a - onset_b).abs() <= step * (1.0 + 1e-9),
+            "{robot_name}: contact onset {onset_a} s vs {onset_b} s"
+        );
+        let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+        let figures = [
+            ("peak force", a.peak_contact_force_n, b.peak_contact_force_n),
+            (
+                "final force",
+                a.final_contact_force_n,
+                b.final_contact_force_n,
+            ),
+            (
+                "max ‖x − x_d‖ in contact",
+                a.target_error_max_norm_contact_m,
+                b.target_error_max_norm_contact_m,
+            ),
+        ];
+        for (name, x, y) in figures {
+            assert!(
+                rel(x, y) < 0.005,
+                "{robot_name} {name}: {x} at one substep vs {y} at two"
+            );
+        }
+        for (i, (x, y)) in a
+            .max_abs_voltage_v
+            .iter()
+            .zip(&b.max_abs_voltage_v)
+            .enumerate()
+        {
+            assert!(rel(*x, *y) < 0.005, "{robot_name} max |v[{i}]|: {x} vs {y}");
+        }
+    }
+}
+
 /// The scenario's task as the `paper` variant needs it: m = n, on the Panda by adding the
 /// elbow joint `panda_joint3` as a task coordinate (held at q(0)).
 fn paper_variant(mut f: ScenarioFile, robot_name: &str) -> ScenarioFile {

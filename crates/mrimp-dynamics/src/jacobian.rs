@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use crate::data::Data;
 use crate::kinematics::{forward_kinematics, forward_kinematics_bias, frame_placement};
 use crate::model::{JointKind, Model};
+use crate::spatial::Motion;
 use crate::{planar, planar_jacobian};
 
 /// Jacobian of frame `frame_id` at `q`, world-aligned: rows 0..3 map q̇ to the frame's angular
@@ -88,8 +89,8 @@ pub fn frame_velocity(model: &Model, data: &Data, frame_id: usize) -> (Vector3<f
 /// Column j of J for a revolute joint is `(a_j, a_j × (p − o_j))` with `a_j` the world axis and
 /// `o_j` the joint origin; since `ȧ_j = ω_j × a_j` (ω_j the angular velocity of body j),
 /// `d/dt col_j = (ω_j × a_j, (ω_j × a_j) × (p − o_j) + a_j × (ṗ − ȯ_j))`; a prismatic column
-/// `(0, a_j)` has derivative `(0, ω_j × a_j)`. Overwrites kinematics and, except for a planar
-/// model (whose J̇ needs no body velocities, `planar_jacobian.rs`), `data.v`.
+/// `(0, a_j)` has derivative `(0, ω_j × a_j)`. Overwrites the kinematics fields; `data.v` is
+/// not written (the velocities are formed in world coordinates on the frame's chain only).
 pub fn frame_jacobian_time_derivative(
     model: &Model,
     data: &mut Data,
@@ -103,28 +104,73 @@ pub fn frame_jacobian_time_derivative(
         planar_jacobian::frame_jacobian_time_derivative(model, data, qd, frame_id);
         return;
     }
-    crate::rnea::body_velocities(model, data, q, qd);
-    frame_jacobian_from_kinematics(model, data, frame_id);
+    forward_kinematics(model, data, q);
+    jacobian_and_derivative_from_kinematics(model, data, qd, frame_id);
+}
+
+/// J and J̇ of frame `frame_id` on world placements at the current q, in two passes over the
+/// frame body's chain and in world coordinates throughout: root first, the world angular
+/// velocity ω_j of each body and the world velocity of its origin,
+/// `ω_j = ω_λ + a_j q̇_j` and `ȯ_j = ȯ_λ + ω_λ × (o_j − o_λ)` (+ `a_j q̇_j` for a prismatic
+/// joint), with J's columns; then, with the frame origin's velocity known, J̇'s columns.
+/// Body velocities in body coordinates (and their rotation to the world per column) are never
+/// formed; only the chain's bodies are visited. `data.world_subspace` holds (ω_j, ȯ_j) between
+/// the passes.
+fn jacobian_and_derivative_from_kinematics(
+    model: &Model,
+    data: &mut Data,
+    qd: &[f64],
+    frame_id: usize,
+) {
+    data.jacobian.fill(0.0);
     data.jacobian_dot.fill(0.0);
     let Some(body) = model.frame(frame_id).body else {
         return;
     };
     let origin = frame_placement(model, data, frame_id).trans;
-    let (_, origin_velocity) = frame_velocity(model, data, frame_id);
-    for &j in model.ancestors(body) {
+    let chain = model.ancestors(body);
+    let (mut omega, mut o_dot, mut o_parent) =
+        (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+    for &j in chain.iter().rev() {
         let x = &data.world_x_body[j];
-        let axis = x.rot * model.joint(j).axis;
-        // world angular velocity of body j and world velocity of its origin
-        let omega = x.rot * data.v[j].ang;
-        let joint_origin_velocity = x.rot * data.v[j].lin;
-        let axis_dot = omega.cross(&axis);
+        let joint = model.joint(j);
+        let axis = x.rot * joint.axis;
+        o_dot += omega.cross(&(x.trans - o_parent));
+        let (ang, lin) = match joint.kind {
+            JointKind::Revolute => {
+                omega += axis * qd[j];
+                (axis, axis.cross(&(origin - x.trans)))
+            }
+            JointKind::Prismatic => {
+                o_dot += axis * qd[j];
+                (Vector3::zeros(), axis)
+            }
+        };
+        o_parent = x.trans;
+        data.jacobian.fixed_view_mut::<3, 1>(0, j).copy_from(&ang);
+        data.jacobian.fixed_view_mut::<3, 1>(3, j).copy_from(&lin);
+        data.world_subspace[j] = Motion::new(omega, o_dot);
+    }
+    let origin_velocity = o_dot + omega.cross(&(origin - o_parent));
+    for &j in chain {
+        let Motion {
+            ang: omega,
+            lin: joint_origin_velocity,
+        } = data.world_subspace[j];
         let (ang, lin) = match model.joint(j).kind {
-            JointKind::Revolute => (
-                axis_dot,
-                axis_dot.cross(&(origin - x.trans))
-                    + axis.cross(&(origin_velocity - joint_origin_velocity)),
-            ),
-            JointKind::Prismatic => (Vector3::zeros(), axis_dot),
+            JointKind::Revolute => {
+                let axis = data.jacobian.fixed_view::<3, 1>(0, j).into_owned();
+                let axis_dot = omega.cross(&axis);
+                (
+                    axis_dot,
+                    axis_dot.cross(&(origin - data.world_x_body[j].trans))
+                        + axis.cross(&(origin_velocity - joint_origin_velocity)),
+                )
+            }
+            JointKind::Prismatic => {
+                let axis = data.jacobian.fixed_view::<3, 1>(3, j).into_owned();
+                (Vector3::zeros(), omega.cross(&axis))
+            }
         };
         data.jacobian_dot
             .fixed_view_mut::<3, 1>(0, j)
