@@ -79,20 +79,40 @@ impl Record {
         writeln!(out, "{}", header.join(","))?;
         let w = self.width();
         let mut buf = zmij::Buffer::new();
+        // One row is assembled in `line` and handed to `out` in one call: a `write_all` per
+        // number and per comma cost about as much again as the formatting itself.
+        let mut line = Vec::with_capacity(kept.len() * MAX_NUMBER_LEN + 1);
         for row in self.data.chunks(w.max(1)) {
-            for (k, v) in kept.iter().map(|&c| &row[c]).enumerate() {
+            line.clear();
+            for (k, &c) in kept.iter().enumerate() {
                 if k > 0 {
-                    out.write_all(b",")?;
+                    line.push(b',');
                 }
-                if v.is_finite() {
-                    out.write_all(buf.format(*v).as_bytes())?;
-                } else {
-                    write!(out, "{v}")?;
-                }
+                line.extend_from_slice(number_text(&mut buf, row[c]).as_bytes());
             }
-            out.write_all(b"\n")?;
+            line.push(b'\n');
+            out.write_all(&line)?;
         }
         Ok(())
+    }
+}
+
+/// Longest text [`number_text`] writes: a sign, 17 significant digits, a point and an
+/// exponent `e-308` fit in 24 bytes.
+const MAX_NUMBER_LEN: usize = 24;
+
+/// The CSV text of one value: the shortest text that reads back as the same `f64` (zmij), and
+/// `NaN`, `inf`, `-inf` as `f64`'s `Display` writes them.
+#[inline]
+fn number_text(buf: &mut zmij::Buffer, v: f64) -> &str {
+    if v.is_finite() {
+        buf.format_finite(v)
+    } else if v.is_nan() {
+        "NaN"
+    } else if v > 0.0 {
+        "inf"
+    } else {
+        "-inf"
     }
 }
 
@@ -112,6 +132,35 @@ pub fn csv_column_filter(record_fuzzy_rules: bool) -> impl Fn(&str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The non-finite texts are those of `f64`'s `Display`, the finite ones zmij's shortest
+    /// round trip.
+    #[test]
+    fn number_texts_match_display_and_round_trip() {
+        let mut buf = zmij::Buffer::new();
+        for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(number_text(&mut buf, v), v.to_string());
+        }
+        for v in [
+            0.0,
+            -0.0,
+            1.3,
+            -40.0,
+            3.564023485582877e-7,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+        ] {
+            let text = number_text(&mut buf, v).to_string();
+            assert!(text.len() <= MAX_NUMBER_LEN, "{text}");
+            assert_eq!(
+                text.parse::<f64>().map(f64::to_bits),
+                Ok(v.to_bits()),
+                "{text}"
+            );
+        }
+        assert_eq!(number_text(&mut buf, -0.0), "-0.0");
+        assert_eq!(number_text(&mut buf, 40.0), "40.0");
+    }
 
     #[test]
     fn fuzzy_rule_columns_are_recognised() {

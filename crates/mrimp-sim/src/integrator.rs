@@ -84,33 +84,86 @@ impl Rk4 {
     /// at stage `stage ∈ 0..4` (times `t, t+h/2, t+h/2, t+h`); stage 0 is evaluated at the
     /// unchanged `z`. On error `z` is left unchanged.
     #[inline]
+    #[allow(clippy::needless_range_loop)] // the formula reads best with one index
     pub fn step<E>(
         &mut self,
         t: f64,
         h: f64,
         z: &mut [f64],
-        mut f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
+        f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
     ) -> Result<(), E> {
-        debug_assert_eq!(z.len(), self.stage.len());
-        let half = 0.5 * h;
-        f(0, t, z, &mut self.k1)?;
-        for ((s, &zi), &k) in self.stage.iter_mut().zip(z.iter()).zip(&self.k1) {
-            *s = zi + half * k;
-        }
-        f(1, t + half, &self.stage, &mut self.k2)?;
-        for ((s, &zi), &k) in self.stage.iter_mut().zip(z.iter()).zip(&self.k2) {
-            *s = zi + half * k;
-        }
-        f(2, t + half, &self.stage, &mut self.k3)?;
-        for ((s, &zi), &k) in self.stage.iter_mut().zip(z.iter()).zip(&self.k3) {
-            *s = zi + h * k;
-        }
-        f(3, t + h, &self.stage, &mut self.k4)?;
+        self.stages(t, h, z, f)?;
         let sixth = h / 6.0;
-        for (i, zi) in z.iter_mut().enumerate() {
-            *zi += sixth * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        let (k1, k2, k3, k4) = self.slopes(z.len());
+        for i in 0..z.len() {
+            z[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         Ok(())
+    }
+
+    /// [`Rk4::step`] from `z` into `out` (the same arithmetic, so the same bits), leaving `z`
+    /// as it was: a caller that may reject the new state keeps the old one without copying it
+    /// first. On error `out` is unspecified.
+    #[inline]
+    #[allow(clippy::needless_range_loop)] // the formula reads best with one index
+    pub fn step_into<E>(
+        &mut self,
+        t: f64,
+        h: f64,
+        z: &[f64],
+        out: &mut [f64],
+        f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
+    ) -> Result<(), E> {
+        self.stages(t, h, z, f)?;
+        let sixth = h / 6.0;
+        let n = z.len();
+        let (k1, k2, k3, k4) = self.slopes(n);
+        let out = &mut out[..n];
+        for i in 0..n {
+            out[i] = z[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        Ok(())
+    }
+
+    /// The four slopes `k1 … k4` at `z`, `t`. Every buffer is cut to `z`'s length first, so
+    /// the loops compile without index checks.
+    #[inline(always)]
+    fn stages<E>(
+        &mut self,
+        t: f64,
+        h: f64,
+        z: &[f64],
+        mut f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let n = z.len();
+        debug_assert_eq!(n, self.stage.len());
+        let half = 0.5 * h;
+        let stage = &mut self.stage[..n];
+        let (k1, k2, k3, k4) = (
+            &mut self.k1[..n],
+            &mut self.k2[..n],
+            &mut self.k3[..n],
+            &mut self.k4[..n],
+        );
+        f(0, t, z, k1)?;
+        for ((s, &zi), &k) in stage.iter_mut().zip(z).zip(&*k1) {
+            *s = zi + half * k;
+        }
+        f(1, t + half, stage, k2)?;
+        for ((s, &zi), &k) in stage.iter_mut().zip(z).zip(&*k2) {
+            *s = zi + half * k;
+        }
+        f(2, t + half, stage, k3)?;
+        for ((s, &zi), &k) in stage.iter_mut().zip(z).zip(&*k3) {
+            *s = zi + h * k;
+        }
+        f(3, t + h, stage, k4)
+    }
+
+    /// The slopes of the last [`Rk4::stages`], each cut to length `n`.
+    #[inline]
+    fn slopes(&self, n: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
+        (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n])
     }
 }
 

@@ -833,20 +833,24 @@ impl Plant {
         dz: &mut [f64],
     ) {
         let n = self.num_joints();
-        let (qd, current) = z[n..].split_at(n);
-        let (dq, rest) = dz.split_at_mut(n);
+        // every slice cut to n, so that the one loop needs no index checks (and no `memcpy`
+        // calls for the few numbers of q̇ and q̈)
+        let (qd, current) = (&z[n..2 * n], &z[2 * n..3 * n]);
+        let (dq, rest) = dz[..3 * n].split_at_mut(n);
         let (dqd, dcurrent) = rest.split_at_mut(n);
-        dq.copy_from_slice(qd);
-        dqd.copy_from_slice(&ws.tau);
-        for (i, d) in self.terms.iter().enumerate() {
+        let (qdd, applied) = (&ws.tau[..n], &applied_voltage[..n]);
+        let (terms, disturbances) = (&self.terms[..n], &self.disturbances[..n]);
+        for i in 0..n {
+            dq[i] = qd[i];
+            dqd[i] = qdd[i];
             let phi = if left_limit {
-                self.disturbances[i].value_before(t)
+                disturbances[i].value_before(t)
             } else {
-                self.disturbances[i].value(t)
+                disturbances[i].value(t)
             };
-            dcurrent[i] =
-                (applied_voltage[i] - phi - d.resistance * current[i] - d.emf_per_speed * qd[i])
-                    * d.inv_inductance;
+            let d = &terms[i];
+            dcurrent[i] = (applied[i] - phi - d.resistance * current[i] - d.emf_per_speed * qd[i])
+                * d.inv_inductance;
         }
     }
 

@@ -98,8 +98,9 @@ pub struct Simulator {
     rk4: Rk4,
     /// Current state `[q, q̇, I_a]`.
     z: Vec<f64>,
-    /// State at the start of the current substep, restored on failure.
-    z_good: Vec<f64>,
+    /// The state a substep computes; swapped with `z` once it passed the checks, so that a
+    /// failed substep leaves `z` as it was without a copy per substep.
+    z_next: Vec<f64>,
     /// Time of `z` (s).
     time: f64,
     substeps: usize,
@@ -151,7 +152,7 @@ impl Simulator {
         Ok(Self {
             bounds: RunawayBounds::for_model(plant.model()),
             rk4: Rk4::new(3 * n),
-            z_good: z.clone(),
+            z_next: z.clone(),
             z,
             time: 0.0,
             substeps: substeps_per_tick,
@@ -507,40 +508,36 @@ impl Simulator {
     /// One RK4 substep from `t_s`; `reuse_contact` when the workspace already holds q̈ (from
     /// [`Plant::mechanics`]) at the current state, i.e. the first substep of a tick.
     fn substep(&mut self, reuse_contact: bool, t_s: f64, h: f64) -> Result<(), SimError> {
-        self.z_good.copy_from_slice(&self.z);
         let plant = &self.plant;
         let ws = &mut self.ws;
         let applied = &self.applied;
         let mut start_contact = None;
-        let result = self.rk4.step(t_s, h, &mut self.z, |stage, t, z, dz| {
-            if !z.iter().all(|x| x.is_finite()) {
-                dz.fill(f64::NAN);
-                return Ok(());
-            }
-            let reuse = reuse_contact && stage == 0;
-            if !reuse {
-                plant
-                    .mechanics(ws, z, false)
-                    .map_err(|source| SimError::Contact {
-                        time: t,
-                        last_good_time: t_s,
-                        source,
-                    })?;
-            }
-            // The last stage belongs to [t_s, t_s + h): φ's left limit there.
-            plant.electrical(ws, t, stage == 3, z, applied, dz);
-            if !reuse && stage == 0 {
-                let s = ws.contact_summary();
-                start_contact = Some((s.count > 0, s.wrench.force.norm()));
-            }
-            Ok(())
-        });
+        // Inlined into each of the four stages, so that `stage` is a constant there (no reuse
+        // test, φ's limit and the finiteness test decided at compile time) and a stage costs
+        // no call of its own besides `Plant::mechanics`.
+        let result = self.rk4.step_into(
+            t_s,
+            h,
+            &self.z,
+            &mut self.z_next,
+            #[inline(always)]
+            |stage, t, z, dz| {
+                let reuse = reuse_contact && stage == 0;
+                stage_derivative(plant, ws, stage, reuse, t, t_s, z, applied, dz)?;
+                if !reuse && stage == 0 {
+                    let s = ws.contact_summary();
+                    start_contact = Some((s.count > 0, s.wrench.force.norm()));
+                }
+                Ok(())
+            },
+        );
         let t_end = t_s + h;
-        if let Err(e) = result.and_then(|()| self.check_state(t_end, t_s)) {
-            self.z.copy_from_slice(&self.z_good);
+        if let Err(e) = result.and_then(|()| self.check_state(&self.z_next, t_end, t_s)) {
+            // `z` still holds the state at t_s
             self.time = t_s;
             return Err(e);
         }
+        std::mem::swap(&mut self.z, &mut self.z_next);
         if let Some((in_contact, norm)) = start_contact {
             self.track_contact(t_s, in_contact, norm);
         }
@@ -551,11 +548,10 @@ impl Simulator {
         Ok(())
     }
 
-    /// Finiteness (in the order q̇, I_a, q) and runaway bounds (I_a, then q̇) of `z`.
-    fn check_state(&self, time: f64, last_good_time: f64) -> Result<(), SimError> {
+    /// Finiteness (in the order q̇, I_a, q) and runaway bounds (I_a, then q̇) of the state `z`.
+    fn check_state(&self, z: &[f64], time: f64, last_good_time: f64) -> Result<(), SimError> {
         let n = self.plant.num_joints();
-        let z = &self.z;
-        if !z.iter().all(|x| x.is_finite()) {
+        if !all_finite(z) {
             for (quantity, offset) in [
                 (Quantity::JointVelocity, n),
                 (Quantity::Current, 2 * n),
@@ -596,4 +592,49 @@ impl Simulator {
         }
         Ok(())
     }
+}
+
+/// The derivative `dz` of one RK4 stage at `z` (time `t`, in the substep from `t_s`): NaN
+/// when `z` is not finite (the caller's state check then names the quantity), else
+/// [`Plant::mechanics`] (skipped when `reuse`: the workspace holds it at this `z` already)
+/// and [`Plant::electrical`] with φ's left limit at the last stage, which belongs to
+/// `[t_s, t_s + h)`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn stage_derivative(
+    plant: &Plant,
+    ws: &mut Workspace,
+    stage: usize,
+    reuse: bool,
+    t: f64,
+    t_s: f64,
+    z: &[f64],
+    applied: &[f64],
+    dz: &mut [f64],
+) -> Result<(), SimError> {
+    // Stage 0 evaluates the state that passed the last check (or the initial one).
+    if stage > 0 && !all_finite(z) {
+        dz.fill(f64::NAN);
+        return Ok(());
+    }
+    if !reuse {
+        plant
+            .mechanics(ws, z, false)
+            .map_err(|source| SimError::Contact {
+                time: t,
+                last_good_time: t_s,
+                source,
+            })?;
+    }
+    plant.electrical(ws, t, stage == 3, z, applied, dz);
+    Ok(())
+}
+
+/// Whether every entry of `z` is finite. Any NaN or infinity makes the sum non-finite, and a
+/// sum of finite numbers is finite unless it overflows, so a finite sum settles it with one
+/// test; only a non-finite sum (a non-finite entry, or rarely an overflow) takes the test
+/// entry by entry.
+#[inline(always)]
+fn all_finite(z: &[f64]) -> bool {
+    z.iter().sum::<f64>().is_finite() || z.iter().all(|x| x.is_finite())
 }
