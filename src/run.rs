@@ -363,13 +363,17 @@ pub fn execute_observed(
     let mut w_first: Option<f64> = None;
     let mut w_min: Option<(f64, f64)> = None;
     let report_every = (total_ticks / 100).max(1);
+    let (mut next_record, mut next_report) = (0u64, 0u64);
     let mut errors = ErrorStats::new(m);
     let mut energy_drawn = 0.0;
     let mut energy_net = 0.0;
 
     let outcome = sim.run(&mut *ctrl, scenario.duration, |r: &TickRecord<'_>| {
-        let power: f64 = (0..r.current.len())
-            .map(|i| r.applied_voltage[i] * r.current[i])
+        let power: f64 = r
+            .applied_voltage
+            .iter()
+            .zip(r.current)
+            .map(|(v, i)| v * i)
             .sum();
         energy_net += power * period;
         energy_drawn += power.max(0.0) * period;
@@ -406,7 +410,10 @@ pub fn execute_observed(
                 w_min = Some((w, r.time));
             }
         }
-        if r.tick.is_multiple_of(decimation) {
+        // Ticks arrive in order from 0: comparing with the next tick due replaces a
+        // division per tick (`tick mod decimation`, and the same for the progress report).
+        if r.tick == next_record {
+            next_record += decimation;
             let d = &mut record.data;
             d.push(r.time);
             d.extend_from_slice(r.q);
@@ -422,7 +429,8 @@ pub fn execute_observed(
             d.extend_from_slice(r.signals);
             d.extend_from_slice(r.link_contact_forces);
         }
-        if r.tick.is_multiple_of(report_every) {
+        if r.tick == next_report {
+            next_report += report_every;
             progress(r.tick as f64 / total_ticks.max(1) as f64);
         }
     });

@@ -105,7 +105,6 @@ impl Rk4 {
     /// as it was: a caller that may reject the new state keeps the old one without copying it
     /// first. On error `out` is unspecified.
     #[inline]
-    #[allow(clippy::needless_range_loop)] // the formula reads best with one index
     pub fn step_into<E>(
         &mut self,
         t: f64,
@@ -115,13 +114,8 @@ impl Rk4 {
         f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
     ) -> Result<(), E> {
         self.stages(t, h, z, f)?;
-        let sixth = h / 6.0;
-        let n = z.len();
-        let (k1, k2, k3, k4) = self.slopes(n);
-        let out = &mut out[..n];
-        for i in 0..n {
-            out[i] = z[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        let (k1, k2, k3, k4) = self.slopes(z.len());
+        by_length!(z.len(), combine(out, z, h / 6.0, k1, k2, k3, k4));
         Ok(())
     }
 
@@ -146,17 +140,11 @@ impl Rk4 {
             &mut self.k4[..n],
         );
         f(0, t, z, k1)?;
-        for ((s, &zi), &k) in stage.iter_mut().zip(z).zip(&*k1) {
-            *s = zi + half * k;
-        }
+        by_length!(n, axpy(stage, z, half, k1));
         f(1, t + half, stage, k2)?;
-        for ((s, &zi), &k) in stage.iter_mut().zip(z).zip(&*k2) {
-            *s = zi + half * k;
-        }
+        by_length!(n, axpy(stage, z, half, k2));
         f(2, t + half, stage, k3)?;
-        for ((s, &zi), &k) in stage.iter_mut().zip(z).zip(&*k3) {
-            *s = zi + h * k;
-        }
+        by_length!(n, axpy(stage, z, h, k3));
         f(3, t + h, stage, k4)
     }
 
@@ -164,6 +152,73 @@ impl Rk4 {
     #[inline]
     fn slopes(&self, n: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
         (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n])
+    }
+}
+
+/// Calls `$kernel::<N>(args)` with `N` the state dimension `$n` when it is that of an arm of
+/// 1 to 7 joints (`3n`), else `$kernel::<0>` (any length). With the length a constant the
+/// few-element loops of a stage unroll into packed arithmetic without the length and overlap
+/// tests of a loop of unknown length (about half the instructions of a two-link substep's
+/// own arithmetic); the arithmetic, and so the result, is the same for every length.
+macro_rules! by_length {
+    ($n:expr, $kernel:ident($($arg:expr),* $(,)?)) => {
+        match $n {
+            3 => $kernel::<3>($($arg),*),
+            6 => $kernel::<6>($($arg),*),
+            9 => $kernel::<9>($($arg),*),
+            12 => $kernel::<12>($($arg),*),
+            15 => $kernel::<15>($($arg),*),
+            18 => $kernel::<18>($($arg),*),
+            21 => $kernel::<21>($($arg),*),
+            _ => $kernel::<0>($($arg),*),
+        }
+    };
+}
+use by_length;
+
+/// Whether every entry of the state `z` is finite. Any NaN or infinity makes the sum
+/// non-finite, and a sum of finite numbers is finite unless it overflows, so a finite sum
+/// settles it with one test; only a non-finite sum (a non-finite entry, or rarely an
+/// overflow) takes the test entry by entry.
+#[inline(always)]
+pub(crate) fn all_finite(z: &[f64]) -> bool {
+    by_length!(z.len(), finite_sum(z)) || z.iter().all(|x| x.is_finite())
+}
+
+/// Whether the sum of `z` is finite, with `N` as for [`axpy`].
+#[inline(always)]
+fn finite_sum<const N: usize>(z: &[f64]) -> bool {
+    let n = if N == 0 { z.len() } else { N };
+    z[..n].iter().sum::<f64>().is_finite()
+}
+
+/// `out = z + c·k`, with `N` the length of all three (0: the length of `z`).
+#[inline(always)]
+fn axpy<const N: usize>(out: &mut [f64], z: &[f64], c: f64, k: &[f64]) {
+    let n = if N == 0 { z.len() } else { N };
+    let (out, z, k) = (&mut out[..n], &z[..n], &k[..n]);
+    for ((o, &zi), &ki) in out.iter_mut().zip(z).zip(k) {
+        *o = zi + c * ki;
+    }
+}
+
+/// The RK4 update `out = z + sixth·(k1 + 2(k2 + k3) + k4)`, with `N` as for [`axpy`].
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // the formula reads best with one index
+fn combine<const N: usize>(
+    out: &mut [f64],
+    z: &[f64],
+    sixth: f64,
+    k1: &[f64],
+    k2: &[f64],
+    k3: &[f64],
+    k4: &[f64],
+) {
+    let n = if N == 0 { z.len() } else { N };
+    let (out, z) = (&mut out[..n], &z[..n]);
+    let (k1, k2, k3, k4) = (&k1[..n], &k2[..n], &k3[..n], &k4[..n]);
+    for i in 0..n {
+        out[i] = z[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     }
 }
 

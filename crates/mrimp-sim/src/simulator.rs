@@ -19,7 +19,7 @@ use mrimp_control::{Controller, Measurement};
 use mrimp_dynamics::Model;
 
 use crate::error::{Quantity, SimError};
-use crate::integrator::Rk4;
+use crate::integrator::{all_finite, Rk4};
 use crate::plant::{ContactSample, Plant, Workspace};
 use crate::record::{ContactEvent, ContactEventKind, TickRecord};
 use crate::stability::{check_substep, StepWarning};
@@ -121,6 +121,8 @@ pub struct Simulator {
     warnings: Vec<StepWarning>,
     /// The controller's signals are wanted on ticks k with k mod `signal_period` = 0.
     signal_period: u64,
+    /// The next such tick (kept instead of a division per tick).
+    next_signal_tick: u64,
 }
 
 impl Simulator {
@@ -171,6 +173,7 @@ impl Simulator {
             stats,
             warnings: Vec::new(),
             signal_period: 1,
+            next_signal_tick: 0,
             ws,
             plant,
         })
@@ -202,6 +205,7 @@ impl Simulator {
     /// [`mrimp_control::Signals::is_every_tick`] ([`Controller::set_signals_wanted`]).
     pub fn with_signal_period(mut self, period: u64) -> Self {
         self.signal_period = period.max(1);
+        self.next_signal_tick = self.ticks.next_multiple_of(self.signal_period);
         self
     }
 
@@ -447,7 +451,7 @@ impl Simulator {
             current: &self.z[2 * n..],
             contact_force: [f.x, f.y, f.z],
         };
-        controller.set_signals_wanted(self.ticks.is_multiple_of(self.signal_period));
+        controller.set_signals_wanted(self.ticks == self.next_signal_tick);
         controller
             .update(&measurement, &mut self.commanded)
             .map_err(|source| SimError::Controller {
@@ -499,6 +503,9 @@ impl Simulator {
         for j in 0..self.substeps {
             let t_s = t_k + j as f64 * h;
             self.substep(j == 0, t_s, h)?;
+        }
+        if self.ticks == self.next_signal_tick {
+            self.next_signal_tick += self.signal_period;
         }
         self.ticks += 1;
         self.time = self.ticks as f64 * period;
@@ -628,13 +635,4 @@ fn stage_derivative(
     }
     plant.electrical(ws, t, stage == 3, z, applied, dz);
     Ok(())
-}
-
-/// Whether every entry of `z` is finite. Any NaN or infinity makes the sum non-finite, and a
-/// sum of finite numbers is finite unless it overflows, so a finite sum settles it with one
-/// test; only a non-finite sum (a non-finite entry, or rarely an overflow) takes the test
-/// entry by entry.
-#[inline(always)]
-fn all_finite(z: &[f64]) -> bool {
-    z.iter().sum::<f64>().is_finite() || z.iter().all(|x| x.is_finite())
 }
