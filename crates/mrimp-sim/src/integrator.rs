@@ -241,6 +241,48 @@ mod tests {
         assert!((z[0] - (-1.0f64).exp()).abs() < 1e-10, "{}", z[0]);
     }
 
+    /// `step_into` gives `step`'s bits, on the fixed-length paths (3n, n ≤ 7) and the others,
+    /// and leaves its input alone.
+    #[test]
+    fn step_into_matches_step_for_every_length() {
+        for dim in 1..=24 {
+            let rhs = |_: usize, t: f64, z: &[f64], dz: &mut [f64]| {
+                for (i, (d, x)) in dz.iter_mut().zip(z).enumerate() {
+                    *d = -(1.0 + i as f64) * x.sin() + t.cos();
+                }
+                Ok::<(), ()>(())
+            };
+            let z0: Vec<f64> = (0..dim).map(|i| 0.3 + 0.1 * i as f64).collect();
+            let (mut a, mut b) = (Rk4::new(dim), Rk4::new(dim));
+            let mut in_place = z0.clone();
+            a.step(0.2, 1e-3, &mut in_place, rhs).unwrap();
+            let mut out = vec![0.0; dim];
+            b.step_into(0.2, 1e-3, &z0, &mut out, rhs).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&out), bits(&in_place), "dim {dim}");
+            assert_ne!(bits(&out), bits(&z0), "dim {dim}");
+        }
+    }
+
+    /// The one-sum test agrees with the entry-by-entry one, also when the sum overflows.
+    #[test]
+    fn all_finite_is_exact() {
+        for dim in [1, 2, 6, 7, 21, 30] {
+            let mut z = vec![1.0; dim];
+            assert!(all_finite(&z));
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                z[dim - 1] = bad;
+                assert!(!all_finite(&z), "dim {dim}, {bad}");
+                z[dim - 1] = 1.0;
+            }
+            z.fill(f64::MAX);
+            assert!(
+                all_finite(&z),
+                "dim {dim}: overflowing sum of finite entries"
+            );
+        }
+    }
+
     /// Just inside and outside the real-axis stability limit.
     #[test]
     fn rk4_real_axis_stability_limit() {
