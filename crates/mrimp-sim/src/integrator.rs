@@ -84,33 +84,141 @@ impl Rk4 {
     /// at stage `stage ∈ 0..4` (times `t, t+h/2, t+h/2, t+h`); stage 0 is evaluated at the
     /// unchanged `z`. On error `z` is left unchanged.
     #[inline]
+    #[allow(clippy::needless_range_loop)] // the formula reads best with one index
     pub fn step<E>(
         &mut self,
         t: f64,
         h: f64,
         z: &mut [f64],
-        mut f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
+        f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
     ) -> Result<(), E> {
-        debug_assert_eq!(z.len(), self.stage.len());
-        let half = 0.5 * h;
-        f(0, t, z, &mut self.k1)?;
-        for ((s, &zi), &k) in self.stage.iter_mut().zip(z.iter()).zip(&self.k1) {
-            *s = zi + half * k;
-        }
-        f(1, t + half, &self.stage, &mut self.k2)?;
-        for ((s, &zi), &k) in self.stage.iter_mut().zip(z.iter()).zip(&self.k2) {
-            *s = zi + half * k;
-        }
-        f(2, t + half, &self.stage, &mut self.k3)?;
-        for ((s, &zi), &k) in self.stage.iter_mut().zip(z.iter()).zip(&self.k3) {
-            *s = zi + h * k;
-        }
-        f(3, t + h, &self.stage, &mut self.k4)?;
+        self.stages(t, h, z, f)?;
         let sixth = h / 6.0;
-        for (i, zi) in z.iter_mut().enumerate() {
-            *zi += sixth * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        let (k1, k2, k3, k4) = self.slopes(z.len());
+        for i in 0..z.len() {
+            z[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         Ok(())
+    }
+
+    /// [`Rk4::step`] from `z` into `out` (the same arithmetic, so the same bits), leaving `z`
+    /// as it was: a caller that may reject the new state keeps the old one without copying it
+    /// first. On error `out` is unspecified.
+    #[inline]
+    pub fn step_into<E>(
+        &mut self,
+        t: f64,
+        h: f64,
+        z: &[f64],
+        out: &mut [f64],
+        f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
+    ) -> Result<(), E> {
+        self.stages(t, h, z, f)?;
+        let (k1, k2, k3, k4) = self.slopes(z.len());
+        by_length!(z.len(), combine(out, z, h / 6.0, k1, k2, k3, k4));
+        Ok(())
+    }
+
+    /// The four slopes `k1 … k4` at `z`, `t`. Every buffer is cut to `z`'s length first, so
+    /// the loops compile without index checks.
+    #[inline(always)]
+    fn stages<E>(
+        &mut self,
+        t: f64,
+        h: f64,
+        z: &[f64],
+        mut f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let n = z.len();
+        debug_assert_eq!(n, self.stage.len());
+        let half = 0.5 * h;
+        let stage = &mut self.stage[..n];
+        let (k1, k2, k3, k4) = (
+            &mut self.k1[..n],
+            &mut self.k2[..n],
+            &mut self.k3[..n],
+            &mut self.k4[..n],
+        );
+        f(0, t, z, k1)?;
+        by_length!(n, axpy(stage, z, half, k1));
+        f(1, t + half, stage, k2)?;
+        by_length!(n, axpy(stage, z, half, k2));
+        f(2, t + half, stage, k3)?;
+        by_length!(n, axpy(stage, z, h, k3));
+        f(3, t + h, stage, k4)
+    }
+
+    /// The slopes of the last [`Rk4::stages`], each cut to length `n`.
+    #[inline]
+    fn slopes(&self, n: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
+        (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n])
+    }
+}
+
+/// Calls `$kernel::<N>(args)` with `N` the state dimension `$n` when it is that of an arm of
+/// 1 to 7 joints (`3n`), else `$kernel::<0>` (any length). With the length a constant the
+/// few-element loops of a stage unroll into packed arithmetic without the length and overlap
+/// tests of a loop of unknown length (about half the instructions of a two-link substep's
+/// own arithmetic); the arithmetic, and so the result, is the same for every length.
+macro_rules! by_length {
+    ($n:expr, $kernel:ident($($arg:expr),* $(,)?)) => {
+        match $n {
+            3 => $kernel::<3>($($arg),*),
+            6 => $kernel::<6>($($arg),*),
+            9 => $kernel::<9>($($arg),*),
+            12 => $kernel::<12>($($arg),*),
+            15 => $kernel::<15>($($arg),*),
+            18 => $kernel::<18>($($arg),*),
+            21 => $kernel::<21>($($arg),*),
+            _ => $kernel::<0>($($arg),*),
+        }
+    };
+}
+use by_length;
+
+/// Whether every entry of the state `z` is finite. Any NaN or infinity makes the sum
+/// non-finite, and a sum of finite numbers is finite unless it overflows, so a finite sum
+/// settles it with one test; only a non-finite sum (a non-finite entry, or rarely an
+/// overflow) takes the test entry by entry.
+#[inline(always)]
+pub(crate) fn all_finite(z: &[f64]) -> bool {
+    by_length!(z.len(), finite_sum(z)) || z.iter().all(|x| x.is_finite())
+}
+
+/// Whether the sum of `z` is finite, with `N` as for [`axpy`].
+#[inline(always)]
+fn finite_sum<const N: usize>(z: &[f64]) -> bool {
+    let n = if N == 0 { z.len() } else { N };
+    z[..n].iter().sum::<f64>().is_finite()
+}
+
+/// `out = z + c·k`, with `N` the length of all three (0: the length of `z`).
+#[inline(always)]
+fn axpy<const N: usize>(out: &mut [f64], z: &[f64], c: f64, k: &[f64]) {
+    let n = if N == 0 { z.len() } else { N };
+    let (out, z, k) = (&mut out[..n], &z[..n], &k[..n]);
+    for ((o, &zi), &ki) in out.iter_mut().zip(z).zip(k) {
+        *o = zi + c * ki;
+    }
+}
+
+/// The RK4 update `out = z + sixth·(k1 + 2(k2 + k3) + k4)`, with `N` as for [`axpy`].
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // the formula reads best with one index
+fn combine<const N: usize>(
+    out: &mut [f64],
+    z: &[f64],
+    sixth: f64,
+    k1: &[f64],
+    k2: &[f64],
+    k3: &[f64],
+    k4: &[f64],
+) {
+    let n = if N == 0 { z.len() } else { N };
+    let (out, z) = (&mut out[..n], &z[..n]);
+    let (k1, k2, k3, k4) = (&k1[..n], &k2[..n], &k3[..n], &k4[..n]);
+    for i in 0..n {
+        out[i] = z[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     }
 }
 
@@ -131,6 +239,48 @@ mod tests {
             .unwrap();
         }
         assert!((z[0] - (-1.0f64).exp()).abs() < 1e-10, "{}", z[0]);
+    }
+
+    /// `step_into` gives `step`'s bits, on the fixed-length paths (3n, n ≤ 7) and the others,
+    /// and leaves its input alone.
+    #[test]
+    fn step_into_matches_step_for_every_length() {
+        for dim in 1..=24 {
+            let rhs = |_: usize, t: f64, z: &[f64], dz: &mut [f64]| {
+                for (i, (d, x)) in dz.iter_mut().zip(z).enumerate() {
+                    *d = -(1.0 + i as f64) * x.sin() + t.cos();
+                }
+                Ok::<(), ()>(())
+            };
+            let z0: Vec<f64> = (0..dim).map(|i| 0.3 + 0.1 * i as f64).collect();
+            let (mut a, mut b) = (Rk4::new(dim), Rk4::new(dim));
+            let mut in_place = z0.clone();
+            a.step(0.2, 1e-3, &mut in_place, rhs).unwrap();
+            let mut out = vec![0.0; dim];
+            b.step_into(0.2, 1e-3, &z0, &mut out, rhs).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&out), bits(&in_place), "dim {dim}");
+            assert_ne!(bits(&out), bits(&z0), "dim {dim}");
+        }
+    }
+
+    /// The one-sum test agrees with the entry-by-entry one, also when the sum overflows.
+    #[test]
+    fn all_finite_is_exact() {
+        for dim in [1, 2, 6, 7, 21, 30] {
+            let mut z = vec![1.0; dim];
+            assert!(all_finite(&z));
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                z[dim - 1] = bad;
+                assert!(!all_finite(&z), "dim {dim}, {bad}");
+                z[dim - 1] = 1.0;
+            }
+            z.fill(f64::MAX);
+            assert!(
+                all_finite(&z),
+                "dim {dim}: overflowing sum of finite entries"
+            );
+        }
     }
 
     /// Just inside and outside the real-axis stability limit.

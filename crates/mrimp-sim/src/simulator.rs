@@ -19,7 +19,7 @@ use mrimp_control::{Controller, Measurement};
 use mrimp_dynamics::Model;
 
 use crate::error::{Quantity, SimError};
-use crate::integrator::Rk4;
+use crate::integrator::{all_finite, Rk4};
 use crate::plant::{ContactSample, Plant, Workspace};
 use crate::record::{ContactEvent, ContactEventKind, TickRecord};
 use crate::stability::{check_substep, StepWarning};
@@ -98,8 +98,9 @@ pub struct Simulator {
     rk4: Rk4,
     /// Current state `[q, q̇, I_a]`.
     z: Vec<f64>,
-    /// State at the start of the current substep, restored on failure.
-    z_good: Vec<f64>,
+    /// The state a substep computes; swapped with `z` once it passed the checks, so that a
+    /// failed substep leaves `z` as it was without a copy per substep.
+    z_next: Vec<f64>,
     /// Time of `z` (s).
     time: f64,
     substeps: usize,
@@ -120,6 +121,8 @@ pub struct Simulator {
     warnings: Vec<StepWarning>,
     /// The controller's signals are wanted on ticks k with k mod `signal_period` = 0.
     signal_period: u64,
+    /// The next such tick (kept instead of a division per tick).
+    next_signal_tick: u64,
 }
 
 impl Simulator {
@@ -151,7 +154,7 @@ impl Simulator {
         Ok(Self {
             bounds: RunawayBounds::for_model(plant.model()),
             rk4: Rk4::new(3 * n),
-            z_good: z.clone(),
+            z_next: z.clone(),
             z,
             time: 0.0,
             substeps: substeps_per_tick,
@@ -170,6 +173,7 @@ impl Simulator {
             stats,
             warnings: Vec::new(),
             signal_period: 1,
+            next_signal_tick: 0,
             ws,
             plant,
         })
@@ -201,6 +205,7 @@ impl Simulator {
     /// [`mrimp_control::Signals::is_every_tick`] ([`Controller::set_signals_wanted`]).
     pub fn with_signal_period(mut self, period: u64) -> Self {
         self.signal_period = period.max(1);
+        self.next_signal_tick = self.ticks.next_multiple_of(self.signal_period);
         self
     }
 
@@ -446,7 +451,7 @@ impl Simulator {
             current: &self.z[2 * n..],
             contact_force: [f.x, f.y, f.z],
         };
-        controller.set_signals_wanted(self.ticks.is_multiple_of(self.signal_period));
+        controller.set_signals_wanted(self.ticks == self.next_signal_tick);
         controller
             .update(&measurement, &mut self.commanded)
             .map_err(|source| SimError::Controller {
@@ -499,6 +504,9 @@ impl Simulator {
             let t_s = t_k + j as f64 * h;
             self.substep(j == 0, t_s, h)?;
         }
+        if self.ticks == self.next_signal_tick {
+            self.next_signal_tick += self.signal_period;
+        }
         self.ticks += 1;
         self.time = self.ticks as f64 * period;
         Ok(())
@@ -507,40 +515,36 @@ impl Simulator {
     /// One RK4 substep from `t_s`; `reuse_contact` when the workspace already holds q̈ (from
     /// [`Plant::mechanics`]) at the current state, i.e. the first substep of a tick.
     fn substep(&mut self, reuse_contact: bool, t_s: f64, h: f64) -> Result<(), SimError> {
-        self.z_good.copy_from_slice(&self.z);
         let plant = &self.plant;
         let ws = &mut self.ws;
         let applied = &self.applied;
         let mut start_contact = None;
-        let result = self.rk4.step(t_s, h, &mut self.z, |stage, t, z, dz| {
-            if !z.iter().all(|x| x.is_finite()) {
-                dz.fill(f64::NAN);
-                return Ok(());
-            }
-            let reuse = reuse_contact && stage == 0;
-            if !reuse {
-                plant
-                    .mechanics(ws, z, false)
-                    .map_err(|source| SimError::Contact {
-                        time: t,
-                        last_good_time: t_s,
-                        source,
-                    })?;
-            }
-            // The last stage belongs to [t_s, t_s + h): φ's left limit there.
-            plant.electrical(ws, t, stage == 3, z, applied, dz);
-            if !reuse && stage == 0 {
-                let s = ws.contact_summary();
-                start_contact = Some((s.count > 0, s.wrench.force.norm()));
-            }
-            Ok(())
-        });
+        // Inlined into each of the four stages, so that `stage` is a constant there (no reuse
+        // test, φ's limit and the finiteness test decided at compile time) and a stage costs
+        // no call of its own besides `Plant::mechanics`.
+        let result = self.rk4.step_into(
+            t_s,
+            h,
+            &self.z,
+            &mut self.z_next,
+            #[inline(always)]
+            |stage, t, z, dz| {
+                let reuse = reuse_contact && stage == 0;
+                stage_derivative(plant, ws, stage, reuse, t, t_s, z, applied, dz)?;
+                if !reuse && stage == 0 {
+                    let s = ws.contact_summary();
+                    start_contact = Some((s.count > 0, s.wrench.force.norm()));
+                }
+                Ok(())
+            },
+        );
         let t_end = t_s + h;
-        if let Err(e) = result.and_then(|()| self.check_state(t_end, t_s)) {
-            self.z.copy_from_slice(&self.z_good);
+        if let Err(e) = result.and_then(|()| self.check_state(&self.z_next, t_end, t_s)) {
+            // `z` still holds the state at t_s
             self.time = t_s;
             return Err(e);
         }
+        std::mem::swap(&mut self.z, &mut self.z_next);
         if let Some((in_contact, norm)) = start_contact {
             self.track_contact(t_s, in_contact, norm);
         }
@@ -551,11 +555,10 @@ impl Simulator {
         Ok(())
     }
 
-    /// Finiteness (in the order q̇, I_a, q) and runaway bounds (I_a, then q̇) of `z`.
-    fn check_state(&self, time: f64, last_good_time: f64) -> Result<(), SimError> {
+    /// Finiteness (in the order q̇, I_a, q) and runaway bounds (I_a, then q̇) of the state `z`.
+    fn check_state(&self, z: &[f64], time: f64, last_good_time: f64) -> Result<(), SimError> {
         let n = self.plant.num_joints();
-        let z = &self.z;
-        if !z.iter().all(|x| x.is_finite()) {
+        if !all_finite(z) {
             for (quantity, offset) in [
                 (Quantity::JointVelocity, n),
                 (Quantity::Current, 2 * n),
@@ -596,4 +599,40 @@ impl Simulator {
         }
         Ok(())
     }
+}
+
+/// The derivative `dz` of one RK4 stage at `z` (time `t`, in the substep from `t_s`): NaN
+/// when `z` is not finite (the caller's state check then names the quantity), else
+/// [`Plant::mechanics`] (skipped when `reuse`: the workspace holds it at this `z` already)
+/// and [`Plant::electrical`] with φ's left limit at the last stage, which belongs to
+/// `[t_s, t_s + h)`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn stage_derivative(
+    plant: &Plant,
+    ws: &mut Workspace,
+    stage: usize,
+    reuse: bool,
+    t: f64,
+    t_s: f64,
+    z: &[f64],
+    applied: &[f64],
+    dz: &mut [f64],
+) -> Result<(), SimError> {
+    // Stage 0 evaluates the state that passed the last check (or the initial one).
+    if stage > 0 && !all_finite(z) {
+        dz.fill(f64::NAN);
+        return Ok(());
+    }
+    if !reuse {
+        plant
+            .mechanics(ws, z, false)
+            .map_err(|source| SimError::Contact {
+                time: t,
+                last_good_time: t_s,
+                source,
+            })?;
+    }
+    plant.electrical(ws, t, stage == 3, z, applied, dz);
+    Ok(())
 }
