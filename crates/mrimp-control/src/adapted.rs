@@ -29,8 +29,13 @@ enum Column {
 /// Y_b (n × p) gathered from them.
 #[derive(Clone, Debug)]
 pub(crate) struct AdaptedColumns {
-    /// Per nonzero body entry of Y_b: (index in `y_b`, index in Y_SL, row scale c_i/κ).
-    body: Vec<(usize, usize, f64)>,
+    /// Joints n: the rows of Y_b.
+    n: usize,
+    /// Per body column of Y_b: (column k of Y_b, column c of Y_SL); every row i of it is
+    /// `c_i/κ · Y_SL[i, c]`.
+    body: Vec<(usize, usize)>,
+    /// The row scales c_i/κ (n; empty for a model without drives, which has no columns).
+    row_scale: Vec<f64>,
     /// Per drive entry on the rows of its group: (index in `y_b`, joint i) for q̈_r,i (rotor
     /// inertia) and q̇_r,i (damping/back-EMF).
     inertia: Vec<(usize, usize)>,
@@ -39,6 +44,26 @@ pub(crate) struct AdaptedColumns {
     /// Entries that no list above names (other groups' rows, a planar model's invisible body
     /// columns) are zero from construction on.
     y_b: Vec<f64>,
+}
+
+/// `$f::<N>(args)` with the constant N = n for n = 1…7 joints (the arms this crate drives:
+/// the loops over a column of Y_b unroll and lose their bounds checks, which at these sizes
+/// cost more than the products), `$f::<0>` (n taken at run time) otherwise. Every size runs
+/// the same arithmetic in the same order, so the results are the same numbers
+/// (`tests::fixed_sizes_are_the_general_path`).
+macro_rules! by_joints {
+    ($n:expr, $f:ident($($arg:expr),* $(,)?)) => {
+        match $n {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            7 => $f::<7>($($arg),*),
+            _ => $f::<0>($($arg),*),
+        }
+    };
 }
 
 impl AdaptedColumns {
@@ -53,7 +78,9 @@ impl AdaptedColumns {
     ) -> Self {
         let body_columns = PARAMS_PER_BODY * n;
         let mut columns = Self {
+            n,
             body: Vec::new(),
+            row_scale: layout.row_scale.clone(),
             inertia: Vec::new(),
             damping: Vec::new(),
             y_b: vec![0.0; n * independent.len()],
@@ -72,18 +99,19 @@ impl AdaptedColumns {
             } else {
                 Column::Damping(c - body_columns - layout.num_groups)
             };
+            if let Column::Body(src) = kind {
+                columns.body.push((k, src));
+            }
             for i in 0..n {
                 let dst = n * k + i;
                 match kind {
-                    Column::Body(src) => columns.body.push((dst, n * src + i, layout.row_scale[i])),
-                    Column::Zero => {}
                     Column::Inertia(g) if layout.group_of_joint[i] == g => {
                         columns.inertia.push((dst, i))
                     }
                     Column::Damping(g) if layout.group_of_joint[i] == g => {
                         columns.damping.push((dst, i))
                     }
-                    Column::Inertia(_) | Column::Damping(_) => {}
+                    _ => {}
                 }
             }
         }
@@ -94,13 +122,12 @@ impl AdaptedColumns {
     /// given to [`AdaptedColumns::new`]) and q̇_r, q̈_r: body column c row i is
     /// `c_i/κ · Y_SL[i, c]`, the same product that `voltage_regressor` forms; a drive column is
     /// q̈_r,i (rotor inertia) or q̇_r,i (damping/back-EMF) on the rows of its group, else 0.
-    /// (Flat lists of entries: at the controller's sizes, a loop per column cost more in setup
-    /// than its two or three entries.)
+    /// (A body column is copied whole; the drive columns' two or three entries from flat
+    /// lists: at the controller's sizes a loop per drive column cost more in setup.)
     pub(crate) fn load(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
+        let (n, body, scale) = (self.n, &self.body, &self.row_scale);
+        by_joints!(n, load_body_sized(n, body, scale, y_sl, &mut self.y_b));
         let y_b = &mut self.y_b;
-        for &(dst, src, scale) in &self.body {
-            y_b[dst] = scale * y_sl[src];
-        }
         for &(dst, i) in &self.inertia {
             y_b[dst] = qdd_r[i];
         }
@@ -111,30 +138,80 @@ impl AdaptedColumns {
 
     /// `out = Y_b p` (n), with Y_b of the last [`AdaptedColumns::load`].
     pub(crate) fn times(&self, p: &[f64], out: &mut [f64]) {
-        let n = out.len();
-        let y_b = &self.y_b[..n * p.len()];
-        out.fill(0.0);
-        for (k, &pk) in p.iter().enumerate() {
-            let col = &y_b[n * k..n * (k + 1)];
-            for i in 0..n {
-                out[i] += col[i] * pk;
-            }
-        }
+        by_joints!(out.len(), times_sized(&self.y_b, p, out))
     }
 
     /// `out = Y_bᵀ w` (one entry per adapted parameter), with Y_b of the last
     /// [`AdaptedColumns::load`].
     pub(crate) fn transpose_times(&self, w: &[f64], out: &mut [f64]) {
-        let n = w.len();
-        let y_b = &self.y_b[..n * out.len()];
-        for (k, o) in out.iter_mut().enumerate() {
-            let col = &y_b[n * k..n * (k + 1)];
-            let mut s = 0.0;
-            for i in 0..n {
-                s += col[i] * w[i];
-            }
-            *o = s;
+        by_joints!(w.len(), transpose_times_sized(&self.y_b, w, out))
+    }
+}
+
+/// The body columns of [`AdaptedColumns::load`] for n = N (N > 0) or the run-time n (N = 0):
+/// `y_b[:, k] = row_scale ⊙ y_sl[:, c]` for every (k, c) of `body`.
+#[inline(always)]
+fn load_body_sized<const N: usize>(
+    n: usize,
+    body: &[(usize, usize)],
+    row_scale: &[f64],
+    y_sl: &[f64],
+    y_b: &mut [f64],
+) {
+    if body.is_empty() {
+        return;
+    }
+    let n = if N == 0 { n } else { N };
+    let scale = &row_scale[..n];
+    for &(k, c) in body {
+        let dst = &mut y_b[n * k..n * k + n];
+        let src = &y_sl[n * c..n * c + n];
+        for i in 0..n {
+            dst[i] = scale[i] * src[i];
         }
+    }
+}
+
+/// [`AdaptedColumns::times`] for n = N (N > 0) or the run-time n (N = 0): one column at a
+/// time, each row's sum in column order from 0.
+#[inline(always)]
+fn times_sized<const N: usize>(y_b: &[f64], p: &[f64], out: &mut [f64]) {
+    let n = if N == 0 { out.len() } else { N };
+    let out = &mut out[..n];
+    let y_b = &y_b[..n * p.len()];
+    if N == 0 {
+        out.fill(0.0);
+        for (col, &pk) in y_b.chunks_exact(n).zip(p) {
+            for i in 0..n {
+                out[i] += col[i] * pk;
+            }
+        }
+        return;
+    }
+    // the sums in registers: N accumulators, the column's entries without index checks
+    let mut acc = [0.0; N];
+    for (col, &pk) in y_b.chunks_exact(N).zip(p) {
+        for i in 0..N {
+            acc[i] += col[i] * pk;
+        }
+    }
+    out.copy_from_slice(&acc[..n]);
+}
+
+/// [`AdaptedColumns::transpose_times`] for n = N (N > 0) or the run-time n (N = 0): each
+/// column's dot product with w in row order from 0.
+#[inline(always)]
+fn transpose_times_sized<const N: usize>(y_b: &[f64], w: &[f64], out: &mut [f64]) {
+    let n = if N == 0 { w.len() } else { N };
+    let w = &w[..n];
+    let y_b = &y_b[..n * out.len()];
+    for (col, o) in y_b.chunks_exact(n).zip(out.iter_mut()) {
+        let col = &col[..n];
+        let mut s = 0.0;
+        for i in 0..n {
+            s += col[i] * w[i];
+        }
+        *o = s;
     }
 }
 
