@@ -7,6 +7,7 @@
 // iterator adaptors cost more than the products.
 #![allow(clippy::needless_range_loop)]
 
+use crate::linalg::{mat_tr_vec, mat_vec};
 use mrimp_dynamics::regressor::{VoltageLayout, PLANAR_PARAMETERS};
 use mrimp_dynamics::spatial::PARAMS_PER_BODY;
 
@@ -138,13 +139,13 @@ impl AdaptedColumns {
 
     /// `out = Y_b p` (n), with Y_b of the last [`AdaptedColumns::load`].
     pub(crate) fn times(&self, p: &[f64], out: &mut [f64]) {
-        by_joints!(out.len(), times_sized(&self.y_b, p, out))
+        mat_vec(&self.y_b, out.len(), p, out)
     }
 
     /// `out = Y_bᵀ w` (one entry per adapted parameter), with Y_b of the last
     /// [`AdaptedColumns::load`].
     pub(crate) fn transpose_times(&self, w: &[f64], out: &mut [f64]) {
-        by_joints!(w.len(), transpose_times_sized(&self.y_b, w, out))
+        mat_tr_vec(&self.y_b, w.len(), w, out)
     }
 }
 
@@ -169,49 +170,6 @@ fn load_body_sized<const N: usize>(
         for i in 0..n {
             dst[i] = scale[i] * src[i];
         }
-    }
-}
-
-/// [`AdaptedColumns::times`] for n = N (N > 0) or the run-time n (N = 0): one column at a
-/// time, each row's sum in column order from 0.
-#[inline(always)]
-fn times_sized<const N: usize>(y_b: &[f64], p: &[f64], out: &mut [f64]) {
-    let n = if N == 0 { out.len() } else { N };
-    let out = &mut out[..n];
-    let y_b = &y_b[..n * p.len()];
-    if N == 0 {
-        out.fill(0.0);
-        for (col, &pk) in y_b.chunks_exact(n).zip(p) {
-            for i in 0..n {
-                out[i] += col[i] * pk;
-            }
-        }
-        return;
-    }
-    // the sums in registers: N accumulators, the column's entries without index checks
-    let mut acc = [0.0; N];
-    for (col, &pk) in y_b.chunks_exact(N).zip(p) {
-        for i in 0..N {
-            acc[i] += col[i] * pk;
-        }
-    }
-    out.copy_from_slice(&acc[..n]);
-}
-
-/// [`AdaptedColumns::transpose_times`] for n = N (N > 0) or the run-time n (N = 0): each
-/// column's dot product with w in row order from 0.
-#[inline(always)]
-fn transpose_times_sized<const N: usize>(y_b: &[f64], w: &[f64], out: &mut [f64]) {
-    let n = if N == 0 { w.len() } else { N };
-    let w = &w[..n];
-    let y_b = &y_b[..n * out.len()];
-    for (col, o) in y_b.chunks_exact(n).zip(out.iter_mut()) {
-        let col = &col[..n];
-        let mut s = 0.0;
-        for i in 0..n {
-            s += col[i] * w[i];
-        }
-        *o = s;
     }
 }
 

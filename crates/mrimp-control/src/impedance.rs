@@ -30,7 +30,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use crate::adapted::AdaptedColumns;
 use crate::fuzzy::{FuzzySets, RULES};
-use crate::linalg::GramFactor;
+use crate::linalg::{self, GramFactor};
 use crate::reference_model::{ImpedanceGains, ReferenceAxis, ReferenceOrientation};
 use crate::so3;
 use crate::trajectory::{AxisTrajectory, TrajectorySampler};
@@ -994,30 +994,63 @@ fn singular(t: f64) -> ControlError {
     }
 }
 
-/// `out = A x` for A (rows × cols, column-major).
+/// `out = A x` for A (rows × cols, column-major): [`linalg::mat_vec`].
 #[inline]
 fn mat_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
-    let rows = a.nrows();
-    let a = a.as_slice();
-    for (r, o) in out.iter_mut().enumerate().take(rows) {
-        let mut s = 0.0;
-        for (c, xc) in x.iter().enumerate() {
-            s += a[r + c * rows] * xc;
-        }
-        *o = s;
+    linalg::mat_vec(a.as_slice(), a.nrows(), x, out);
+}
+
+/// `out = Aᵀ x` for A (rows × cols, column-major): [`linalg::mat_tr_vec`].
+#[inline]
+fn mat_tr_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+    linalg::mat_tr_vec(a.as_slice(), a.nrows(), x, out);
+}
+
+/// One explicit Euler step of eq. (63) with its leakage, clamped to the projection box:
+/// `P̂_k ← clamp(P̂_k − T γ_k ((Y_bᵀ w)_k + σ_P (P̂_k − P̂_k(0))), lower_k, upper_k)`, `p_rate`
+/// = Y_bᵀ w. Slices cut to one length and the box as two compares (what `f64::clamp` does
+/// after asserting lower ≤ upper, which the constructor guarantees), so the loop packs two
+/// parameters per instruction.
+#[inline]
+fn parameter_step(
+    p_hat: &mut [f64],
+    p_rate: &[f64],
+    p_initial: &[f64],
+    gamma: &[f64],
+    leak: f64,
+    dt: f64,
+    (lower, upper): (&[f64], &[f64]),
+) {
+    let len = p_hat.len();
+    let (p_rate, p_initial, gamma) = (&p_rate[..len], &p_initial[..len], &gamma[..len]);
+    let (lower, upper) = (&lower[..len], &upper[..len]);
+    for k in 0..len {
+        let leak = leak * (p_hat[k] - p_initial[k]);
+        let rate = -gamma[k] * (p_rate[k] + leak);
+        let p = p_hat[k] + dt * rate;
+        let p = if p < lower[k] { lower[k] } else { p };
+        p_hat[k] = if p > upper[k] { upper[k] } else { p };
     }
 }
 
-/// `out = Aᵀ x` for A (rows × cols, column-major).
-#[inline]
-fn mat_tr_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
-    let rows = a.nrows();
-    for (col, o) in a.as_slice().chunks_exact(rows).zip(out.iter_mut()) {
-        let mut s = 0.0;
-        for (ac, xc) in col.iter().zip(x) {
-            s += ac * xc;
+/// One explicit Euler step of eq. (64) for joint i, with its leakage:
+/// `ψ̂_i ← ψ̂_i − rate (w Y_im + σ_f ψ̂_i)`, `rate` = γ_f T, `w` = Ξ_i (paper) or Λ_ii s_i.
+/// On arrays of the 27 rules, passed apart, so that the compiler knows ψ̂ and Y_im do not
+/// overlap and packs two rules per instruction; not inlined, since inlined into the update
+/// the loop stayed one rule per instruction (the call costs a handful, the packing saves
+/// about 80 per joint).
+#[inline(never)]
+fn fuzzy_step(psi: &mut [f64; RULES], y: &[f64; RULES], w: f64, rate: f64, leak: f64) {
+    if leak == 0.0 {
+        // the same values as with a zero leak term, w y + 0·ψ̂
+        for (p, yl) in psi.iter_mut().zip(y) {
+            *p -= rate * (w * yl);
         }
-        *o = s;
+    } else {
+        for (p, yl) in psi.iter_mut().zip(y) {
+            let leak = leak * *p;
+            *p -= rate * (w * yl + leak);
+        }
     }
 }
 
@@ -1189,30 +1222,20 @@ impl Controller for ImpedanceController {
                 &self.p_rate[..p_hat.len()],
                 self.cfg.leakage.parameters,
             );
-            for k in 0..p_hat.len() {
-                let leak = leak_p * (p_hat[k] - p_initial[k]);
-                let rate = -gamma[k] * (p_rate[k] + leak);
-                p_hat[k] = (p_hat[k] + dt * rate).clamp(p_lower[k], p_upper[k]);
-            }
+            parameter_step(p_hat, p_rate, p_initial, gamma, leak_p, dt, (p_lower, p_upper));
             if self.cfg.fuzzy_enabled {
                 let (rate, leak_f) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
                 let values = self.signals.values_mut();
                 for i in 0..n {
                     let w = self.joint_tmp2[i];
                     let first = self.idx.psi + RULES * i;
-                    let psi = &mut values[first..first + RULES];
-                    let y = &self.y_fuzzy[RULES * i..RULES * (i + 1)];
-                    if leak_f == 0.0 {
-                        // the same values as with a zero leak term, w y + 0·ψ̂
-                        for (p, yl) in psi.iter_mut().zip(y) {
-                            *p -= rate * (w * yl);
-                        }
-                    } else {
-                        for (p, yl) in psi.iter_mut().zip(y) {
-                            let leak = leak_f * *p;
-                            *p -= rate * (w * yl + leak);
-                        }
-                    }
+                    let psi: &mut [f64; RULES] = (&mut values[first..first + RULES])
+                        .try_into()
+                        .expect("27 rules");
+                    let y = self.y_fuzzy[RULES * i..RULES * (i + 1)]
+                        .try_into()
+                        .expect("27 rules");
+                    fuzzy_step(psi, y, w, rate, leak_f);
                     if !self.signals_wanted {
                         continue;
                     }

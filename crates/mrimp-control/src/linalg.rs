@@ -235,6 +235,86 @@ fn apply_factor_sized<const M: usize>(
     }
 }
 
+/// `$f::<R>(args)` with the constant R = rows for 1…7 rows (task sizes m ≤ 6 and arms of up
+/// to seven joints), `$f::<0>` (rows taken at run time) otherwise; like [`by_size`], every
+/// size runs the same arithmetic in the same order.
+macro_rules! by_rows {
+    ($rows:expr, $f:ident($($arg:expr),* $(,)?)) => {
+        match $rows {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            7 => $f::<7>($($arg),*),
+            _ => $f::<0>($($arg),*),
+        }
+    };
+}
+
+/// `out = A x` for A (`rows` × x.len(), column-major slice `a`); out has `rows` entries, each
+/// the sum over the columns in order, from 0.
+#[inline]
+pub fn mat_vec(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    by_rows!(rows, mat_vec_sized(a, rows, x, out))
+}
+
+/// [`mat_vec`] for rows = R (R > 0) or the run-time rows (R = 0).
+#[inline(always)]
+fn mat_vec_sized<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    let rows = if R == 0 { rows } else { R };
+    let out = &mut out[..rows];
+    let a = &a[..rows * x.len()];
+    if R == 0 {
+        out.fill(0.0);
+        if rows == 0 {
+            return;
+        }
+        for (col, &xc) in a.chunks_exact(rows).zip(x) {
+            for r in 0..rows {
+                out[r] += col[r] * xc;
+            }
+        }
+        return;
+    }
+    // R sums in registers, a column at a time (the same order as row by row)
+    let mut acc = [0.0; R];
+    for (col, &xc) in a.chunks_exact(R).zip(x) {
+        for r in 0..R {
+            acc[r] += col[r] * xc;
+        }
+    }
+    out.copy_from_slice(&acc[..rows]);
+}
+
+/// `out = Aᵀ x` for A (`rows` × out.len(), column-major slice `a`), x of `rows` entries: out_c
+/// is column c's dot product with x, summed over the rows in order, from 0.
+#[inline]
+pub fn mat_tr_vec(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    by_rows!(rows, mat_tr_vec_sized(a, rows, x, out))
+}
+
+/// [`mat_tr_vec`] for rows = R (R > 0) or the run-time rows (R = 0).
+#[inline(always)]
+fn mat_tr_vec_sized<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    let rows = if R == 0 { rows } else { R };
+    let x = &x[..rows];
+    let a = &a[..rows * out.len()];
+    if rows == 0 {
+        out.fill(0.0);
+        return;
+    }
+    for (col, o) in a.chunks_exact(rows).zip(out.iter_mut()) {
+        let col = &col[..rows];
+        let mut s = 0.0;
+        for r in 0..rows {
+            s += col[r] * x[r];
+        }
+        *o = s;
+    }
+}
+
 /// One tick's factorisation of the task Jacobian's Gram matrix, shared by the manipulability
 /// and every damped inverse of the tick (q̇_r, q̈_r and the null-space terms all use the same
 /// `J Jᵀ + λ²`): [`manipulability`] and [`damped_right_inverse_apply`] without re-forming or
