@@ -789,7 +789,7 @@ impl ImpedanceController {
             self.initial_manipulability = w;
         }
         self.last_damping = lambda;
-        if !self.gram.set_damping(&self.jac, lambda) {
+        if !self.gram.set_damping(lambda) {
             return Err(singular(t));
         }
         self.gram

@@ -128,26 +128,63 @@ macro_rules! by_size {
     };
 }
 
-/// Lower triangle of `J Jᵀ + λ² 1` for J (m×n, column-major slice), into `out` (m×m).
+/// Lower triangle of `J Jᵀ` for J (m×n, column-major slice), into `out` (m×m): entry (r, c)
+/// the sum of `J[r, k] J[c, k]` over the columns k in order, from 0.
 #[inline]
-fn gram_lower(j: &[f64], m: usize, lambda: f64, out: &mut [f64]) {
-    by_size!(m, gram_lower_sized(j, m, lambda, out))
+fn gram_lower(j: &[f64], m: usize, out: &mut [f64]) {
+    by_size!(m, gram_lower_sized(j, m, out))
 }
 
 /// [`gram_lower`] for m = M (M > 0) or the run-time m (M = 0).
 #[inline(always)]
-fn gram_lower_sized<const M: usize>(j: &[f64], m: usize, lambda: f64, out: &mut [f64]) {
+fn gram_lower_sized<const M: usize>(j: &[f64], m: usize, out: &mut [f64]) {
     let m = if M == 0 { m } else { M };
     let n = j.len() / m;
     let j = &j[..m * n];
     let out = &mut out[..m * m];
+    if M == 0 {
+        for c in 0..m {
+            for r in c..m {
+                let mut s = 0.0;
+                for col in j.chunks_exact(m) {
+                    s += col[r] * col[c];
+                }
+                out[r + c * m] = s;
+            }
+        }
+        return;
+    }
+    // one pass over J's columns with the triangle's sums in place (the same order per entry
+    // as entry by entry): J is read once, not once per entry
+    let mut acc = [[0.0; M]; M];
+    for col in j.chunks_exact(M) {
+        for c in 0..M {
+            for r in c..M {
+                acc[c][r] += col[r] * col[c];
+            }
+        }
+    }
+    for c in 0..M {
+        out[c * M + c..(c + 1) * M].copy_from_slice(&acc[c][c..]);
+    }
+}
+
+/// Lower triangle of `G + λ² 1` for the lower triangle of G (m×m, column-major), into `out`:
+/// `G + 0` off the diagonal, so that λ = 0 gives the same numbers as the damped case's
+/// formula.
+#[inline]
+fn add_damping(gram: &[f64], m: usize, lambda: f64, out: &mut [f64]) {
+    by_size!(m, add_damping_sized(gram, m, lambda, out))
+}
+
+/// [`add_damping`] for m = M (M > 0) or the run-time m (M = 0).
+#[inline(always)]
+fn add_damping_sized<const M: usize>(gram: &[f64], m: usize, lambda: f64, out: &mut [f64]) {
+    let m = if M == 0 { m } else { M };
+    let (gram, out) = (&gram[..m * m], &mut out[..m * m]);
     for c in 0..m {
         for r in c..m {
-            let mut s = 0.0;
-            for col in j.chunks_exact(m) {
-                s += col[r] * col[c];
-            }
-            out[r + c * m] = s + if r == c { lambda * lambda } else { 0.0 };
+            out[r + c * m] = gram[r + c * m] + if r == c { lambda * lambda } else { 0.0 };
         }
     }
 }
@@ -322,6 +359,8 @@ fn mat_tr_vec_sized<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut
 #[derive(Clone, Debug)]
 pub struct GramFactor {
     m: usize,
+    /// J Jᵀ (lower triangle) of the last [`GramFactor::factor_plain`].
+    gram: Vec<f64>,
     /// Cholesky factor of J Jᵀ (lower triangle).
     plain: Vec<f64>,
     /// Cholesky factor of J Jᵀ + λ² (lower triangle), when λ > 0.
@@ -336,6 +375,7 @@ impl GramFactor {
     pub fn new(m: usize) -> Self {
         Self {
             m,
+            gram: vec![0.0; m * m],
             plain: vec![0.0; m * m],
             damped: vec![0.0; m * m],
             damped_in_use: false,
@@ -349,7 +389,8 @@ impl GramFactor {
     pub fn factor_plain(&mut self, j: &DMatrix<f64>) -> f64 {
         let m = j.nrows();
         debug_assert_eq!(m, self.m);
-        gram_lower(j.as_slice(), m, 0.0, &mut self.plain);
+        gram_lower(j.as_slice(), m, &mut self.gram);
+        add_damping(&self.gram, m, 0.0, &mut self.plain);
         let (ok, w) = cholesky_lower(&mut self.plain, m);
         self.ok = ok;
         self.damped_in_use = false;
@@ -357,15 +398,16 @@ impl GramFactor {
     }
 
     /// Chooses the damping λ of this tick's inverses: for λ = 0 the factor of
-    /// [`GramFactor::factor_plain`] is reused, otherwise `J Jᵀ + λ²` is factored. Returns false
-    /// when the matrix to invert is not positive definite.
-    pub fn set_damping(&mut self, j: &DMatrix<f64>, lambda: f64) -> bool {
+    /// [`GramFactor::factor_plain`] is reused, otherwise `J Jᵀ + λ²` is factored, J Jᵀ that of
+    /// the last [`GramFactor::factor_plain`] (J is not read again). Returns false when the
+    /// matrix to invert is not positive definite.
+    pub fn set_damping(&mut self, lambda: f64) -> bool {
         if lambda == 0.0 {
             self.damped_in_use = false;
             return self.ok;
         }
-        let m = j.nrows();
-        gram_lower(j.as_slice(), m, lambda, &mut self.damped);
+        let m = self.m;
+        add_damping(&self.gram, m, lambda, &mut self.damped);
         let (ok, _) = cholesky_lower(&mut self.damped, m);
         self.damped_in_use = true;
         self.ok = ok;
@@ -456,7 +498,7 @@ mod tests {
                 (w - w_ref).abs() <= 1e-14 * w_ref.max(1e-300),
                 "{w} vs {w_ref}"
             );
-            let ok = f.set_damping(&j, lambda);
+            let ok = f.set_damping(lambda);
             let (mut y, mut out_ref) = (DVector::zeros(m), DVector::zeros(n));
             let ok_ref =
                 damped_right_inverse_apply(&j, &rhs, lambda, &mut jjt, &mut y, &mut out_ref);
