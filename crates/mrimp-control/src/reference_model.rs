@@ -279,6 +279,9 @@ pub struct ReferenceOrientation {
     pub velocity: Vector3<f64>,
     /// The desired orientation at the end of the last step.
     desired: DesiredSample,
+    /// θ_d is constant ([`AxisTrajectory::is_constant`] on all three components): every
+    /// sample of it for one R_ref is the same numbers, whatever the time.
+    constant: bool,
 }
 
 impl PartialEq for ReferenceOrientation {
@@ -307,10 +310,12 @@ impl ReferenceOrientation {
                 reference: *reference,
                 value,
             },
+            constant: trajectory.iter().all(AxisTrajectory::is_constant),
         }
     }
 
-    /// [`desired_orientation`] at t: the remembered sample if it is of exactly t and R_ref.
+    /// [`desired_orientation`] at t: the remembered sample if it is of exactly t (or of any
+    /// time, for a constant θ_d) and R_ref.
     #[inline]
     fn desired_at(
         &self,
@@ -319,7 +324,7 @@ impl ReferenceOrientation {
         t: f64,
     ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
         let d = &self.desired;
-        if d.time == t && d.reference == *reference {
+        if (d.time == t || self.constant) && d.reference == *reference {
             d.value
         } else {
             desired_orientation(trajectory, reference, t)
@@ -374,15 +379,28 @@ impl ReferenceOrientation {
         let r0 = self.rotation;
         let w0 = self.velocity;
         let start = self.desired_at(trajectory, reference, t);
-        let mid = desired_orientation(trajectory, reference, t + 0.5 * dt);
-        let end = desired_orientation(trajectory, reference, t + dt);
+        let (mid, end) = if self.constant {
+            (start, start)
+        } else {
+            (
+                desired_orientation(trajectory, reference, t + 0.5 * dt),
+                desired_orientation(trajectory, reference, t + dt),
+            )
+        };
         let stage = |xi: &Vector3<f64>, w: &Vector3<f64>, desired| {
             let r = so3::exp(xi) * r0;
             let xi_dot = so3::left_jacobian_inverse(xi) * w;
             let a = self.acceleration_at(desired, &r, w, torque);
             (xi_dot, a)
         };
-        let (d1, a1) = stage(&Vector3::zeros(), &w0, &start);
+        // the first stage at ξ = 0, where exp(ξ) and J_l(ξ)⁻¹ are exactly the identity
+        // (`so3::tests::maps_at_zero_are_exactly_the_identity`): the same products with the
+        // identity, without evaluating the two maps
+        let (d1, a1) = {
+            let identity = Matrix3::identity();
+            let r = identity * r0;
+            (identity * w0, self.acceleration_at(&start, &r, &w0, torque))
+        };
         let (xi2, w2) = (d1 * (0.5 * dt), w0 + a1 * (0.5 * dt));
         let (d2, a2) = stage(&xi2, &w2, &mid);
         let (xi3, w3) = (d2 * (0.5 * dt), w0 + a2 * (0.5 * dt));
@@ -602,6 +620,44 @@ mod orientation_tests {
             remembered > 1000 && remembered < 6000,
             "{remembered} remembered"
         );
+    }
+
+    /// For a constant θ_d (one sample serves every stage and tick) `advance` is the uncached
+    /// step bit for bit too, also at R_ref = 1 and θ_d = 0, where exact zeros and their signs
+    /// run through every product, and with a torque that is zero on some ticks.
+    #[test]
+    fn constant_desired_orientation_changes_nothing() {
+        let cases = [
+            ([0.2, -0.1, 0.4], reference()),
+            ([0.0, 0.0, 0.0], Matrix3::identity()),
+            ([0.0, -0.0, 0.7], Matrix3::identity()),
+        ];
+        for (values, r_ref) in cases {
+            let traj = values.map(|value| AxisTrajectory::Constant { value });
+            let mut a = ReferenceOrientation::new(gains(), &traj, &r_ref, 0.0);
+            assert!(a.constant);
+            let mut b = a;
+            let dt = 2e-4;
+            for k in 0..3000 {
+                let t = k as f64 * dt;
+                let torque = if k % 3 == 0 {
+                    Vector3::zeros()
+                } else {
+                    Vector3::new((3.0 * t).sin(), 0.0, -(2.0 * t).cos()) * 0.8
+                };
+                let fresh = desired_orientation(&traj, &r_ref, t);
+                assert_eq!(
+                    a.acceleration(&traj, &r_ref, t, &a.rotation, &a.velocity, &torque),
+                    a.acceleration_at(&fresh, &a.rotation, &a.velocity, &torque),
+                    "t = {t}"
+                );
+                a.advance(&traj, &r_ref, t, dt, &torque);
+                advance_uncached(&mut b, &traj, &r_ref, t, dt, &torque);
+                let bits = |m: Matrix3<f64>| m.map(f64::to_bits);
+                assert_eq!(bits(a.rotation), bits(b.rotation), "t = {t}");
+                assert_eq!(a.velocity.map(f64::to_bits), b.velocity.map(f64::to_bits));
+            }
+        }
     }
 
     #[test]

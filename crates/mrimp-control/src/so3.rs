@@ -164,6 +164,16 @@ mod tests {
         ]
     }
 
+    /// exp(0) and J_l(0)⁻¹ are the identity bit for bit, zeros' signs included (the first
+    /// stage of `ReferenceOrientation::advance` multiplies by the identity instead).
+    #[test]
+    fn maps_at_zero_are_exactly_the_identity() {
+        let bits = |m: Matrix3<f64>| m.map(f64::to_bits);
+        let zero = Vector3::zeros();
+        assert_eq!(bits(exp(&zero)), bits(Matrix3::identity()));
+        assert_eq!(bits(left_jacobian_inverse(&zero)), bits(Matrix3::identity()));
+    }
+
     #[test]
     fn exp_is_a_rotation_and_log_inverts_it() {
         for th in samples() {

@@ -89,6 +89,13 @@ impl AxisTrajectory {
         }
     }
 
+    /// Whether (x_d, ẋ_d, ẍ_d) are the same numbers at every t: a [`AxisTrajectory::Constant`]
+    /// (a blend or a sine that happens not to move still goes through arithmetic on t, and so
+    /// through signed zeros).
+    pub fn is_constant(&self) -> bool {
+        matches!(self, AxisTrajectory::Constant { .. })
+    }
+
     /// Checks the parameters; the message names the problem.
     pub fn validate(&self) -> Result<(), String> {
         let finite = |x: f64, what: &str| {
