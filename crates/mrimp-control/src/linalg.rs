@@ -113,7 +113,8 @@ pub fn manipulability(j: &DMatrix<f64>, jjt: &mut DMatrix<f64>) -> f64 {
 /// `$f::<M>(args)` with the constant M = m for m = 1…6 (the task sizes of an arm: the
 /// compiler unrolls every loop over m and drops the bounds checks, which at these sizes cost
 /// more than the arithmetic), `$f::<0>` (m taken at run time) otherwise. Every size runs the
-/// same code, so the results are the same numbers.
+/// same arithmetic in the same order (where a fixed size has its own loop, it keeps each
+/// sum's order), so the results are the same numbers (`tests::fixed_sizes_are_the_general_path`).
 macro_rules! by_size {
     ($m:expr, $f:ident($($arg:expr),* $(,)?)) => {
         match $m {
@@ -429,6 +430,43 @@ impl GramFactor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The fixed-size products and Gram sums give the run-time size's numbers bit for bit,
+    /// for every size the dispatch fixes and one beyond.
+    #[test]
+    fn fixed_sizes_are_the_general_path() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for rows in 1..=8 {
+            for cols in 1..=9 {
+                let a: Vec<f64> = (0..rows * cols).map(|_| next()).collect();
+                let x: Vec<f64> = (0..cols).map(|_| next()).collect();
+                let y: Vec<f64> = (0..rows).map(|_| next()).collect();
+                let (mut fast, mut general) = (vec![0.0; rows], vec![0.0; rows]);
+                mat_vec(&a, rows, &x, &mut fast);
+                mat_vec_sized::<0>(&a, rows, &x, &mut general);
+                assert_eq!(fast, general, "A x, {rows} × {cols}");
+                let (mut fast, mut general) = (vec![0.0; cols], vec![0.0; cols]);
+                mat_tr_vec(&a, rows, &y, &mut fast);
+                mat_tr_vec_sized::<0>(&a, rows, &y, &mut general);
+                assert_eq!(fast, general, "Aᵀ y, {rows} × {cols}");
+                let (mut fast, mut general) = (vec![0.0; rows * rows], vec![0.0; rows * rows]);
+                gram_lower(&a, rows, &mut fast);
+                gram_lower_sized::<0>(&a, rows, &mut general);
+                assert_eq!(fast, general, "J Jᵀ, {rows} × {cols}");
+                let lambda = 0.1 * next();
+                let (mut damped, mut general_damped) = (fast.clone(), general.clone());
+                add_damping(&fast, rows, lambda, &mut damped);
+                add_damping_sized::<0>(&general, rows, lambda, &mut general_damped);
+                assert_eq!(damped, general_damped, "J Jᵀ + λ², {rows} × {cols}");
+            }
+        }
+    }
 
     #[test]
     fn right_inverse_of_a_square_matrix_is_the_inverse() {
