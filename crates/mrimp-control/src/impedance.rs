@@ -1222,7 +1222,15 @@ impl Controller for ImpedanceController {
                 &self.p_rate[..p_hat.len()],
                 self.cfg.leakage.parameters,
             );
-            parameter_step(p_hat, p_rate, p_initial, gamma, leak_p, dt, (p_lower, p_upper));
+            parameter_step(
+                p_hat,
+                p_rate,
+                p_initial,
+                gamma,
+                leak_p,
+                dt,
+                (p_lower, p_upper),
+            );
             if self.cfg.fuzzy_enabled {
                 let (rate, leak_f) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
                 let values = self.signals.values_mut();

@@ -171,7 +171,10 @@ mod tests {
         let bits = |m: Matrix3<f64>| m.map(f64::to_bits);
         let zero = Vector3::zeros();
         assert_eq!(bits(exp(&zero)), bits(Matrix3::identity()));
-        assert_eq!(bits(left_jacobian_inverse(&zero)), bits(Matrix3::identity()));
+        assert_eq!(
+            bits(left_jacobian_inverse(&zero)),
+            bits(Matrix3::identity())
+        );
     }
 
     #[test]
