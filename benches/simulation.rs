@@ -153,8 +153,8 @@ fn wall_scenario_10s(b: Bencher) {
     run_and_write(b, &f, &model, "wall");
 }
 
-/// A 10 s contact run of the 7-joint Panda: `scenarios/panda_tilted_plane.yaml` (5 kHz, two
-/// RK4 substeps per tick, position + orientation task with the posture term, pressing on a
+/// A 10 s contact run of the 7-joint Panda: `scenarios/panda_tilted_plane.yaml` (5 kHz, one
+/// RK4 step per tick, position + orientation task with the posture term, pressing on a
 /// tilted plane) with its duration set to 10 s; CSV and JSON written, figures excluded.
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn panda_contact_10s(b: Bencher) {
