@@ -31,6 +31,11 @@ pub enum AxisTrajectory {
 
 impl AxisTrajectory {
     /// (x_d, ẋ_d, ẍ_d) at time t.
+    ///
+    /// Inlined up to the samples that need no arithmetic (a constant, a blend outside its
+    /// interval: most of a run's ticks, sampled several times per tick by the reference
+    /// model's RK4 stages); the rest is [`AxisTrajectory::eval_moving`], the same numbers.
+    #[inline]
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
         match self {
             AxisTrajectory::Constant { value } => (*value, 0.0, 0.0),
@@ -45,15 +50,33 @@ impl AxisTrajectory {
                 } else if t >= start + duration {
                     (*to, 0.0, 0.0)
                 } else {
-                    let w = PI / duration;
-                    let half = 0.5 * (to - from);
-                    let phase = w * (t - start);
-                    (
-                        from + half * (1.0 - phase.cos()),
-                        half * w * phase.sin(),
-                        half * w * w * phase.cos(),
-                    )
+                    self.eval_moving(t)
                 }
+            }
+            _ => self.eval_moving(t),
+        }
+    }
+
+    /// [`AxisTrajectory::eval`] of a blend inside its interval, a piecewise-linear or a sine
+    /// trajectory (a call of its own: the trigonometry and the knot search).
+    #[inline(never)]
+    fn eval_moving(&self, t: f64) -> (f64, f64, f64) {
+        match self {
+            AxisTrajectory::Constant { value } => (*value, 0.0, 0.0),
+            AxisTrajectory::CosineBlend {
+                from,
+                to,
+                start,
+                duration,
+            } => {
+                let w = PI / duration;
+                let half = 0.5 * (to - from);
+                let phase = w * (t - start);
+                (
+                    from + half * (1.0 - phase.cos()),
+                    half * w * phase.sin(),
+                    half * w * w * phase.cos(),
+                )
             }
             AxisTrajectory::Linear { knots } => {
                 let Some(first) = knots.first() else {
