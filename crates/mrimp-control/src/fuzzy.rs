@@ -38,6 +38,8 @@ const PRODUCT_FORM_MAX_EXPONENT: f64 = 345.0;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FuzzySets {
     k: f64,
+    /// 2k, the factor of |x| in the exponent (`2.0 * k * |x|` evaluates `(2.0 * k) * |x|`).
+    two_k: f64,
     exp_k: f64,
     exp_minus_k: f64,
     product_form: bool,
@@ -49,6 +51,7 @@ impl FuzzySets {
         let k = 1.0 / (2.0 * sigma_f * sigma_f);
         Self {
             k,
+            two_k: 2.0 * k,
             exp_k: k.exp(),
             exp_minus_k: (-k).exp(),
             product_form: k <= PRODUCT_FORM_MAX_K,
@@ -59,7 +62,7 @@ impl FuzzySets {
     #[inline]
     pub fn memberships(&self, x: f64) -> [f64; 3] {
         let ax = x.abs();
-        let exponent = 2.0 * self.k * ax;
+        let exponent = self.two_k * ax;
         if !(self.product_form && exponent <= PRODUCT_FORM_MAX_EXPONENT) {
             return log_space_memberships(x, self.k);
         }

@@ -391,7 +391,9 @@ impl GramFactor {
         let m = j.nrows();
         debug_assert_eq!(m, self.m);
         gram_lower(j.as_slice(), m, &mut self.gram);
-        add_damping(&self.gram, m, 0.0, &mut self.plain);
+        // `add_damping(gram, m, 0.0, plain)` is a copy: every entry of J Jᵀ is a sum started
+        // from +0.0, so never −0.0, and x + 0.0 = x for every other x (NaN and ±∞ included)
+        self.plain.copy_from_slice(&self.gram);
         let (ok, w) = cholesky_lower(&mut self.plain, m);
         self.ok = ok;
         self.damped_in_use = false;
