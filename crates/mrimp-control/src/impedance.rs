@@ -1126,7 +1126,8 @@ impl Controller for ImpedanceController {
         } else {
             0.0
         };
-        match self.cfg.variant {
+        // ‖J Ξ‖ (paper) or ‖J s‖ (consistent): v₁ here and η̂ (eq. 65) in step 8
+        let weighted_norm = match self.cfg.variant {
             Variant::Paper => {
                 // J(q̇ − q̇_r) = Ξ; v₁ = η̂² Jᵀ J Ξ / (η̂ ‖J Ξ‖ + δ e^{−σt})
                 mat_vec(&self.jac, self.xi.as_slice(), self.task_tmp.as_mut_slice());
@@ -1147,6 +1148,7 @@ impl Controller for ImpedanceController {
                     v1[i] = gain * jt[i];
                     law[i] = k2[i] * xi[i];
                 }
+                norm
             }
             Variant::Consistent => {
                 // Λ⁻¹ Jᵀ k₂ J s  and  v₁ = Λ⁻¹ η̂² Jᵀ J s / (η̂ ‖J s‖ + δ e^{−σt})
@@ -1174,8 +1176,9 @@ impl Controller for ImpedanceController {
                     self.joint_tmp2[i] /= self.lambda[i];
                     self.v1[i] = gain * self.joint_tmp[i] / self.lambda[i];
                 }
+                norm
             }
-        }
+        };
         // Y_b P̂
         self.adapted
             .times(self.p_hat.as_slice(), self.joint_tmp.as_mut_slice());
@@ -1197,7 +1200,6 @@ impl Controller for ImpedanceController {
         }
 
         // 8. adaptation laws (63)–(65), explicit Euler over the tick
-        let weighted_norm = norm(self.task_tmp.as_slice());
         if self.cfg.adaptation_enabled {
             // error weights per joint row: Ξ_i (paper) or Λ_ii s_i (consistent)
             let weights = &mut self.joint_tmp2[..n];
@@ -1260,7 +1262,7 @@ impl Controller for ImpedanceController {
                 }
             }
             if self.cfg.robust_enabled {
-                // ‖J Ξ‖ (paper, eq. 65) or ‖J s‖ (consistent), computed above
+                // ‖J Ξ‖ (paper, eq. 65) or ‖J s‖ (consistent), from step 7
                 self.eta +=
                     dt * self.cfg.gamma_eta * (weighted_norm - self.cfg.leakage.eta * self.eta);
                 self.eta = self.eta.max(0.0);
@@ -1276,22 +1278,23 @@ impl Controller for ImpedanceController {
         let idx = &self.idx;
         let values = self.signals.values_mut();
         let rows = self.x.len();
-        for (o, d) in values[idx.x_d..idx.x_d + rows]
-            .iter_mut()
-            .zip(&self.desired)
         {
-            *o = d.0;
-        }
-        for (o, r) in values[idx.x_m..idx.x_m + rows]
-            .iter_mut()
-            .zip(&self.reference)
-        {
-            *o = r.position;
+            // x_d, x_m and e in one pass over the rows (a few entries: one loop's setup, not
+            // three)
+            let (desired, reference, e) = (
+                &self.desired[..rows],
+                &self.reference[..rows],
+                &self.e[..rows],
+            );
+            for r in 0..rows {
+                values[idx.x_d + r] = desired[r].0;
+                values[idx.x_m + r] = reference[r].position;
+                values[idx.e + r] = e[r];
+            }
         }
         if let Some(o) = &self.orientation {
             values[idx.x_m + o.row..idx.x_m + o.row + 3].copy_from_slice(o.x_m.as_slice());
         }
-        values[idx.e..idx.e + rows].copy_from_slice(&self.e[..rows]);
         values[idx.manipulability] = self.last_manipulability;
         if self.signals_wanted {
             values[idx.x..idx.x + rows].copy_from_slice(&self.x[..rows]);

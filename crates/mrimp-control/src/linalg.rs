@@ -404,11 +404,19 @@ impl GramFactor {
     /// [`GramFactor::factor_plain`] is reused, otherwise `J Jᵀ + λ²` is factored, J Jᵀ that of
     /// the last [`GramFactor::factor_plain`] (J is not read again). Returns false when the
     /// matrix to invert is not positive definite.
+    #[inline]
     pub fn set_damping(&mut self, lambda: f64) -> bool {
         if lambda == 0.0 {
             self.damped_in_use = false;
             return self.ok;
         }
+        self.factor_damped(lambda)
+    }
+
+    /// [`GramFactor::set_damping`] for λ ≠ 0 (a call of its own: the undamped case, the
+    /// common one, is a flag and no call).
+    #[inline(never)]
+    fn factor_damped(&mut self, lambda: f64) -> bool {
         let m = self.m;
         add_damping(&self.gram, m, lambda, &mut self.damped);
         let (ok, _) = cholesky_lower(&mut self.damped, m);
