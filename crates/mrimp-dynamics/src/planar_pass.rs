@@ -73,6 +73,12 @@ pub fn applies(model: &Model) -> bool {
 /// [`frame_origin`], [`body_point`], [`point_velocity`], [`point_jacobian_transpose_times`] and
 /// [`write_world_placements`] read. Returns `false` and writes nothing for a model that is not
 /// planar ([`applies`]); use [`crate::rnea::rnea`] and [`crate::crba`] then.
+///
+/// `#[inline]` so that the plant's derivative (another crate) takes it into its own body: that
+/// saves the call, the spills around it and the length checks the caller has already made
+/// (about 40 of 1 000 instructions per evaluation on the two-link arm), and a non-planar model
+/// pays one test of `planar_joints` instead of a call.
+#[inline]
 pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> bool {
     let Some(joints) = model.planar_joints() else {
         return false;

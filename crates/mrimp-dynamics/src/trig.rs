@@ -35,9 +35,18 @@ const C6: f64 = -1.135_964_755_778_819_5e-11;
 /// `(sin x, cos x)`.
 #[inline]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    if x.is_nan() || x.abs() >= LIMIT {
-        return x.sin_cos();
+    // one comparison for both cases: it is false for NaN as well as for |x| ≥ LIMIT (±∞
+    // included), which saves a separate NaN test on every call
+    if x.abs() < LIMIT {
+        reduced_sin_cos(x)
+    } else {
+        x.sin_cos()
     }
+}
+
+/// [`sin_cos`] for finite |x| < LIMIT.
+#[inline(always)]
+fn reduced_sin_cos(x: f64) -> (f64, f64) {
     let shifted = x * TWO_OVER_PI + TO_INT;
     let k = shifted - TO_INT;
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
