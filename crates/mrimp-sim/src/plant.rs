@@ -221,25 +221,34 @@ pub struct Plant {
 }
 
 /// A half-space of the environment in world coordinates with its law, for
-/// [`plane_wrench`].
+/// [`plane_wrench`] with a tool ball of a given radius r.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Plane {
     point: Vector3<f64>,
     normal: Vector3<f64>,
+    /// `n r` and `n (−r)`: the offsets of the ball's deepest point in the distance and in the
+    /// contact point. They depend only on the plane and the tool, so they are the same
+    /// products computed once instead of at every evaluation.
+    deepest_offset: Vector3<f64>,
+    point_offset: Vector3<f64>,
     law: ContactLaw,
 }
 
 impl Plane {
-    /// The half-space `id` of `env` in world coordinates, None for another shape.
-    fn of(env: &Environment, id: usize) -> Option<Self> {
+    /// The half-space `id` of `env` in world coordinates, for a tool ball of radius `radius`;
+    /// None for another shape.
+    fn of(env: &Environment, id: usize, radius: f64) -> Option<Self> {
         let (shape, law) = env.get(id)?;
         let EnvGeometry::HalfSpace { outward_normal } = *shape.geometry() else {
             return None;
         };
         let pose = shape.pose();
+        let normal = pose.rotation * outward_normal.into_inner();
         Some(Self {
             point: pose.translation.vector,
-            normal: pose.rotation * outward_normal.into_inner(),
+            normal,
+            deepest_offset: normal * radius,
+            point_offset: normal * -radius,
             law: *law,
         })
     }
@@ -248,36 +257,38 @@ impl Plane {
 /// [`Environment::wrench`] for an environment of half-spaces only, in closed form: the same
 /// signed distance `n·((c − p₀) − r n)` of the tool ball's deepest point that the general
 /// query evaluates, the force `max(0, K_e depth − B_e v·n)·n` at that point and its moment
-/// about the tool frame's origin `reference`. None when a result may not be finite, so that
-/// the general query decides (and reports the error).
+/// about the tool frame's origin `reference`, written into `out` (r is the radius the planes
+/// were made for, [`Plane::of`]). False, with `out` unspecified, when a result may not be
+/// finite, so that the general query decides (and reports the error). Writing into the
+/// workspace's summary instead of returning one saves building it on the stack and copying.
 #[inline(always)]
 fn plane_wrench(
     planes: &[Plane],
     center: &Vector3<f64>,
-    radius: f64,
     reference: &Vector3<f64>,
     velocity: &Vector3<f64>,
-) -> Option<ContactSummary> {
+    out: &mut ContactSummary,
+) -> bool {
     let mut force = Vector3::zeros();
     let mut torque = Vector3::zeros();
     let mut count = 0;
     let mut max_depth = 0.0f64;
     for plane in planes {
         let n = &plane.normal;
-        let deepest = (center - plane.point) - n * radius;
+        let deepest = (center - plane.point) - plane.deepest_offset;
         let depth = -n.dot(&deepest);
         if !depth.is_finite() {
-            return None;
+            return false;
         }
         if depth <= 0.0 {
             continue;
         }
-        let point = center + n * -radius;
+        let point = center + plane.point_offset;
         let normal_velocity = velocity.dot(n);
         // one test for all four: the sum is finite only if each term is (or, rarely, a
         // finite sum overflows, which only sends the case to the general query)
         if !(normal_velocity + point.x + point.y + point.z).is_finite() {
-            return None;
+            return false;
         }
         let magnitude = plane.law.normal_force(depth, -normal_velocity);
         let f = n * magnitude;
@@ -293,7 +304,7 @@ fn plane_wrench(
         }
         count += 1;
     }
-    Some(ContactSummary {
+    *out = ContactSummary {
         wrench: Wrench {
             force,
             torque,
@@ -301,7 +312,8 @@ fn plane_wrench(
         },
         count,
         max_depth,
-    })
+    };
+    true
 }
 
 impl Plant {
@@ -354,7 +366,7 @@ impl Plant {
             .map(|(shape, _)| ShapeBound::new(shape))
             .collect();
         let planes = (0..environment.len())
-            .map(|id| Plane::of(&environment, id))
+            .map(|id| Plane::of(&environment, id, tool.radius()))
             .collect::<Option<Vec<_>>>();
         let options = PlantOptions::default();
         let terms = drive_terms(&model, &options);
@@ -575,24 +587,23 @@ impl Plant {
             ws.tau_contact.fill(0.0);
             return Ok(());
         }
-        let closed_form = self.planes.as_ref().and_then(|planes| {
-            plane_wrench(
+        let closed_form = match &self.planes {
+            Some(planes) => plane_wrench(
                 planes,
                 &center,
-                radius,
                 &frame_pose.trans,
                 &ws.tool_velocity,
-            )
-        });
-        let closed_form_point = closed_form.is_some() && self.point_at_origin && radius == 0.0;
-        ws.summary = match closed_form {
-            Some(summary) => summary,
-            None => {
-                let iso = self.isometry(&frame_pose);
-                self.environment
-                    .wrench(&self.tool, &iso, &ws.tool_velocity)?
-            }
+                &mut ws.summary,
+            ),
+            None => false,
         };
+        let closed_form_point = closed_form && self.point_at_origin && radius == 0.0;
+        if !closed_form {
+            let iso = self.isometry(&frame_pose);
+            ws.summary = self
+                .environment
+                .wrench(&self.tool, &iso, &ws.tool_velocity)?;
+        }
         if ws.summary.count == 0 {
             ws.tau_contact.fill(0.0);
             return Ok(());
@@ -664,15 +675,19 @@ impl Plant {
             }
             _ => Vector3::zeros(),
         };
-        let radius = self.tool.radius();
         let closed_form = match &self.planes {
-            Some(planes) => plane_wrench(planes, &center, radius, &origin, &ws.tool_velocity),
-            None => None,
+            Some(planes) => plane_wrench(
+                planes,
+                &center,
+                &origin,
+                &ws.tool_velocity,
+                &mut ws.summary,
+            ),
+            None => false,
         };
-        ws.summary = match closed_form {
-            Some(summary) => summary,
-            None => self.planar_general_wrench(data, &origin, &center, &ws.tool_velocity)?,
-        };
+        if !closed_form {
+            ws.summary = self.planar_general_wrench(data, &origin, &center, &ws.tool_velocity)?;
+        }
         match self.tool_body {
             Some(b) if ws.summary.count > 0 => {
                 let w = &ws.summary.wrench;
@@ -1037,14 +1052,14 @@ mod tests {
                 let law = ContactLaw::new(1e5 * (1.5 + r()), 50.0 * (1.0 + r())).unwrap();
                 env.push(EnvShape::half_space(point, normal).unwrap(), law);
             }
-            let planes: Vec<Plane> = (0..env.len())
-                .map(|id| Plane::of(&env, id).unwrap())
-                .collect();
             let radius = if trial % 2 == 0 {
                 0.0
             } else {
                 0.05 * (1.0 + r())
             };
+            let planes: Vec<Plane> = (0..env.len())
+                .map(|id| Plane::of(&env, id, radius).unwrap())
+                .collect();
             let rotation = UnitQuaternion::from_euler_angles(3.0 * r(), 1.5 * r(), 3.0 * r());
             let offset = Vector3::new(r(), r(), r()) * 0.1 * (trial % 4 / 2) as f64;
             let tool = if radius > 0.0 {
@@ -1059,7 +1074,14 @@ mod tests {
             let reference = pose.translation.vector;
             let center = tool.center(&pose).coords;
             let general = env.wrench(&tool, &pose, &velocity).unwrap();
-            let fast = plane_wrench(&planes, &center, radius, &reference, &velocity).unwrap();
+            let mut fast = ContactSummary {
+                wrench: Wrench::zero(Point3::origin()),
+                count: 0,
+                max_depth: 0.0,
+            };
+            assert!(plane_wrench(
+                &planes, &center, &reference, &velocity, &mut fast
+            ));
             assert_eq!(fast.count, general.count, "trial {trial}");
             in_contact += usize::from(fast.count > 0);
             let close = |a: &Vector3<f64>, b: &Vector3<f64>, scale: f64| {
