@@ -266,9 +266,12 @@ pub fn point_velocity(
     let Some(joints) = model.planar_joints() else {
         return Vector3::zeros();
     };
+    // cut to n, so that one index check on j covers both
+    let n = model.nv();
+    let (joints, pass) = (&joints[..n], &data.pass[..n]);
     let (mut vx, mut vy) = (0.0, 0.0);
     for &j in model.ancestors(body) {
-        let p = &data.pass[j].p;
+        let p = &pass[j].p;
         let w = joints[j].sign * qd[j];
         vx -= w * (point.y - p[1]);
         vy += w * (point.x - p[0]);
@@ -280,7 +283,8 @@ pub fn point_velocity(
 /// of the point at world position `point` fixed to body `body`, from the last
 /// [`bias_and_inertia`]: the joint torques of a wrench on the body, `torque` about `point`.
 /// Per ancestor j `out_j = σ_j (torque_z + ((point − p_j) × force)_z)`, zero off the
-/// ancestors; the out-of-plane components only load the bearings.
+/// ancestors; the out-of-plane components only load the bearings. `out` has one entry per
+/// joint.
 #[inline]
 pub fn point_jacobian_transpose_times(
     model: &Model,
@@ -294,12 +298,15 @@ pub fn point_jacobian_transpose_times(
     let Some(joints) = model.planar_joints() else {
         return;
     };
+    // cut to n, so that one index check on j covers all three
+    let n = model.nv();
+    let (joints, pass, out) = (&joints[..n], &data.pass[..n], &mut out[..n]);
     let ancestors = model.ancestors(body);
-    if ancestors.len() < model.nv() {
+    if ancestors.len() < n {
         out.fill(0.0);
     }
     for &j in ancestors {
-        let p = &data.pass[j].p;
+        let p = &pass[j].p;
         let (dx, dy) = (point.x - p[0], point.y - p[1]);
         out[j] = joints[j].sign * (torque.z + (dx * force.y - dy * force.x));
     }
