@@ -676,13 +676,9 @@ impl Plant {
             _ => Vector3::zeros(),
         };
         let closed_form = match &self.planes {
-            Some(planes) => plane_wrench(
-                planes,
-                &center,
-                &origin,
-                &ws.tool_velocity,
-                &mut ws.summary,
-            ),
+            Some(planes) => {
+                plane_wrench(planes, &center, &origin, &ws.tool_velocity, &mut ws.summary)
+            }
             None => false,
         };
         if !closed_form {
