@@ -172,6 +172,117 @@ pub fn bias_and_inertia(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -
     true
 }
 
+/// Whether [`bias_and_inertia_chain`] applies to `model`: planar ([`applies`]) and an
+/// unbranched chain from the base (body i's parent is body i − 1).
+pub fn is_planar_chain(model: &Model) -> bool {
+    applies(model) && model.is_chain()
+}
+
+/// [`bias_and_inertia`] for a planar chain ([`is_planar_chain`]) of exactly `N` joints, with
+/// the same arithmetic in the same order, so the same bits: `bias = C(q, q̇) q̇ + G(q)` and
+/// `inertia = D(q) + diag(J_m/r²)` of eq. (1) with eq. (7)'s reflected rotor inertia, column
+/// by column (`inertia[c][r]`, both triangles), instead of `data.tau` and `data.mass_matrix`.
+/// The world placements go into the state that [`frame_placement`], [`frame_origin`],
+/// [`body_point`], [`point_velocity`], [`point_jacobian_transpose_times`] and
+/// [`write_world_placements`] read, as after [`bias_and_inertia`]. Returns `false` and writes
+/// nothing unless `model` is a planar chain of `N` joints.
+///
+/// Why a second version: with `N` a constant and the parent of body i known to be i − 1, the
+/// loops unroll, every index is a constant (no checks), the per-body state of the forward
+/// sweep stays in registers instead of round-tripping through `data`, and only the
+/// placements (cos, sin, origin) are stored; on the two-link arm that is well under half the
+/// instructions of the run-time-length pass. `#[inline(always)]` for the same reason as
+/// [`bias_and_inertia`], and because the constant `N` only pays inside the caller's
+/// monomorphised body.
+#[inline(always)]
+pub fn bias_and_inertia_chain<const N: usize>(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64; N],
+    qd: &[f64; N],
+    bias: &mut [f64; N],
+    inertia: &mut [[f64; N]; N],
+) -> bool {
+    let Some(joints) = model.planar_joints() else {
+        return false;
+    };
+    if model.nv() != N || !model.is_chain() {
+        return false;
+    }
+    let g = model.gravity();
+    // every per-body slice cut to the constant N: no index checks below
+    let (joints, inertias) = (&joints[..N], &model.inertias()[..N]);
+    let armature = &model.armature()[..N];
+    let pass = &mut data.pass[..N];
+    // Forward: the parent's state (body i − 1, or the base for i = 0) carried in locals, the
+    // backward sweep's inputs in arrays of constant length.
+    let (mut angle_p, mut cp, mut sp, mut pp, mut wp, mut ap) =
+        (0.0, 1.0, 0.0, [0.0; 2], 0.0, [-g.x, -g.y]);
+    let mut p = [[0.0; 2]; N];
+    let mut r = [[0.0; 2]; N];
+    let mut f = [[0.0; 2]; N];
+    let mut nz = [0.0; N];
+    let mut m = [0.0; N];
+    let mut h = [[0.0; 2]; N];
+    let mut j_zz = [0.0; N];
+    for i in 0..N {
+        let pj = &joints[i];
+        let angle = angle_p + pj.angle + pj.sign * q[i];
+        let (s, c) = sin_cos(angle);
+        let t = &pj.trans;
+        let ri = [cp * t.x - sp * t.y, sp * t.x + cp * t.y];
+        let w = wp + pj.sign * qd[i];
+        let wp2 = wp * wp;
+        let a = [ap[0] - wp2 * ri[0], ap[1] - wp2 * ri[1]];
+        let inertia_i = &inertias[i];
+        let (mi, hb) = (inertia_i.mass, &inertia_i.first_moment);
+        let hi = [c * hb.x - s * hb.y, s * hb.x + c * hb.y];
+        let w2 = w * w;
+        let pi = [pp[0] + ri[0], pp[1] + ri[1]];
+        p[i] = pi;
+        r[i] = ri;
+        f[i] = [mi * a[0] - w2 * hi[0], mi * a[1] - w2 * hi[1]];
+        nz[i] = hi[0] * a[1] - hi[1] * a[0];
+        m[i] = mi;
+        h[i] = hi;
+        // I_zz about the body origin does not change under rotations about z
+        j_zz[i] = inertia_i.rot_inertia[(2, 2)];
+        let b = &mut pass[i];
+        (b.c, b.s, b.p) = (c, s, pi);
+        (angle_p, cp, sp, pp, wp, ap) = (angle, c, s, pi, w, a);
+    }
+    // Backward: when body i is reached its descendants i + 1 … N − 1 have been added into it.
+    // The same sums as `bias_and_inertia` with ancestors i − 1, …, 0; every entry of D is
+    // written.
+    for i in (0..N).rev() {
+        let sign = joints[i].sign;
+        bias[i] = sign * nz[i];
+        inertia[i][i] = j_zz[i] + armature[i];
+        for j in (0..i).rev() {
+            let pj = &p[j];
+            let dij = sign
+                * joints[j].sign
+                * (j_zz[i] + (p[i][0] - pj[0]) * h[i][0] + (p[i][1] - pj[1]) * h[i][1]);
+            inertia[i][j] = dij;
+            inertia[j][i] = dij;
+        }
+        if i > 0 {
+            let (ri, fi, hi, mi) = (r[i], f[i], h[i], m[i]);
+            let k = i - 1;
+            f[k][0] += fi[0];
+            f[k][1] += fi[1];
+            nz[k] += nz[i] + (ri[0] * fi[1] - ri[1] * fi[0]);
+            j_zz[k] += j_zz[i]
+                + 2.0 * (ri[0] * hi[0] + ri[1] * hi[1])
+                + mi * (ri[0] * ri[0] + ri[1] * ri[1]);
+            h[k][0] += hi[0] + mi * ri[0];
+            h[k][1] += hi[1] + mi * ri[1];
+            m[k] += mi;
+        }
+    }
+    true
+}
+
 #[inline(always)]
 fn rot_z(c: f64, s: f64) -> Matrix3<f64> {
     Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
@@ -312,6 +423,71 @@ pub fn point_jacobian_transpose_times(
     }
 }
 
+/// [`point_velocity`] after [`bias_and_inertia_chain`]: on a planar chain of `N` joints the
+/// ancestors of `body` are `body, body − 1, …, 0`, so the sum is the same terms in the same
+/// order (the same bits), unrolled over a constant `N` with one comparison per joint instead
+/// of a walk over the ancestor list with index checks. Any other model (or `N`) takes
+/// [`point_velocity`].
+#[inline(always)]
+pub fn chain_point_velocity<const N: usize>(
+    model: &Model,
+    data: &Data,
+    qd: &[f64],
+    body: usize,
+    point: &Vector3<f64>,
+) -> Vector3<f64> {
+    let Some(joints) = model.planar_joints() else {
+        return Vector3::zeros();
+    };
+    if model.nv() != N || !model.is_chain() {
+        return point_velocity(model, data, qd, body, point);
+    }
+    let (joints, pass, qd) = (&joints[..N], &data.pass[..N], &qd[..N]);
+    let (mut vx, mut vy) = (0.0, 0.0);
+    for j in (0..N).rev() {
+        if j <= body {
+            let p = &pass[j].p;
+            let w = joints[j].sign * qd[j];
+            vx -= w * (point.y - p[1]);
+            vy += w * (point.x - p[0]);
+        }
+    }
+    Vector3::new(vx, vy, 0.0)
+}
+
+/// [`point_jacobian_transpose_times`] after [`bias_and_inertia_chain`]: on a planar chain of
+/// `N` joints joint j is an ancestor of `body` exactly when `j ≤ body`, so every entry is the
+/// same product (the same bits), unrolled over a constant `N`. Any other model (or `N`)
+/// takes [`point_jacobian_transpose_times`].
+#[inline(always)]
+pub fn chain_point_jacobian_transpose_times<const N: usize>(
+    model: &Model,
+    data: &Data,
+    body: usize,
+    point: &Vector3<f64>,
+    torque: &Vector3<f64>,
+    force: &Vector3<f64>,
+    out: &mut [f64],
+) {
+    let Some(joints) = model.planar_joints() else {
+        return;
+    };
+    if model.nv() != N || !model.is_chain() {
+        point_jacobian_transpose_times(model, data, body, point, torque, force, out);
+        return;
+    }
+    let (joints, pass, out) = (&joints[..N], &data.pass[..N], &mut out[..N]);
+    for j in 0..N {
+        out[j] = if j <= body {
+            let p = &pass[j].p;
+            let (dx, dy) = (point.x - p[0], point.y - p[1]);
+            joints[j].sign * (torque.z + (dx * force.y - dy * force.x))
+        } else {
+            0.0
+        };
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -431,6 +607,137 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The pass, point velocity and Jᵀ w of constant length `N` on one random planar chain
+    /// against the run-time-length ones, bit for bit (the same arithmetic in the same order),
+    /// every body as the tool body; on a branched tree of `N` joints and for a wrong `N` the
+    /// chain pass writes nothing and the chain point functions fall back to the general ones.
+    /// Returns whether a tree was found to test (none has fewer than three joints).
+    fn chain_matches_run_time_length<const N: usize>(seed: u64) -> bool {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let model = random_planar_model(N, 0.0, seed);
+        assert!(is_planar_chain(&model));
+        let (mut dc, mut dr) = (Data::new(&model), Data::new(&model));
+        let mut r = rng(seed);
+        for _ in 0..20 {
+            let (q, qd, _) = random_state(&model, &mut r);
+            let (qa, qda): ([f64; N], [f64; N]) = (
+                q.clone().try_into().unwrap(),
+                qd.clone().try_into().unwrap(),
+            );
+            let mut bias = [f64::NAN; N];
+            let mut inertia = [[f64::NAN; N]; N];
+            assert!(bias_and_inertia_chain(
+                &model,
+                &mut dc,
+                &qa,
+                &qda,
+                &mut bias,
+                &mut inertia
+            ));
+            assert!(bias_and_inertia(&model, &mut dr, &q, &qd));
+            assert_eq!(bits(&bias), bits(dr.tau.as_slice()), "bias, N = {N}");
+            // column-major both
+            assert_eq!(
+                bits(inertia.as_flattened()),
+                bits(dr.mass_matrix.as_slice()),
+                "D, N = {N}"
+            );
+            for i in 0..N {
+                let (a, b) = (&dc.pass[i], &dr.pass[i]);
+                assert_eq!(
+                    bits(&[a.c, a.s, a.p[0], a.p[1]]),
+                    bits(&[b.c, b.s, b.p[0], b.p[1]]),
+                    "placement {i}, N = {N}"
+                );
+            }
+            let point = Vector3::new(
+                r.random_range(-1.0..1.0),
+                r.random_range(-1.0..1.0),
+                r.random_range(-1.0..1.0),
+            );
+            let torque = Vector3::new(0.3, -0.7, r.random_range(-5.0..5.0));
+            let force = Vector3::new(
+                r.random_range(-50.0..50.0),
+                r.random_range(-50.0..50.0),
+                r.random_range(-50.0..50.0),
+            );
+            for body in 0..N {
+                let vc = chain_point_velocity::<N>(&model, &dc, &qd, body, &point);
+                let vr = point_velocity(&model, &dr, &qd, body, &point);
+                assert_eq!(bits(vc.as_slice()), bits(vr.as_slice()), "v, N = {N}");
+                let (mut oc, mut or) = (vec![f64::NAN; N], vec![f64::NAN; N]);
+                chain_point_jacobian_transpose_times::<N>(
+                    &model, &dc, body, &point, &torque, &force, &mut oc,
+                );
+                point_jacobian_transpose_times(&model, &dr, body, &point, &torque, &force, &mut or);
+                assert_eq!(bits(&oc), bits(&or), "Jᵀw, body {body}, N = {N}");
+            }
+        }
+        // not a chain of N: nothing written, the point functions are the general ones
+        let mut bias = [7.0; N];
+        let mut inertia = [[7.0; N]; N];
+        let (q, qd) = ([0.1; N], [0.2; N]);
+        let mut tree_tested = false;
+        for seed in 0..40 {
+            let tree = random_planar_model(N, 0.6, seed);
+            if tree.is_chain() {
+                continue;
+            }
+            assert!(!is_planar_chain(&tree));
+            let mut data = Data::new(&tree);
+            assert!(!bias_and_inertia_chain(
+                &tree,
+                &mut data,
+                &q,
+                &qd,
+                &mut bias,
+                &mut inertia
+            ));
+            assert!(bias_and_inertia(&tree, &mut data, &q, &qd));
+            let point = Vector3::new(0.2, -0.4, 0.1);
+            let (torque, force) = (Vector3::new(0.0, 0.0, 1.5), Vector3::new(3.0, -2.0, 1.0));
+            for body in 0..N {
+                let v = chain_point_velocity::<N>(&tree, &data, &qd, body, &point);
+                assert_eq!(v, point_velocity(&tree, &data, &qd, body, &point));
+                let (mut oc, mut or) = (vec![f64::NAN; N], vec![f64::NAN; N]);
+                chain_point_jacobian_transpose_times::<N>(
+                    &tree, &data, body, &point, &torque, &force, &mut oc,
+                );
+                point_jacobian_transpose_times(
+                    &tree, &data, body, &point, &torque, &force, &mut or,
+                );
+                assert_eq!(bits(&oc), bits(&or));
+            }
+            tree_tested = true;
+            break;
+        }
+        assert!(bias.iter().chain(inertia.as_flattened()).all(|&x| x == 7.0));
+        // a chain of N joints is not one of N + 1
+        let mut bias = [7.0; 8];
+        let mut inertia = [[7.0; 8]; 8];
+        assert!(!bias_and_inertia_chain(
+            &model,
+            &mut dc,
+            &[0.1; 8],
+            &[0.2; 8],
+            &mut bias,
+            &mut inertia
+        ));
+        assert!(bias.iter().chain(inertia.as_flattened()).all(|&x| x == 7.0));
+        tree_tested
+    }
+
+    #[test]
+    fn chain_pass_is_the_run_time_length_pass_bit_for_bit() {
+        assert!(!chain_matches_run_time_length::<1>(700));
+        assert!(!chain_matches_run_time_length::<2>(701));
+        assert!(chain_matches_run_time_length::<3>(702));
+        assert!(chain_matches_run_time_length::<4>(703));
+        assert!(chain_matches_run_time_length::<5>(704));
+        assert!(chain_matches_run_time_length::<6>(705));
+        assert!(chain_matches_run_time_length::<7>(706));
     }
 
     #[test]

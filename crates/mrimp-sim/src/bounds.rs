@@ -98,6 +98,14 @@ pub(crate) fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut [f64]) {
     }
 }
 
+/// [`cholesky_solve`] on a matrix of constant size `N`, column by column (`a[c][r]`): the
+/// same arithmetic on the same column-major layout, so the same bits, for a caller whose
+/// matrix is an array (the planar chain's derivative, no `DMatrix` and no length test).
+#[inline(always)]
+pub(crate) fn cholesky_solve_fixed<const N: usize>(a: &mut [[f64; N]; N], b: &mut [f64; N]) {
+    cholesky_solve_n(a.as_flattened_mut(), b, N);
+}
+
 #[inline(always)]
 fn cholesky_solve_n(a: &mut [f64], b: &mut [f64], n: usize) {
     let (a, b) = (&mut a[..n * n], &mut b[..n]);

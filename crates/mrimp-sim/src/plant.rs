@@ -61,7 +61,7 @@ use nalgebra::{
     Isometry3, Matrix3, Matrix6xX, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
 };
 
-use crate::bounds::{cholesky_solve, ShapeBound, BOUND_MARGIN};
+use crate::bounds::{cholesky_solve, cholesky_solve_fixed, ShapeBound, BOUND_MARGIN};
 use crate::disturbance::Disturbance;
 use crate::error::SimError;
 use crate::link_contact::{LinkContacts, LinkWorkspace};
@@ -218,7 +218,13 @@ pub struct Plant {
     /// Every shape as a closed-form half-space, when every shape is one (the paper's wall):
     /// the contact without a parry query per stage.
     planes: Option<Vec<Plane>>,
+    /// n for a planar chain of 1 to [`MAX_CHAIN`] joints, whose derivative takes
+    /// [`Plant::mechanics_chain`] with n a constant; 0 for every other model.
+    chain_len: usize,
 }
+
+/// The longest planar chain with a derivative of constant size ([`Plant::mechanics_chain`]).
+const MAX_CHAIN: usize = 7;
 
 /// A half-space of the environment in world coordinates with its law, for
 /// [`plane_wrench`] with a tool ball of a given radius r.
@@ -372,8 +378,14 @@ impl Plant {
         let terms = drive_terms(&model, &options);
         let tool_body = model.frame(tool_frame).body;
         let tool_translation = model.frame(tool_frame).placement.trans;
+        let chain_len = if planar_pass::is_planar_chain(&model) && n <= MAX_CHAIN {
+            n
+        } else {
+            0
+        };
         Ok(Self {
             planes,
+            chain_len,
             tool_body,
             tool_translation,
             model,
@@ -645,8 +657,13 @@ impl Plant {
     /// ancestors there). An environment of half-spaces takes [`plane_wrench`] directly: it is
     /// exact, so the bounds' quick exit would only repeat its distance; anything else goes to
     /// [`Plant::planar_general_wrench`], kept out of line so that this hot path stays small.
-    #[inline]
-    fn planar_contact(
+    ///
+    /// `N`: after [`planar_pass::bias_and_inertia_chain`] on a chain of `N` joints, the tool
+    /// velocity and `Jᵀ w_tool` by the pass's unrolled chain versions (the same bits); 0 for
+    /// any planar model after [`planar_pass::bias_and_inertia`]. Inlined into each caller, so
+    /// that the tool point and `Jᵀ w_tool` stay in registers for the torque that reads them.
+    #[inline(always)]
+    fn planar_contact<const N: usize>(
         &self,
         ws: &mut Workspace,
         qd: &[f64],
@@ -671,7 +688,11 @@ impl Plant {
         ws.jacobian_valid = false;
         ws.tool_velocity = match self.tool_body {
             Some(b) if full || self.needs_velocity => {
-                planar_pass::point_velocity(model, data, qd, b, &center)
+                if N == 0 {
+                    planar_pass::point_velocity(model, data, qd, b, &center)
+                } else {
+                    planar_pass::chain_point_velocity::<N>(model, data, qd, b, &center)
+                }
             }
             _ => Vector3::zeros(),
         };
@@ -687,15 +708,27 @@ impl Plant {
         match self.tool_body {
             Some(b) if ws.summary.count > 0 => {
                 let w = &ws.summary.wrench;
-                planar_pass::point_jacobian_transpose_times(
-                    model,
-                    data,
-                    b,
-                    &origin,
-                    &w.torque,
-                    &w.force,
-                    &mut ws.tau_contact,
-                );
+                if N == 0 {
+                    planar_pass::point_jacobian_transpose_times(
+                        model,
+                        data,
+                        b,
+                        &origin,
+                        &w.torque,
+                        &w.force,
+                        &mut ws.tau_contact,
+                    );
+                } else {
+                    planar_pass::chain_point_jacobian_transpose_times::<N>(
+                        model,
+                        data,
+                        b,
+                        &origin,
+                        &w.torque,
+                        &w.force,
+                        &mut ws.tau_contact,
+                    );
+                }
                 ws.tau_contact_zero = false;
             }
             _ if ws.tau_contact_zero => {}
@@ -767,13 +800,87 @@ impl Plant {
     /// a planar model gets bias, D + `diag(J_m/r²)` and tool kinematics from one
     /// [`planar_pass::bias_and_inertia`] and a Cholesky solve. Leaves q̈ in the workspace for
     /// [`Plant::electrical`].
-    #[inline]
+    ///
+    /// A planar chain of up to [`MAX_CHAIN`] joints is sent, once per evaluation, to
+    /// [`Plant::mechanics_chain`] with its joint count a constant (the same arithmetic, so the
+    /// same bits); every other model takes [`Plant::mechanics_any`].
+    #[inline(always)]
     pub(crate) fn mechanics(
         &self,
         ws: &mut Workspace,
         z: &[f64],
         full: bool,
     ) -> Result<(), ContactError> {
+        match self.chain_len {
+            1 => self.mechanics_chain::<1>(ws, z, full),
+            2 => self.mechanics_chain::<2>(ws, z, full),
+            3 => self.mechanics_chain::<3>(ws, z, full),
+            4 => self.mechanics_chain::<4>(ws, z, full),
+            5 => self.mechanics_chain::<5>(ws, z, full),
+            6 => self.mechanics_chain::<6>(ws, z, full),
+            7 => self.mechanics_chain::<7>(ws, z, full),
+            _ => self.mechanics_any(ws, z, full),
+        }
+    }
+
+    /// [`Plant::mechanics`] for a planar chain of exactly `N` joints: the pass
+    /// [`planar_pass::bias_and_inertia_chain`], the torque and the Cholesky solve on arrays of
+    /// constant length (unrolled, no index checks, bias and D never stored in `data`), the
+    /// contact as on the run-time-length path. The same arithmetic in the same order as
+    /// [`Plant::mechanics_any`], so the same bits (tested).
+    #[inline(never)]
+    fn mechanics_chain<const N: usize>(
+        &self,
+        ws: &mut Workspace,
+        z: &[f64],
+        full: bool,
+    ) -> Result<(), ContactError> {
+        let (q, rest) = z.split_first_chunk::<N>().expect("z has 3n entries");
+        let (qd, rest) = rest.split_first_chunk::<N>().expect("z has 3n entries");
+        let current = rest.first_chunk::<N>().expect("z has 3n entries");
+        let mut bias = [0.0; N];
+        let mut d = [[0.0; N]; N];
+        if !planar_pass::bias_and_inertia_chain(&self.model, &mut ws.data, q, qd, &mut bias, &mut d)
+        {
+            // not reached: `chain_len` is set only for a planar chain of N joints
+            return self.mechanics_any(ws, z, full);
+        }
+        self.planar_contact::<N>(ws, qd, full)?;
+        if !self.links.is_empty() {
+            // link contacts read the general kinematics fields
+            planar_pass::write_world_placements(&self.model, &mut ws.data);
+        }
+        let v_eps = self.options.friction_velocity;
+        let terms = &self.terms[..N];
+        let contact = &ws.tau_contact[..N];
+        let mut tau = [0.0; N];
+        for i in 0..N {
+            let d = &terms[i];
+            let mut t = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
+            if d.friction > 0.0 {
+                t -= d.friction * (qd[i] / v_eps).tanh();
+            }
+            tau[i] = t;
+        }
+        // Contact on other links (crate::link_contact): τ += Σ J_pᵀ F; nothing without shapes.
+        self.links.add_torques(
+            &self.model,
+            &self.environment,
+            &ws.data,
+            qd,
+            &mut ws.links,
+            &mut tau,
+        )?;
+        // D(q) + diag(J_m/r²) (eq. (7)) factored in place
+        cholesky_solve_fixed(&mut d, &mut tau);
+        ws.tau[..N].copy_from_slice(&tau);
+        Ok(())
+    }
+
+    /// [`Plant::mechanics`] for any model: the planar pass of run-time length, or the general
+    /// path (world placements, contact, articulated-body algorithm).
+    #[inline(never)]
+    fn mechanics_any(&self, ws: &mut Workspace, z: &[f64], full: bool) -> Result<(), ContactError> {
         let n = self.num_joints();
         let (q, rest) = z.split_at(n);
         let (qd, current) = rest.split_at(n);
@@ -782,7 +889,7 @@ impl Plant {
         // articulated-body recursion below instead of being subtracted here.
         let planar = planar_pass::bias_and_inertia(&self.model, &mut ws.data, q, qd);
         if planar {
-            self.planar_contact(ws, qd, full)?;
+            self.planar_contact::<0>(ws, qd, full)?;
             if !self.links.is_empty() {
                 // link contacts read the general kinematics fields
                 planar_pass::write_world_placements(&self.model, &mut ws.data);
@@ -1030,6 +1137,152 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// One planar chain of `N` joints: [`Plant::mechanics`] (the constant-size chain path)
+    /// against [`Plant::mechanics_any`] (the run-time-length planar pass) on the same plant
+    /// and state, bit for bit: q̈, the contact summary, `Jᵀ w_tool`, the tool point and
+    /// velocity, the link torques and the derivative. Random states, point, offset-point and
+    /// offset-ball tools, no environment, half-spaces (closed form) or a ball and a capsule
+    /// (general query) placed to touch the tool, with and without a link ball, with Coulomb
+    /// friction and extra damping on half the trials, `full` on and off. Returns the number
+    /// of trials with the tool in contact.
+    fn chain_path_matches<const N: usize>(seed: u64) -> usize {
+        use crate::link_contact::LinkShapeOnBody;
+        use mrimp_contact::{LinkGeometry, LinkShape};
+        use mrimp_dynamics::random::{random_planar_model, random_state, rng};
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let model = random_planar_model(N, 0.0, seed);
+        let tool_frame = model.frame_index("tool").unwrap();
+        let tools = [
+            ToolShape::point(),
+            ToolShape::point_at(Isometry3::translation(0.05, -0.02, 0.03)).unwrap(),
+            ToolShape::ball(0.02, Isometry3::translation(0.02, 0.03, -0.01)).unwrap(),
+        ];
+        let mut r = rng(seed);
+        let mut st = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        let mut in_contact = 0;
+        for trial in 0..24 {
+            let (q, qd, current) = random_state(&model, &mut r);
+            let tool = tools[trial % 3];
+            let free =
+                Plant::new(model.clone(), Environment::new(), tool_frame, tool, vec![]).unwrap();
+            let mut ws = free.workspace();
+            let at = free
+                .evaluate_contact(&mut ws, &q, &qd)
+                .unwrap()
+                .tool_position;
+            let x0 = ws.data().world_x_body[0];
+            let on_link = Vector3::new(0.1, 0.05, 0.0);
+            let link = x0.rot * on_link + x0.trans;
+            let law = ContactLaw::new(2e4, if trial % 5 == 0 { 0.0 } else { 40.0 }).unwrap();
+            let mut env = Environment::new();
+            let mut unit = || {
+                let v = Vector3::new(uniform(&mut st), uniform(&mut st), uniform(&mut st));
+                v / v.norm().max(1e-3)
+            };
+            match trial % 3 {
+                0 => {}
+                1 => {
+                    let n = unit();
+                    let p = Point3::from(at + n * 0.01);
+                    env.push(EnvShape::half_space(p, n).unwrap(), law);
+                    let n = unit();
+                    let p = Point3::from(at - n * 0.05);
+                    env.push(EnvShape::half_space(p, n).unwrap(), law);
+                }
+                _ => {
+                    let c = Point3::from(at + unit() * 0.04);
+                    env.push(EnvShape::ball(0.05, c).unwrap(), law);
+                    let rot = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.7);
+                    let pose = Isometry3::from_parts(Translation3::from(link + unit() * 0.03), rot);
+                    env.push(EnvShape::capsule(0.1, 0.04, pose).unwrap(), law);
+                }
+            }
+            let mut plant = Plant::new(model.clone(), env, tool_frame, tool, vec![]).unwrap();
+            if trial % 4 < 2 {
+                let shape = LinkShape::new(
+                    LinkGeometry::Ball { radius: 0.02 },
+                    Isometry3::translation(on_link.x, on_link.y, on_link.z),
+                )
+                .unwrap();
+                let links = LinkContacts::new(vec![LinkShapeOnBody {
+                    link: "b0".into(),
+                    body: 0,
+                    shape,
+                }]);
+                plant = plant.with_link_contacts(links).unwrap();
+            }
+            if trial % 2 == 1 {
+                for t in &mut plant.terms {
+                    t.friction = 0.4;
+                    t.damping += 0.3;
+                }
+            }
+            assert_eq!(plant.chain_len, N);
+            let z: Vec<f64> = [q, qd, current.clone()].concat();
+            let v: Vec<f64> = current.iter().map(|i| 2.0 * i).collect();
+            let (mut wc, mut wr) = (plant.workspace(), plant.workspace());
+            for full in [false, true] {
+                plant.mechanics(&mut wc, &z, full).unwrap();
+                plant.mechanics_any(&mut wr, &z, full).unwrap();
+                let what = format!("N = {N}, trial {trial}, full {full}");
+                assert_eq!(bits(&wc.tau), bits(&wr.tau), "q̈, {what}");
+                assert_eq!(bits(&wc.tau_contact), bits(&wr.tau_contact), "Jᵀw, {what}");
+                let (sc, sr) = (&wc.summary, &wr.summary);
+                assert_eq!(sc.count, sr.count, "{what}");
+                assert_eq!(sc.max_depth.to_bits(), sr.max_depth.to_bits(), "{what}");
+                assert_eq!(
+                    bits(sc.wrench.force.as_slice()),
+                    bits(sr.wrench.force.as_slice())
+                );
+                assert_eq!(
+                    bits(sc.wrench.torque.as_slice()),
+                    bits(sr.wrench.torque.as_slice())
+                );
+                assert_eq!(sc.wrench.reference, sr.wrench.reference, "{what}");
+                assert_eq!(wc.tool_point, wr.tool_point, "{what}");
+                assert_eq!(
+                    bits(wc.tool_velocity.as_slice()),
+                    bits(wr.tool_velocity.as_slice())
+                );
+                assert_eq!(bits(wc.links.torque()), bits(wr.links.torque()), "{what}");
+                let (mut dc, mut dr) = (vec![0.0; 3 * N], vec![0.0; 3 * N]);
+                plant.electrical(&wc, 0.1, full, &z, &v, &mut dc);
+                plant.electrical(&wr, 0.1, full, &z, &v, &mut dr);
+                assert_eq!(bits(&dc), bits(&dr), "dz, {what}");
+                in_contact += usize::from(sr.count > 0 && !full);
+            }
+        }
+        in_contact
+    }
+
+    #[test]
+    fn chain_path_is_the_run_time_length_path_bit_for_bit() {
+        let contacts = [
+            chain_path_matches::<1>(800),
+            chain_path_matches::<2>(801),
+            chain_path_matches::<3>(802),
+            chain_path_matches::<4>(803),
+            chain_path_matches::<5>(804),
+            chain_path_matches::<6>(805),
+            chain_path_matches::<7>(806),
+        ];
+        // the two shaped environments of every three trials touch the tool
+        assert!(contacts.iter().all(|&c| c >= 12), "{contacts:?}");
+        // a tree, a non-planar chain and a chain longer than MAX_CHAIN take the other path
+        use mrimp_dynamics::random::{random_model, random_planar_model, RandomModelSpec};
+        let tree = (0..40)
+            .map(|seed| random_planar_model(5, 0.6, seed))
+            .find(|m| !planar_pass::is_planar_chain(m))
+            .expect("a branched planar tree");
+        let spatial = random_model(RandomModelSpec::chain(3), 3);
+        for model in [tree, spatial, random_planar_model(MAX_CHAIN + 1, 0.0, 9)] {
+            let tool = model.frames().len() - 1;
+            let plant =
+                Plant::new(model, Environment::new(), tool, ToolShape::point(), vec![]).unwrap();
+            assert_eq!(plant.chain_len, 0);
         }
     }
 
