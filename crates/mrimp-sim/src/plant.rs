@@ -940,7 +940,12 @@ impl Plant {
 
     /// The rest of the derivative, with q̈ from [`Plant::mechanics`] at the same `z`:
     /// `dz = (q̇, q̈, İ_a)` with eq. (3) for İ_a.
-    #[inline]
+    ///
+    /// Inlined into each RK stage with the joint count a constant for arms of 1 to
+    /// [`MAX_CHAIN`] joints (any model: eq. (3) does not depend on the arm's geometry), so
+    /// that the loop unrolls without length checks and the call and its spills go away; the
+    /// same arithmetic for every length, so the same bits.
+    #[inline(always)]
     pub(crate) fn electrical(
         &self,
         ws: &Workspace,
@@ -950,7 +955,33 @@ impl Plant {
         applied_voltage: &[f64],
         dz: &mut [f64],
     ) {
-        let n = self.num_joints();
+        let args = (ws, t, left_limit, z, applied_voltage, dz);
+        match self.num_joints() {
+            1 => self.electrical_n::<1>(args),
+            2 => self.electrical_n::<2>(args),
+            3 => self.electrical_n::<3>(args),
+            4 => self.electrical_n::<4>(args),
+            5 => self.electrical_n::<5>(args),
+            6 => self.electrical_n::<6>(args),
+            7 => self.electrical_n::<7>(args),
+            _ => self.electrical_n::<0>(args),
+        }
+    }
+
+    /// [`Plant::electrical`] with `N` the joint count (0: any, the model's).
+    #[inline(always)]
+    fn electrical_n<const N: usize>(
+        &self,
+        (ws, t, left_limit, z, applied_voltage, dz): (
+            &Workspace,
+            f64,
+            bool,
+            &[f64],
+            &[f64],
+            &mut [f64],
+        ),
+    ) {
+        let n = if N == 0 { self.num_joints() } else { N };
         // every slice cut to n, so that the one loop needs no index checks (and no `memcpy`
         // calls for the few numbers of q̇ and q̈)
         let (qd, current) = (&z[n..2 * n], &z[2 * n..3 * n]);
@@ -1284,6 +1315,71 @@ mod tests {
                 Plant::new(model, Environment::new(), tool, ToolShape::point(), vec![]).unwrap();
             assert_eq!(plant.chain_len, 0);
         }
+    }
+
+    /// Eq. (3)'s derivative with the joint count a constant (`electrical_n::<N>`, what every
+    /// arm of 1–7 joints takes) against the run-time-length loop (`N = 0`), bit for bit, on
+    /// random chains and trees with step, sine and no disturbances, at times before, at and
+    /// after their onsets, with φ's right and left limit.
+    #[test]
+    fn electrical_of_constant_length_is_the_run_time_length_one_bit_for_bit() {
+        use mrimp_dynamics::random::{random_model, random_state, rng, RandomModelSpec};
+        fn case<const N: usize>(seed: u64) {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let spec = RandomModelSpec {
+                branching: 0.3,
+                prismatic: 0.2,
+                distinct_drives: true,
+                ..RandomModelSpec::chain(N)
+            };
+            let model = random_model(spec, seed);
+            let frame = model.frames().len() - 1;
+            let disturbances = (0..N)
+                .map(|i| match i % 3 {
+                    0 => Disturbance::Step {
+                        amplitude: 4.0,
+                        start: 0.5,
+                    },
+                    1 => Disturbance::Sine {
+                        amplitude: 2.0,
+                        frequency_hz: 3.0,
+                        phase: 0.4,
+                        start: 0.5,
+                    },
+                    _ => Disturbance::None,
+                })
+                .collect();
+            let env = Environment::new();
+            let plant = Plant::new(model, env, frame, ToolShape::point(), disturbances).unwrap();
+            let mut ws = plant.workspace();
+            let mut r = rng(seed);
+            let mut st = seed | 1;
+            for _ in 0..10 {
+                let (q, qd, current) = random_state(plant.model(), &mut r);
+                let z: Vec<f64> = [q, qd, current].concat();
+                plant.mechanics(&mut ws, &z, false).unwrap();
+                let v: Vec<f64> = (0..N).map(|_| 20.0 * uniform(&mut st)).collect();
+                for t in [0.2, 0.5, 0.8] {
+                    for left in [false, true] {
+                        let (mut a, mut b) = (vec![f64::NAN; 3 * N], vec![f64::NAN; 3 * N]);
+                        plant.electrical_n::<N>((&ws, t, left, &z, &v, &mut a));
+                        plant.electrical_n::<0>((&ws, t, left, &z, &v, &mut b));
+                        assert_eq!(bits(&a), bits(&b), "N = {N}, t = {t}, left {left}");
+                        let mut c = vec![f64::NAN; 3 * N];
+                        plant.electrical(&ws, t, left, &z, &v, &mut c);
+                        assert_eq!(bits(&c), bits(&b));
+                        assert!(b.iter().all(|x| x.is_finite()));
+                    }
+                }
+            }
+        }
+        case::<1>(900);
+        case::<2>(901);
+        case::<3>(902);
+        case::<4>(903);
+        case::<5>(904);
+        case::<6>(905);
+        case::<7>(906);
     }
 
     /// The closed-form half-space wrench against the general (parry) query, on random planes,
