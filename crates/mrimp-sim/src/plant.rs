@@ -164,6 +164,8 @@ pub struct Workspace {
     tool_velocity: Vector3<f64>,
     jacobian_valid: bool,
     links: LinkWorkspace,
+    /// `D + diag(J_m/r²)` of the last [`Plant::mechanics_chain`], column by column.
+    chain_inertia: [f64; MAX_CHAIN * MAX_CHAIN],
 }
 
 impl Workspace {
@@ -475,6 +477,7 @@ impl Plant {
             tool_velocity: Vector3::zeros(),
             jacobian_valid: false,
             links: self.links.workspace(n),
+            chain_inertia: [0.0; MAX_CHAIN * MAX_CHAIN],
         }
     }
 
@@ -838,10 +841,18 @@ impl Plant {
         let (q, rest) = z.split_first_chunk::<N>().expect("z has 3n entries");
         let (qd, rest) = rest.split_first_chunk::<N>().expect("z has 3n entries");
         let current = rest.first_chunk::<N>().expect("z has 3n entries");
-        let mut bias = [0.0; N];
-        let mut d = [[0.0; N]; N];
-        if !planar_pass::bias_and_inertia_chain(&self.model, &mut ws.data, q, qd, &mut bias, &mut d)
-        {
+        // C q̇ + G into `ws.tau` (overwritten by q̈ below) and D + J_m/r² into the workspace,
+        // not into locals: stores into the workspace cannot be sunk past the contact's error
+        // return, so the backward sweep runs here and the ~20 per-body values of the forward
+        // sweep are not kept in spills across the contact (≈ 20 instructions per evaluation
+        // on the two-link arm).
+        let bias = ws.tau.first_chunk_mut::<N>().expect("n entries");
+        let d: &mut [[f64; N]; N] = ws.chain_inertia[..N * N]
+            .as_chunks_mut::<N>()
+            .0
+            .try_into()
+            .expect("N columns");
+        if !planar_pass::bias_and_inertia_chain(&self.model, &mut ws.data, q, qd, bias, d) {
             // not reached: `chain_len` is set only for a planar chain of N joints
             return self.mechanics_any(ws, z, full);
         }
@@ -853,6 +864,7 @@ impl Plant {
         let v_eps = self.options.friction_velocity;
         let terms = &self.terms[..N];
         let contact = &ws.tau_contact[..N];
+        let bias = ws.tau.first_chunk::<N>().expect("n entries");
         let mut tau = [0.0; N];
         for i in 0..N {
             let d = &terms[i];
@@ -872,7 +884,12 @@ impl Plant {
             &mut tau,
         )?;
         // D(q) + diag(J_m/r²) (eq. (7)) factored in place
-        cholesky_solve_fixed(&mut d, &mut tau);
+        let d: &mut [[f64; N]; N] = ws.chain_inertia[..N * N]
+            .as_chunks_mut::<N>()
+            .0
+            .try_into()
+            .expect("N columns");
+        cholesky_solve_fixed(d, &mut tau);
         ws.tau[..N].copy_from_slice(&tau);
         Ok(())
     }
