@@ -92,7 +92,7 @@ impl Rk4 {
         z: &mut [f64],
         f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
     ) -> Result<(), E> {
-        self.stages(t, h, z, f)?;
+        self.stages::<ANY_LENGTH, E>(t, h, z, f)?;
         let sixth = h / 6.0;
         let (k1, k2, k3, k4) = self.slopes(z.len());
         for i in 0..z.len() {
@@ -113,16 +113,35 @@ impl Rk4 {
         out: &mut [f64],
         f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
     ) -> Result<(), E> {
-        self.stages(t, h, z, f)?;
+        self.stages::<ANY_LENGTH, E>(t, h, z, f)?;
         let (k1, k2, k3, k4) = self.slopes(z.len());
         by_length!(z.len(), combine(out, z, h / 6.0, k1, k2, k3, k4));
         Ok(())
     }
 
-    /// The four slopes `k1 … k4` at `z`, `t`. Every buffer is cut to `z`'s length first, so
-    /// the loops compile without index checks.
+    /// [`Rk4::step_into`] with the state length a constant `M` (0: any length) for a caller
+    /// that has dispatched on it once per step (the simulator's substep, `M = 3n` for arms of
+    /// 1–7 joints), instead of once per stage kernel: the same arithmetic, so the same bits.
     #[inline(always)]
-    fn stages<E>(
+    pub fn step_into_len<const M: usize, E>(
+        &mut self,
+        t: f64,
+        h: f64,
+        z: &[f64],
+        out: &mut [f64],
+        f: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Result<(), E>,
+    ) -> Result<(), E> {
+        self.stages::<M, E>(t, h, z, f)?;
+        let (k1, k2, k3, k4) = self.slopes(z.len());
+        combine::<M>(out, z, h / 6.0, k1, k2, k3, k4);
+        Ok(())
+    }
+
+    /// The four slopes `k1 … k4` at `z`, `t`. Every buffer is cut to `z`'s length first, so
+    /// the loops compile without index checks. `M`: the length as for [`axpy`], or
+    /// [`ANY_LENGTH`] to dispatch on it at each kernel ([`by_length`]).
+    #[inline(always)]
+    fn stages<const M: usize, E>(
         &mut self,
         t: f64,
         h: f64,
@@ -139,12 +158,20 @@ impl Rk4 {
             &mut self.k3[..n],
             &mut self.k4[..n],
         );
+        // the stage point `stage = z + c k`, of length M or dispatched on the length
+        let point = |stage: &mut [f64], c: f64, k: &[f64]| {
+            if M == ANY_LENGTH {
+                by_length!(n, axpy(stage, z, c, k));
+            } else {
+                axpy::<M>(stage, z, c, k);
+            }
+        };
         f(0, t, z, k1)?;
-        by_length!(n, axpy(stage, z, half, k1));
+        point(stage, half, k1);
         f(1, t + half, stage, k2)?;
-        by_length!(n, axpy(stage, z, half, k2));
+        point(stage, half, k2);
         f(2, t + half, stage, k3)?;
-        by_length!(n, axpy(stage, z, h, k3));
+        point(stage, h, k3);
         f(3, t + h, stage, k4)
     }
 
@@ -160,6 +187,9 @@ impl Rk4 {
 /// few-element loops of a stage unroll into packed arithmetic without the length and overlap
 /// tests of a loop of unknown length (about half the instructions of a two-link substep's
 /// own arithmetic); the arithmetic, and so the result, is the same for every length.
+/// The `M` of [`Rk4::stages`] that dispatches on the run-time length at each kernel.
+const ANY_LENGTH: usize = usize::MAX;
+
 macro_rules! by_length {
     ($n:expr, $kernel:ident($($arg:expr),* $(,)?)) => {
         match $n {
@@ -176,13 +206,14 @@ macro_rules! by_length {
 }
 use by_length;
 
-/// Whether every entry of the state `z` is finite. Any NaN or infinity makes the sum
-/// non-finite, and a sum of finite numbers is finite unless it overflows, so a finite sum
-/// settles it with one test; only a non-finite sum (a non-finite entry, or rarely an
-/// overflow) takes the test entry by entry.
+/// Whether every entry of the state `z` is finite, with the length a constant `M` as for
+/// [`axpy`] (0: any length; the simulator's substep dispatches on it once). Any NaN or
+/// infinity makes the sum non-finite, and a sum of finite numbers is finite unless it
+/// overflows, so a finite sum settles it with one test; only a non-finite sum (a non-finite
+/// entry, or rarely an overflow) takes the test entry by entry.
 #[inline(always)]
-pub(crate) fn all_finite(z: &[f64]) -> bool {
-    by_length!(z.len(), finite_sum(z)) || z.iter().all(|x| x.is_finite())
+pub(crate) fn all_finite_len<const M: usize>(z: &[f64]) -> bool {
+    finite_sum::<M>(z) || z.iter().all(|x| x.is_finite())
 }
 
 /// Whether the sum of `z` is finite, with `N` as for [`axpy`].
@@ -264,22 +295,64 @@ mod tests {
         }
     }
 
-    /// The one-sum test agrees with the entry-by-entry one, also when the sum overflows.
+    /// The one-sum test agrees with the entry-by-entry one, also when the sum overflows, for
+    /// constant lengths and any length.
     #[test]
     fn all_finite_is_exact() {
-        for dim in [1, 2, 6, 7, 21, 30] {
+        fn check<const M: usize>(dim: usize) {
             let mut z = vec![1.0; dim];
-            assert!(all_finite(&z));
-            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-                z[dim - 1] = bad;
-                assert!(!all_finite(&z), "dim {dim}, {bad}");
-                z[dim - 1] = 1.0;
+            assert!(all_finite_len::<M>(&z));
+            for k in [0, dim / 2, dim - 1] {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    z[k] = bad;
+                    assert!(!all_finite_len::<M>(&z), "dim {dim}, {bad} at {k}");
+                    z[k] = 1.0;
+                }
             }
             z.fill(f64::MAX);
             assert!(
-                all_finite(&z),
+                all_finite_len::<M>(&z),
                 "dim {dim}: overflowing sum of finite entries"
             );
+        }
+        for dim in [1, 2, 6, 7, 21, 30] {
+            check::<0>(dim);
+        }
+        check::<3>(3);
+        check::<6>(6);
+        check::<21>(21);
+    }
+
+    /// `step_into_len::<M>` (what the simulator's substep takes for an arm of 1–7 joints, M =
+    /// 3n, and M = 0 otherwise) gives `step_into`'s bits.
+    #[test]
+    fn step_into_len_matches_step_into() {
+        fn check<const M: usize>(dim: usize) {
+            let rhs = |_: usize, t: f64, z: &[f64], dz: &mut [f64]| {
+                for (i, (d, x)) in dz.iter_mut().zip(z).enumerate() {
+                    *d = -(1.0 + i as f64) * x.sin() + t.cos();
+                }
+                Ok::<(), ()>(())
+            };
+            let z0: Vec<f64> = (0..dim).map(|i| 0.3 + 0.1 * i as f64).collect();
+            let (mut a, mut b) = (Rk4::new(dim), Rk4::new(dim));
+            let (mut out_a, mut out_b) = (vec![0.0; dim], vec![0.0; dim]);
+            a.step_into(0.2, 1e-3, &z0, &mut out_a, rhs).unwrap();
+            b.step_into_len::<M, _>(0.2, 1e-3, &z0, &mut out_b, rhs)
+                .unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&out_a), bits(&out_b), "dim {dim}, M = {M}");
+            assert_ne!(bits(&out_b), bits(&z0), "dim {dim}");
+        }
+        check::<3>(3);
+        check::<6>(6);
+        check::<9>(9);
+        check::<12>(12);
+        check::<15>(15);
+        check::<18>(18);
+        check::<21>(21);
+        for dim in [1, 2, 6, 13, 24] {
+            check::<0>(dim);
         }
     }
 

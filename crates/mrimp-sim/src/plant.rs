@@ -826,6 +826,24 @@ impl Plant {
         }
     }
 
+    /// [`Plant::mechanics`] for a plant of `N` joints (0: any), for a caller that knows `N`
+    /// (the simulator's substep): a planar chain of `N` joints goes to
+    /// [`Plant::mechanics_chain`] without the dispatch on the length, anything else to
+    /// [`Plant::mechanics`].
+    #[inline(always)]
+    pub(crate) fn mechanics_n<const N: usize>(
+        &self,
+        ws: &mut Workspace,
+        z: &[f64],
+        full: bool,
+    ) -> Result<(), ContactError> {
+        if N != 0 && self.chain_len == N {
+            self.mechanics_chain::<N>(ws, z, full)
+        } else {
+            self.mechanics(ws, z, full)
+        }
+    }
+
     /// [`Plant::mechanics`] for a planar chain of exactly `N` joints: the pass
     /// [`planar_pass::bias_and_inertia_chain`], the torque and the Cholesky solve on arrays of
     /// constant length (unrolled, no index checks, bias and D never stored in `data`), the
@@ -985,9 +1003,11 @@ impl Plant {
         }
     }
 
-    /// [`Plant::electrical`] with `N` the joint count (0: any, the model's).
+    /// [`Plant::electrical`] with `N` the joint count (0: any, the model's), for a caller
+    /// that knows it (the simulator's substep for an arm of `N` joints).
     #[inline(always)]
-    fn electrical_n<const N: usize>(
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn electrical_n<const N: usize>(
         &self,
         (ws, t, left_limit, z, applied_voltage, dz): (
             &Workspace,

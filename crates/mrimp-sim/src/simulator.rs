@@ -19,7 +19,7 @@ use mrimp_control::{Controller, Measurement};
 use mrimp_dynamics::Model;
 
 use crate::error::{Quantity, SimError};
-use crate::integrator::{all_finite, Rk4};
+use crate::integrator::{all_finite_len, Rk4};
 use crate::plant::{ContactSample, Plant, Workspace};
 use crate::record::{ContactEvent, ContactEventKind, TickRecord};
 use crate::stability::{check_substep, StepWarning};
@@ -514,7 +514,33 @@ impl Simulator {
 
     /// One RK4 substep from `t_s`; `reuse_contact` when the workspace already holds q̈ (from
     /// [`Plant::mechanics`]) at the current state, i.e. the first substep of a tick.
+    ///
+    /// An arm of 1 to 7 joints is sent, once per substep, to [`Simulator::substep_n`] with its
+    /// joint count a constant, so that the stage kernels, the derivative's dispatch and the
+    /// state checks need no test of the length inside the step.
     fn substep(&mut self, reuse_contact: bool, t_s: f64, h: f64) -> Result<(), SimError> {
+        match self.plant.num_joints() {
+            1 => self.substep_n::<1, 3>(reuse_contact, t_s, h),
+            2 => self.substep_n::<2, 6>(reuse_contact, t_s, h),
+            3 => self.substep_n::<3, 9>(reuse_contact, t_s, h),
+            4 => self.substep_n::<4, 12>(reuse_contact, t_s, h),
+            5 => self.substep_n::<5, 15>(reuse_contact, t_s, h),
+            6 => self.substep_n::<6, 18>(reuse_contact, t_s, h),
+            7 => self.substep_n::<7, 21>(reuse_contact, t_s, h),
+            _ => self.substep_n::<0, 0>(reuse_contact, t_s, h),
+        }
+    }
+
+    /// [`Simulator::substep`] with `N` the joint count and `M = 3N` the state length (both 0:
+    /// any): the same arithmetic for every length, so the same bits.
+    #[inline(never)]
+    fn substep_n<const N: usize, const M: usize>(
+        &mut self,
+        reuse_contact: bool,
+        t_s: f64,
+        h: f64,
+    ) -> Result<(), SimError> {
+        const { assert!(M == 3 * N) };
         let plant = &self.plant;
         let ws = &mut self.ws;
         let applied = &self.applied;
@@ -522,7 +548,7 @@ impl Simulator {
         // Inlined into each of the four stages, so that `stage` is a constant there (no reuse
         // test, φ's limit and the finiteness test decided at compile time) and a stage costs
         // no call of its own besides `Plant::mechanics`.
-        let result = self.rk4.step_into(
+        let result = self.rk4.step_into_len::<M, _>(
             t_s,
             h,
             &self.z,
@@ -530,7 +556,7 @@ impl Simulator {
             #[inline(always)]
             |stage, t, z, dz| {
                 let reuse = reuse_contact && stage == 0;
-                stage_derivative(plant, ws, stage, reuse, t, t_s, z, applied, dz)?;
+                stage_derivative::<N, M>(plant, ws, stage, reuse, t, t_s, z, applied, dz)?;
                 if !reuse && stage == 0 {
                     let s = ws.contact_summary();
                     start_contact = Some((s.count > 0, s.wrench.force.norm()));
@@ -539,7 +565,7 @@ impl Simulator {
             },
         );
         let t_end = t_s + h;
-        if let Err(e) = result.and_then(|()| self.check_state(&self.z_next, t_end, t_s)) {
+        if let Err(e) = result.and_then(|()| self.check_state::<N, M>(&self.z_next, t_end, t_s)) {
             // `z` still holds the state at t_s
             self.time = t_s;
             return Err(e);
@@ -550,15 +576,22 @@ impl Simulator {
         }
         self.steps += 1;
         self.time = t_end;
-        let n = self.plant.num_joints();
-        self.stats.currents(&self.z[2 * n..]);
+        let n = if N == 0 { self.plant.num_joints() } else { N };
+        self.stats.currents(&self.z[2 * n..3 * n]);
         Ok(())
     }
 
-    /// Finiteness (in the order q̇, I_a, q) and runaway bounds (I_a, then q̇) of the state `z`.
-    fn check_state(&self, z: &[f64], time: f64, last_good_time: f64) -> Result<(), SimError> {
-        let n = self.plant.num_joints();
-        if !all_finite(z) {
+    /// Finiteness (in the order q̇, I_a, q) and runaway bounds (I_a, then q̇) of the state `z`,
+    /// with `N`, `M` as for [`Simulator::substep_n`].
+    #[inline(always)]
+    fn check_state<const N: usize, const M: usize>(
+        &self,
+        z: &[f64],
+        time: f64,
+        last_good_time: f64,
+    ) -> Result<(), SimError> {
+        let n = if N == 0 { self.plant.num_joints() } else { N };
+        if !all_finite_len::<M>(z) {
             for (quantity, offset) in [
                 (Quantity::JointVelocity, n),
                 (Quantity::Current, 2 * n),
@@ -575,7 +608,10 @@ impl Simulator {
                 }
             }
         }
-        for (i, (&current, &bound)) in z[2 * n..].iter().zip(&self.bounds.current).enumerate() {
+        let (current, velocity) = (&z[2 * n..3 * n], &z[n..2 * n]);
+        let (current_bound, velocity_bound) =
+            (&self.bounds.current[..n], &self.bounds.velocity[..n]);
+        for (i, (&current, &bound)) in current.iter().zip(current_bound).enumerate() {
             if current.abs() > bound {
                 return Err(SimError::CurrentRunaway {
                     time,
@@ -586,7 +622,7 @@ impl Simulator {
                 });
             }
         }
-        for (i, (&qd, &bound)) in z[n..2 * n].iter().zip(&self.bounds.velocity).enumerate() {
+        for (i, (&qd, &bound)) in velocity.iter().zip(velocity_bound).enumerate() {
             if qd.abs() > bound {
                 return Err(SimError::VelocityRunaway {
                     time,
@@ -606,9 +642,11 @@ impl Simulator {
 /// [`Plant::mechanics`] (skipped when `reuse`: the workspace holds it at this `z` already)
 /// and [`Plant::electrical`] with φ's left limit at the last stage, which belongs to
 /// `[t_s, t_s + h)`.
+///
+/// `N`, `M`: the joint count and the state length as for [`Simulator::substep_n`].
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn stage_derivative(
+fn stage_derivative<const N: usize, const M: usize>(
     plant: &Plant,
     ws: &mut Workspace,
     stage: usize,
@@ -620,19 +658,19 @@ fn stage_derivative(
     dz: &mut [f64],
 ) -> Result<(), SimError> {
     // Stage 0 evaluates the state that passed the last check (or the initial one).
-    if stage > 0 && !all_finite(z) {
+    if stage > 0 && !all_finite_len::<M>(z) {
         dz.fill(f64::NAN);
         return Ok(());
     }
     if !reuse {
         plant
-            .mechanics(ws, z, false)
+            .mechanics_n::<N>(ws, z, false)
             .map_err(|source| SimError::Contact {
                 time: t,
                 last_good_time: t_s,
                 source,
             })?;
     }
-    plant.electrical(ws, t, stage == 3, z, applied, dz);
+    plant.electrical_n::<N>((ws, t, stage == 3, z, applied, dz));
     Ok(())
 }
