@@ -38,6 +38,16 @@
 //! trees, contact and link contacts included). World placements in [`Data::world_x_body`] are
 //! written only when link contacts read them.
 //!
+//! A planar **chain** of up to seven joints (the paper's arm) takes that pass with its joint
+//! count a constant, dispatched once per evaluation (`Plant::mechanics_chain` with
+//! [`mrimp_dynamics::planar_pass::bias_and_inertia_chain`]): body i's parent is i − 1, so the
+//! loops unroll with constant indices, the forward sweep keeps each body's state in registers
+//! and stores only the placements, and the torque and the Cholesky solve run on arrays. The
+//! arithmetic is the run-time-length pass's in the same order, so the results are the same
+//! bits (tested on random chains of 1–7 joints): on the two-link wall scenario 650 instead
+//! of 945 instructions per evaluation. Eq. (3) (`Plant::electrical`) is likewise inlined
+//! with a constant joint count for every arm of 1–7 joints.
+//!
 //! The contact query ([`Environment::wrench`]) runs only when the tool ball may touch a shape:
 //! each shape has a conservative distance bound precomputed in world coordinates (exact for a
 //! half-space and a capsule, the bounding ball for a box), and when every bound exceeds the
@@ -171,9 +181,10 @@ pub struct Workspace {
 impl Workspace {
     /// The dynamics workspace: kinematics and Jacobian of the last evaluation on the general
     /// path (there only the world placements `world_x_body`; `parent_x_body` is written by
-    /// [`Plant::evaluate_contact`] alone) and of [`Plant::evaluate_contact`]. A derivative of a planar plant leaves its
-    /// placements in the state of [`planar_pass`] instead (in `world_x_body` only with link
-    /// contacts) and writes no Jacobian.
+    /// [`Plant::evaluate_contact`] alone) and of [`Plant::evaluate_contact`]. A derivative of
+    /// a planar plant leaves its placements in the state of [`planar_pass`] instead (in
+    /// `world_x_body` only with link contacts) and writes no Jacobian; on a planar chain of up
+    /// to seven joints it does not write `tau` and `mass_matrix` either.
     pub fn data(&self) -> &Data {
         &self.data
     }
