@@ -374,8 +374,23 @@ impl Simulator {
         }
     }
 
+    /// The controller's period, checked against the plant (first call) or against the
+    /// period so far (every tick). Inlined, so that a tick pays the controller's `period()`
+    /// and one comparison; the first call and a change go to [`Simulator::set_period`].
+    #[inline]
     fn ensure_period(&mut self, controller: &dyn Controller) -> Result<f64, SimError> {
         let period = controller.period();
+        match self.period {
+            Some(p) if p == period => Ok(p),
+            _ => self.set_period(controller, period),
+        }
+    }
+
+    /// [`Simulator::ensure_period`] on the first call (joint count and period checked) and
+    /// when the period changed (an error).
+    #[cold]
+    #[inline(never)]
+    fn set_period(&mut self, controller: &dyn Controller, period: f64) -> Result<f64, SimError> {
         match self.period {
             Some(p) if p == period => Ok(p),
             Some(p) => Err(SimError::setup(format!(

@@ -299,3 +299,28 @@ fn setup_errors() {
     assert!(Simulator::new(p, PlantState::at_rest(vec![0.0, 0.0]), 0).is_err());
     let _ = (JointLimits::UNLIMITED, Vector3::<f64>::zeros());
 }
+
+/// A controller whose period changes between ticks stops the run with a setup error naming
+/// both periods; the ticks before ran, and the simulator keeps the period it started with.
+#[test]
+fn a_changed_controller_period_is_an_error() {
+    let mut sim = two_link_sim(1);
+    let mut controller = constant(vec![1.0, -1.0], 1e-3);
+    for _ in 0..3 {
+        sim.step_tick(&mut controller).unwrap();
+    }
+    controller.period = 2e-3;
+    let err = sim.step_tick(&mut controller).unwrap_err();
+    assert!(matches!(err, SimError::Setup(_)), "{err}");
+    assert!(
+        err.to_string()
+            .contains("controller period changed from 0.001 s to 0.002 s"),
+        "{err}"
+    );
+    assert_eq!(sim.ticks(), 3);
+    assert_eq!(sim.period(), Some(1e-3));
+    // the same period again: the run goes on
+    controller.period = 1e-3;
+    sim.step_tick(&mut controller).unwrap();
+    assert_eq!(sim.ticks(), 4);
+}
