@@ -7,7 +7,7 @@
 // iterator adaptors cost more than the products.
 #![allow(clippy::needless_range_loop)]
 
-use crate::linalg::{mat_tr_vec, mat_vec};
+use crate::linalg::{mat_tr_vec_n, mat_vec_n};
 use mrimp_dynamics::regressor::{VoltageLayout, PLANAR_PARAMETERS};
 use mrimp_dynamics::spatial::PARAMS_PER_BODY;
 
@@ -126,9 +126,23 @@ impl AdaptedColumns {
     /// q̈_r,i (rotor inertia) or q̇_r,i (damping/back-EMF) on the rows of its group, else 0.
     /// (A body column is copied whole; the drive columns' two or three entries from flat
     /// lists: at the controller's sizes a loop per drive column cost more in setup.)
+    #[cfg(test)]
     pub(crate) fn load(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
+        self.load_n::<0>(y_sl, qd_r, qdd_r)
+    }
+
+    /// [`AdaptedColumns::load`] at a joint count the caller fixed once per tick: N = n > 0
+    /// gathers with the fixed-size loops inlined, N = 0 dispatches on n at run time; the same
+    /// numbers either way.
+    #[inline(always)]
+    pub(crate) fn load_n<const N: usize>(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
         let (n, body, scale) = (self.n, &self.body, &self.row_scale);
-        by_joints!(n, load_body_sized(n, body, scale, y_sl, &mut self.y_b));
+        if N == 0 {
+            by_joints!(n, load_body_sized(n, body, scale, y_sl, &mut self.y_b));
+        } else {
+            debug_assert_eq!(n, N);
+            load_body_sized::<N>(N, body, scale, y_sl, &mut self.y_b);
+        }
         let y_b = &mut self.y_b;
         for &(dst, i) in &self.inertia {
             y_b[dst] = qdd_r[i];
@@ -139,14 +153,28 @@ impl AdaptedColumns {
     }
 
     /// `out = Y_b p` (n), with Y_b of the last [`AdaptedColumns::load`].
+    #[cfg(test)]
     pub(crate) fn times(&self, p: &[f64], out: &mut [f64]) {
-        mat_vec(&self.y_b, out.len(), p, out)
+        self.times_n::<0>(p, out)
+    }
+
+    /// [`AdaptedColumns::times`] at a joint count N fixed by the caller (0: run time).
+    #[inline(always)]
+    pub(crate) fn times_n<const N: usize>(&self, p: &[f64], out: &mut [f64]) {
+        mat_vec_n::<N>(&self.y_b, out.len(), p, out)
     }
 
     /// `out = Y_bᵀ w` (one entry per adapted parameter), with Y_b of the last
     /// [`AdaptedColumns::load`].
+    #[cfg(test)]
     pub(crate) fn transpose_times(&self, w: &[f64], out: &mut [f64]) {
-        mat_tr_vec(&self.y_b, w.len(), w, out)
+        self.transpose_times_n::<0>(w, out)
+    }
+
+    /// [`AdaptedColumns::transpose_times`] at a joint count N fixed by the caller (0: run time).
+    #[inline(always)]
+    pub(crate) fn transpose_times_n<const N: usize>(&self, w: &[f64], out: &mut [f64]) {
+        mat_tr_vec_n::<N>(&self.y_b, w.len(), w, out)
     }
 }
 

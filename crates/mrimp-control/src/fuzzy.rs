@@ -59,7 +59,7 @@ impl FuzzySets {
     }
 
     /// Normalised memberships of one input to N, Z, P.
-    #[inline]
+    #[inline(always)]
     pub fn memberships(&self, x: f64) -> [f64; 3] {
         let ax = x.abs();
         let exponent = self.two_k * ax;
@@ -82,8 +82,10 @@ impl FuzzySets {
         }
     }
 
-    /// Fills `y` (length 27) with the fuzzy basis Y_im of eq. (19).
-    #[inline]
+    /// Fills `y` (length 27) with the fuzzy basis Y_im of eq. (19). Inlined into the
+    /// controller's tick (its loop over the joints is unrolled there): as a call of its own
+    /// it cost about 85 instructions per joint more.
+    #[inline(always)]
     pub fn basis(&self, current: f64, velocity: f64, delayed_voltage: f64, y: &mut [f64]) {
         let a = self.memberships(current);
         let b = self.memberships(velocity);

@@ -674,13 +674,14 @@ impl ImpedanceController {
     }
 
     /// Steps 1–4: task errors and joint reference velocities/accelerations.
-    fn references(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
+    #[inline(always)]
+    fn references<const N: usize>(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
         let t = m.time;
         let frame = self.cfg.task.frame;
         frame_jacobian_time_derivative(&self.model, &mut self.data, m.q, m.qd, frame);
         let origin = frame_origin(&self.model, &self.data, frame);
-        let n = self.model.nv();
-        let rows = self.x.len();
+        let n = if N == 0 { self.model.nv() } else { N };
+        let rows = if N == 0 { self.x.len() } else { N };
         {
             let jac = self.jac.as_mut_slice();
             let jac_dot = self.jac_dot.as_mut_slice();
@@ -710,7 +711,7 @@ impl ImpedanceController {
                 }
             }
         }
-        mat_vec(&self.jac, m.qd, self.xdot.as_mut_slice());
+        mat_vec::<N>(&self.jac, &m.qd[..n], self.xdot.as_mut_slice());
         let orientation_rows = self
             .orientation
             .as_ref()
@@ -768,7 +769,7 @@ impl ImpedanceController {
             self.orientation_block(t, &placement.rot)?;
         }
         // one factorisation of J Jᵀ serves w and, undamped, every inverse of this tick
-        let w = self.gram.factor_plain(&self.jac);
+        let w = self.gram.factor_plain_n::<N>(&self.jac);
         if w < self.min_manipulability.0 {
             self.min_manipulability = (w, t);
         }
@@ -793,7 +794,7 @@ impl ImpedanceController {
             return Err(singular(t));
         }
         self.gram
-            .apply(&self.jac, self.xr_dot.as_slice(), self.qd_r.as_mut_slice());
+            .apply_n::<N>(&self.jac, self.xr_dot.as_slice(), self.qd_r.as_mut_slice());
         if let Some(posture) = &self.posture {
             // q̇_r += (1 − J⁺J) z, z = −k_p (q − q_p)
             for i in 0..n {
@@ -811,7 +812,7 @@ impl ImpedanceController {
             }
         }
         // q̈_r = J⁺(ẍ_r − J̇ q̇_r)
-        mat_vec(
+        mat_vec::<N>(
             &self.jac_dot,
             self.qd_r.as_slice(),
             self.task_tmp.as_mut_slice(),
@@ -823,7 +824,7 @@ impl ImpedanceController {
         {
             *o = a - b;
         }
-        self.gram.apply(
+        self.gram.apply_n::<N>(
             &self.jac,
             self.task_tmp2.as_slice(),
             self.qdd_r.as_mut_slice(),
@@ -844,7 +845,7 @@ impl ImpedanceController {
     /// Adds (1 − J⁺J) `null_tmp` to q̇_r (`acceleration` false) or q̈_r (true), J⁺ the damped
     /// right inverse of this tick's factor.
     fn add_null_space_projection(&mut self, acceleration: bool) {
-        mat_vec(
+        mat_vec::<0>(
             &self.jac,
             self.null_tmp.as_slice(),
             self.task_tmp.as_mut_slice(),
@@ -994,16 +995,44 @@ fn singular(t: f64) -> ControlError {
     }
 }
 
-/// `out = A x` for A (rows × cols, column-major): [`linalg::mat_vec`].
-#[inline]
-fn mat_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
-    linalg::mat_vec(a.as_slice(), a.nrows(), x, out);
+/// `out = A x` for A (rows × cols, column-major): [`linalg::mat_vec`], at the tick's fixed size
+/// N = rows (0: dispatched at run time).
+#[inline(always)]
+fn mat_vec<const N: usize>(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+    linalg::mat_vec_n::<N>(a.as_slice(), a.nrows(), x, out);
 }
 
-/// `out = Aᵀ x` for A (rows × cols, column-major): [`linalg::mat_tr_vec`].
-#[inline]
-fn mat_tr_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
-    linalg::mat_tr_vec(a.as_slice(), a.nrows(), x, out);
+/// `out = Aᵀ x` for A (rows × cols, column-major): [`linalg::mat_tr_vec`], at the tick's fixed
+/// size N = rows (0: dispatched at run time).
+#[inline(always)]
+fn mat_tr_vec<const N: usize>(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+    linalg::mat_tr_vec_n::<N>(a.as_slice(), a.nrows(), x, out);
+}
+
+/// `$s.$f::<N>(args)` with the constant N = n for a square task (m = n, every `paper` run) of
+/// n = 1…7 joints, `$s.$f::<0>` (sizes taken at run time) otherwise: chosen once per tick, so
+/// that every loop of the tick over joints or task rows unrolls and loses its bounds checks,
+/// and the fixed-size products ([`linalg::mat_vec_n`], [`GramFactor::factor_plain_n`],
+/// [`AdaptedColumns::load_n`], ...) inline without a dispatch of their own. Every size runs
+/// the same arithmetic in the same order, so the results are the same numbers
+/// (`tests::fixed_size_ticks_are_the_general_path`).
+macro_rules! by_square_size {
+    ($n:expr, $m:expr, $s:ident . $f:ident($($arg:expr),* $(,)?)) => {
+        if $n != $m {
+            $s.$f::<0>($($arg),*)
+        } else {
+            match $n {
+                1 => $s.$f::<1>($($arg),*),
+                2 => $s.$f::<2>($($arg),*),
+                3 => $s.$f::<3>($($arg),*),
+                4 => $s.$f::<4>($($arg),*),
+                5 => $s.$f::<5>($($arg),*),
+                6 => $s.$f::<6>($($arg),*),
+                7 => $s.$f::<7>($($arg),*),
+                _ => $s.$f::<0>($($arg),*),
+            }
+        }
+    };
 }
 
 /// One explicit Euler step of eq. (63) with its leakage, clamped to the projection box:
@@ -1074,10 +1103,32 @@ impl Controller for ImpedanceController {
     }
 
     fn update(&mut self, m: &Measurement<'_>, voltages: &mut [f64]) -> Result<(), ControlError> {
-        let n = self.model.nv();
+        let (n, rows) = (self.model.nv(), self.x.len());
+        by_square_size!(n, rows, self.update_sized(m, voltages))
+    }
+
+    fn signals(&self) -> &Signals {
+        &self.signals
+    }
+
+    fn set_signals_wanted(&mut self, wanted: bool) {
+        self.signals_wanted = wanted;
+    }
+}
+
+impl ImpedanceController {
+    /// One tick of [`Controller::update`] for n = m = N joints and task rows (N > 0) or the
+    /// run-time sizes (N = 0); see [`by_square_size`].
+    #[inline(always)]
+    fn update_sized<const N: usize>(
+        &mut self,
+        m: &Measurement<'_>,
+        voltages: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let n = if N == 0 { self.model.nv() } else { N };
         let t = m.time;
         let dt = self.cfg.period;
-        self.references(m)?;
+        self.references::<N>(m)?;
 
         // 5. Y(q, q̇, q̇_r, q̈_r) (eq. 51): its adapted columns, from Y_SL on the placements
         // that step 1 computed at this q; a planar model's Y_SL only in its visible columns
@@ -1094,7 +1145,7 @@ impl Controller for ImpedanceController {
                 slotine_li_regressor_from_kinematics(&self.model, &mut self.data, m.qd, qd_r, qdd_r)
             }
         };
-        self.adapted.load(y_sl.as_slice(), qd_r, qdd_r);
+        self.adapted.load_n::<N>(y_sl.as_slice(), qd_r, qdd_r);
 
         // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε)
         let slot = self.ticks % self.delay_ticks;
@@ -1130,9 +1181,9 @@ impl Controller for ImpedanceController {
         let weighted_norm = match self.cfg.variant {
             Variant::Paper => {
                 // J(q̇ − q̇_r) = Ξ; v₁ = η̂² Jᵀ J Ξ / (η̂ ‖J Ξ‖ + δ e^{−σt})
-                mat_vec(&self.jac, self.xi.as_slice(), self.task_tmp.as_mut_slice());
+                mat_vec::<N>(&self.jac, self.xi.as_slice(), self.task_tmp.as_mut_slice());
                 let norm = norm(self.task_tmp.as_slice());
-                mat_tr_vec(
+                mat_tr_vec::<N>(
                     &self.jac,
                     self.task_tmp.as_slice(),
                     self.joint_tmp.as_mut_slice(),
@@ -1152,17 +1203,17 @@ impl Controller for ImpedanceController {
             }
             Variant::Consistent => {
                 // Λ⁻¹ Jᵀ k₂ J s  and  v₁ = Λ⁻¹ η̂² Jᵀ J s / (η̂ ‖J s‖ + δ e^{−σt})
-                mat_vec(&self.jac, self.s.as_slice(), self.task_tmp.as_mut_slice());
+                mat_vec::<N>(&self.jac, self.s.as_slice(), self.task_tmp.as_mut_slice());
                 let norm = norm(self.task_tmp.as_slice());
                 for r in 0..self.task_tmp.len() {
                     self.task_tmp2[r] = self.cfg.k2[r] * self.task_tmp[r];
                 }
-                mat_tr_vec(
+                mat_tr_vec::<N>(
                     &self.jac,
                     self.task_tmp2.as_slice(),
                     self.joint_tmp2.as_mut_slice(),
                 );
-                mat_tr_vec(
+                mat_tr_vec::<N>(
                     &self.jac,
                     self.task_tmp.as_slice(),
                     self.joint_tmp.as_mut_slice(),
@@ -1181,7 +1232,7 @@ impl Controller for ImpedanceController {
         };
         // Y_b P̂
         self.adapted
-            .times(self.p_hat.as_slice(), self.joint_tmp.as_mut_slice());
+            .times_n::<N>(self.p_hat.as_slice(), &mut self.joint_tmp[..n]);
         let (model_term, law) = (&self.joint_tmp[..n], &self.joint_tmp2[..n]);
         let (mu_hat, v1, limits) = (&self.mu_hat[..n], &self.v1[..n], &self.voltage_limit[..n]);
         for i in 0..n {
@@ -1212,7 +1263,7 @@ impl Controller for ImpedanceController {
                 }
             }
             self.adapted
-                .transpose_times(self.joint_tmp2.as_slice(), self.p_rate.as_mut_slice());
+                .transpose_times_n::<N>(&self.joint_tmp2[..n], self.p_rate.as_mut_slice());
             let p_hat = self.p_hat.as_mut_slice();
             let (p_initial, p_lower, p_upper) = (
                 self.p_initial.as_slice(),
@@ -1333,19 +1384,167 @@ impl Controller for ImpedanceController {
         }
         Ok(())
     }
-
-    fn signals(&self) -> &Signals {
-        &self.signals
-    }
-
-    fn set_signals_wanted(&mut self, wanted: bool) {
-        self.signals_wanted = wanted;
-    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::Decay;
+    use super::*;
+    use mrimp_dynamics::random::RandomModelSpec;
+    use mrimp_dynamics::random::{random_model, random_planar_model, random_state, rng};
+    use mrimp_dynamics::regressor::voltage_parameters;
+    use rand::Rng;
+
+    /// A controller on `model` with m = n task rows `axes` on the frame "tool", gains and
+    /// trajectories from `seed`, every term of the law on.
+    fn square_controller(
+        model: &Model,
+        axes: Vec<usize>,
+        variant: Variant,
+        seed: u64,
+    ) -> ImpedanceController {
+        let mut r = rng(seed);
+        let m = axes.len();
+        let parameters = BaseParameters::voltage_regrouped(model, 30, seed)
+            .retain_nonzero(&voltage_parameters(model), 1e-12);
+        let p = parameters.rank();
+        let cfg = ImpedanceConfig {
+            variant,
+            period: 1e-4,
+            task: TaskSpace {
+                frame: model.frame_index("tool").expect("tool frame"),
+                axes,
+            },
+            trajectory: (0..m)
+                .map(|k| AxisTrajectory::CosineBlend {
+                    from: 0.1 * k as f64,
+                    to: 0.1 * k as f64 + r.random_range(-0.2..0.2),
+                    start: 0.0,
+                    duration: 0.003,
+                })
+                .collect(),
+            impedance: (0..m)
+                .map(|_| ImpedanceGains {
+                    mass: r.random_range(1.0..6.0),
+                    damping: r.random_range(100.0..1500.0),
+                    stiffness: r.random_range(100.0..500.0),
+                })
+                .collect(),
+            k1: (0..m).map(|_| r.random_range(5.0..50.0)).collect(),
+            k2: (0..m).map(|_| r.random_range(0.5..3.0)).collect(),
+            gamma: (0..p).map(|_| r.random_range(0.0..0.01)).collect(),
+            gamma_eta: 0.1,
+            sigma: 0.2,
+            delta: 0.1,
+            epsilon: 3e-4,
+            gamma_f: 0.8,
+            sigma_f: 0.55,
+            initial_parameter_scale: 1.1,
+            initial_parameter_scales: Vec::new(),
+            parameters,
+            jacobian_damping: if seed.is_multiple_of(2) { 0.0 } else { 0.05 },
+            saturate: !seed.is_multiple_of(3),
+            fuzzy_enabled: true,
+            adaptation_enabled: true,
+            robust_enabled: true,
+            leakage: Leakage {
+                parameters: if seed.is_multiple_of(2) { 0.0 } else { 0.3 },
+                fuzzy: if seed.is_multiple_of(2) { 0.0 } else { 0.2 },
+                eta: 0.1,
+            },
+            projection: (seed % 2 == 1).then_some(Projection {
+                lower: 0.5,
+                upper: 2.0,
+            }),
+        };
+        let ctrl = ImpedanceController::new(model.clone(), cfg).expect("valid configuration");
+        ctrl.with_manipulability_threshold(if seed % 2 == 1 { 0.05 } else { 0.0 })
+            .expect("valid threshold")
+    }
+
+    /// The tick at the fixed size N = n = m against the same tick at the run-time sizes
+    /// (`update_sized::<0>`), bit for bit in the voltages, every signal and the estimates, over
+    /// 40 ticks of random measurements: planar models (the planar J̇ and regressor) and
+    /// general chains up to seven joints (one with the orientation block), both variants.
+    #[test]
+    fn fixed_size_ticks_are_the_general_path() {
+        use axis::{JOINT, ORIENTATION, X, Y, Z};
+        let mut cases: Vec<(Model, Vec<usize>)> = Vec::new();
+        for n in 1..=4 {
+            let model = random_planar_model(n, 0.0, 500 + n as u64);
+            let axes = [X, Y]
+                .into_iter()
+                .chain(JOINT + 2..JOINT + n)
+                .take(n)
+                .collect();
+            cases.push((model, axes));
+        }
+        for n in 1..=7 {
+            let model = random_model(RandomModelSpec::chain(n), 600 + n as u64);
+            let axes = if n == 6 {
+                vec![X, Y, Z, ORIENTATION, ORIENTATION + 1, ORIENTATION + 2]
+            } else {
+                [X, Y, Z]
+                    .into_iter()
+                    .chain(JOINT + 3..JOINT + n)
+                    .take(n)
+                    .collect()
+            };
+            cases.push((model, axes));
+        }
+        let mut ticks = 0;
+        for (k, (model, axes)) in cases.iter().enumerate() {
+            let n = model.nv();
+            assert_eq!(axes.len(), n);
+            for variant in [Variant::Paper, Variant::Consistent] {
+                let seed = 700 + 2 * k as u64 + (variant == Variant::Consistent) as u64;
+                let mut fixed = square_controller(model, axes.clone(), variant, seed);
+                let mut general = square_controller(model, axes.clone(), variant, seed);
+                let mut r = rng(seed);
+                let (mut v_fixed, mut v_general) = (vec![0.0; n], vec![0.0; n]);
+                for tick in 0..40 {
+                    let (q, qd, _) = random_state(model, &mut r);
+                    let current: Vec<f64> = (0..n).map(|_| r.random_range(-3.0..3.0)).collect();
+                    let force = [0, 1, 2].map(|_| r.random_range(-20.0..20.0));
+                    let meas = Measurement {
+                        time: tick as f64 * 1e-4,
+                        q: &q,
+                        qd: &qd,
+                        current: &current,
+                        contact_force: force,
+                    };
+                    fixed.set_signals_wanted(tick % 3 != 1);
+                    general.set_signals_wanted(tick % 3 != 1);
+                    let a = fixed.update(&meas, &mut v_fixed);
+                    let b = general.update_sized::<0>(&meas, &mut v_general);
+                    assert_eq!(a, b, "case {k}, {variant:?}, tick {tick}");
+                    if a.is_err() {
+                        break;
+                    }
+                    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&v_fixed),
+                        bits(&v_general),
+                        "case {k}, {variant:?}, tick {tick}"
+                    );
+                    assert_eq!(
+                        bits(fixed.signals().values()),
+                        bits(general.signals().values()),
+                        "case {k}, {variant:?}, tick {tick}"
+                    );
+                    assert_eq!(
+                        bits(fixed.parameter_estimates().as_slice()),
+                        bits(general.parameter_estimates().as_slice())
+                    );
+                    assert_eq!(
+                        fixed.eta_estimate().to_bits(),
+                        general.eta_estimate().to_bits()
+                    );
+                    ticks += 1;
+                }
+            }
+        }
+        assert!(ticks > 500, "{ticks} ticks compared");
+    }
 
     /// The per-tick product against δ e^{−σt} by `exp` over 10⁵ ticks of a run's grid
     /// (t = k·T as the simulator forms it), within 5e-13 relative; off the grid it is `exp`.

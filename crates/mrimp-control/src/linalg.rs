@@ -298,6 +298,19 @@ pub fn mat_vec(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
     by_rows!(rows, mat_vec_sized(a, rows, x, out))
 }
 
+/// [`mat_vec`] at a size the caller fixed once per tick: for R > 0 the fixed-size loop, inlined
+/// into the caller without [`mat_vec`]'s dispatch and call; for R = 0 [`mat_vec`] itself. The
+/// same numbers either way (`tests::fixed_sizes_are_the_general_path`).
+#[inline(always)]
+pub(crate) fn mat_vec_n<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    if R == 0 {
+        mat_vec(a, rows, x, out)
+    } else {
+        debug_assert_eq!(rows, R);
+        mat_vec_sized::<R>(a, R, x, out)
+    }
+}
+
 /// [`mat_vec`] for rows = R (R > 0) or the run-time rows (R = 0).
 #[inline(always)]
 fn mat_vec_sized<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
@@ -331,6 +344,17 @@ fn mat_vec_sized<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f
 #[inline]
 pub fn mat_tr_vec(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
     by_rows!(rows, mat_tr_vec_sized(a, rows, x, out))
+}
+
+/// [`mat_tr_vec`] at a size the caller fixed once per tick, as [`mat_vec_n`].
+#[inline(always)]
+pub(crate) fn mat_tr_vec_n<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    if R == 0 {
+        mat_tr_vec(a, rows, x, out)
+    } else {
+        debug_assert_eq!(rows, R);
+        mat_tr_vec_sized::<R>(a, R, x, out)
+    }
 }
 
 /// [`mat_tr_vec`] for rows = R (R > 0) or the run-time rows (R = 0).
@@ -388,13 +412,31 @@ impl GramFactor {
     /// Factors `J Jᵀ` and returns Yoshikawa's w = √det(J Jᵀ) (0 when singular to rounding),
     /// as [`manipulability`] does.
     pub fn factor_plain(&mut self, j: &DMatrix<f64>) -> f64 {
-        let m = j.nrows();
+        self.factor_plain_n::<0>(j)
+    }
+
+    /// [`GramFactor::factor_plain`] at a size the caller fixed once per tick: M = m > 0 runs
+    /// the fixed-size sums and factorisation inlined, M = 0 dispatches on m at run time; the
+    /// same numbers either way.
+    #[inline(always)]
+    pub(crate) fn factor_plain_n<const M: usize>(&mut self, j: &DMatrix<f64>) -> f64 {
+        let m = if M == 0 { j.nrows() } else { M };
+        debug_assert_eq!(j.nrows(), m);
         debug_assert_eq!(m, self.m);
-        gram_lower(j.as_slice(), m, &mut self.gram);
+        if M == 0 {
+            gram_lower(j.as_slice(), m, &mut self.gram);
+        } else {
+            gram_lower_sized::<M>(j.as_slice(), M, &mut self.gram);
+        }
         // `add_damping(gram, m, 0.0, plain)` is a copy: every entry of J Jᵀ is a sum started
         // from +0.0, so never −0.0, and x + 0.0 = x for every other x (NaN and ±∞ included)
-        self.plain.copy_from_slice(&self.gram);
-        let (ok, w) = cholesky_lower(&mut self.plain, m);
+        let (ok, w) = if M == 0 {
+            self.plain.copy_from_slice(&self.gram);
+            cholesky_lower(&mut self.plain, m)
+        } else {
+            self.plain[..M * M].copy_from_slice(&self.gram[..M * M]);
+            cholesky_lower_sized::<M>(&mut self.plain, M)
+        };
         self.ok = ok;
         self.damped_in_use = false;
         w
@@ -428,12 +470,29 @@ impl GramFactor {
     /// `out = Jᵀ (J Jᵀ + λ² 1)⁻¹ rhs` with the factor of [`GramFactor::set_damping`] (which must
     /// have returned true).
     pub fn apply(&mut self, j: &DMatrix<f64>, rhs: &[f64], out: &mut [f64]) {
+        self.apply_n::<0>(j, rhs, out)
+    }
+
+    /// [`GramFactor::apply`] at a size the caller fixed once per tick, as
+    /// [`GramFactor::factor_plain_n`].
+    #[inline(always)]
+    pub(crate) fn apply_n<const M: usize>(
+        &mut self,
+        j: &DMatrix<f64>,
+        rhs: &[f64],
+        out: &mut [f64],
+    ) {
         let a = if self.damped_in_use {
             &self.damped
         } else {
             &self.plain
         };
-        apply_factor(a, j.as_slice(), j.nrows(), rhs, &mut self.y, out);
+        if M == 0 {
+            apply_factor(a, j.as_slice(), j.nrows(), rhs, &mut self.y, out);
+        } else {
+            debug_assert_eq!(j.nrows(), M);
+            apply_factor_sized::<M>(a, j.as_slice(), M, rhs, &mut self.y, out);
+        }
     }
 }
 
