@@ -995,18 +995,18 @@ fn singular(t: f64) -> ControlError {
     }
 }
 
-/// `out = A x` for A (rows × cols, column-major): [`linalg::mat_vec`], at the tick's fixed size
-/// N = rows (0: dispatched at run time).
+/// `out = A x` for A (rows × cols, column-major; J or J̇): [`linalg::mat_vec`], at the tick's
+/// fixed size, A then N × N (0: sizes at run time).
 #[inline(always)]
 fn mat_vec<const N: usize>(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
-    linalg::mat_vec_n::<N>(a.as_slice(), a.nrows(), x, out);
+    linalg::square_mat_vec_n::<N>(a.as_slice(), a.nrows(), x, out);
 }
 
-/// `out = Aᵀ x` for A (rows × cols, column-major): [`linalg::mat_tr_vec`], at the tick's fixed
-/// size N = rows (0: dispatched at run time).
+/// `out = Aᵀ x` for A (rows × cols, column-major; J): [`linalg::mat_tr_vec`], at the tick's
+/// fixed size, A then N × N (0: sizes at run time).
 #[inline(always)]
 fn mat_tr_vec<const N: usize>(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
-    linalg::mat_tr_vec_n::<N>(a.as_slice(), a.nrows(), x, out);
+    linalg::square_mat_tr_vec_n::<N>(a.as_slice(), a.nrows(), x, out);
 }
 
 /// `$s.$f::<N>(args)` with the constant N = n for a square task (m = n, every `paper` run) of
@@ -1152,19 +1152,22 @@ impl ImpedanceController {
         if self.cfg.fuzzy_enabled {
             let delayed = &self.history[n * slot..n * (slot + 1)];
             let psi_all = &self.signals.values()[self.idx.psi..self.idx.psi + RULES * n];
-            for ((i, row), psi) in self
-                .y_fuzzy
-                .chunks_exact_mut(RULES)
-                .enumerate()
-                .zip(psi_all.chunks_exact(RULES))
-            {
-                self.fuzzy_sets
-                    .basis(m.current[i], m.qd[i], delayed[i], row);
+            let (y_fuzzy, mu_hat) = (&mut self.y_fuzzy[..RULES * n], &mut self.mu_hat[..n]);
+            let (current, qd) = (&m.current[..n], &m.qd[..n]);
+            for i in 0..n {
+                // as arrays of the 27 rules: the sum below runs at its fixed length, unrolled
+                let row: &mut [f64; RULES] = (&mut y_fuzzy[RULES * i..RULES * (i + 1)])
+                    .try_into()
+                    .expect("27 rules");
+                let psi: &[f64; RULES] = psi_all[RULES * i..RULES * (i + 1)]
+                    .try_into()
+                    .expect("27 rules");
+                self.fuzzy_sets.basis(current[i], qd[i], delayed[i], row);
                 let mut mu = 0.0;
-                for (y, p) in row.iter().zip(psi) {
-                    mu += y * p;
+                for l in 0..RULES {
+                    mu += row[l] * psi[l];
                 }
-                self.mu_hat[i] = mu;
+                mu_hat[i] = mu;
             }
         } else {
             self.mu_hat.fill(0.0);

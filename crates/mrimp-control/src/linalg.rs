@@ -247,6 +247,43 @@ fn apply_factor_sized<const M: usize>(
 ) {
     let m = if M == 0 { m } else { M };
     let n = j.len() / m;
+    solve_factor_sized::<M>(a, m, rhs, y);
+    let y = &y[..m];
+    for (o, col) in out[..n].iter_mut().zip(j[..m * n].chunks_exact(m)) {
+        let mut s = 0.0;
+        for r in 0..m {
+            s += col[r] * y[r];
+        }
+        *o = s;
+    }
+}
+
+/// [`apply_factor`] for a square J (M × M, M > 0): the same solves and sums, the loop over
+/// J's columns at the fixed count M as well.
+#[inline(always)]
+fn apply_factor_square<const M: usize>(
+    a: &[f64],
+    j: &[f64],
+    rhs: &[f64],
+    y: &mut [f64],
+    out: &mut [f64],
+) {
+    solve_factor_sized::<M>(a, M, rhs, y);
+    let (j, y, out) = (&j[..M * M], &y[..M], &mut out[..M]);
+    for c in 0..M {
+        let mut s = 0.0;
+        for r in 0..M {
+            s += j[r + c * M] * y[r];
+        }
+        out[c] = s;
+    }
+}
+
+/// `y = (L Lᵀ)⁻¹ rhs` for the Cholesky factor L in the lower triangle of `a` (m×m,
+/// column-major), m = M (M > 0) or the run-time m (M = 0).
+#[inline(always)]
+fn solve_factor_sized<const M: usize>(a: &[f64], m: usize, rhs: &[f64], y: &mut [f64]) {
+    let m = if M == 0 { m } else { M };
     let a = &a[..m * m];
     let y = &mut y[..m];
     let rhs = &rhs[..m];
@@ -263,13 +300,6 @@ fn apply_factor_sized<const M: usize>(
             s -= a[k + i * m] * y[k];
         }
         y[i] = s / a[i + i * m];
-    }
-    for (o, col) in out[..n].iter_mut().zip(j[..m * n].chunks_exact(m)) {
-        let mut s = 0.0;
-        for r in 0..m {
-            s += col[r] * y[r];
-        }
-        *o = s;
     }
 }
 
@@ -308,6 +338,48 @@ pub(crate) fn mat_vec_n<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: 
     } else {
         debug_assert_eq!(rows, R);
         mat_vec_sized::<R>(a, R, x, out)
+    }
+}
+
+/// [`mat_vec`] for a square A (N × N) at a size the caller fixed once per tick: for N > 0 both
+/// loops at the fixed count (the column loop too, unlike [`mat_vec_n`]); for N = 0 [`mat_vec`]
+/// itself. The same sums in the same order either way
+/// (`tests::square_products_are_the_general_path`).
+#[inline(always)]
+pub(crate) fn square_mat_vec_n<const N: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    if N == 0 {
+        return mat_vec(a, rows, x, out);
+    }
+    debug_assert!(rows == N && x.len() == N);
+    let (a, x, out) = (&a[..N * N], &x[..N], &mut out[..N]);
+    let mut acc = [0.0; N];
+    for c in 0..N {
+        for r in 0..N {
+            acc[r] += a[r + c * N] * x[c];
+        }
+    }
+    out.copy_from_slice(&acc);
+}
+
+/// [`mat_tr_vec`] for a square A (N × N), as [`square_mat_vec_n`].
+#[inline(always)]
+pub(crate) fn square_mat_tr_vec_n<const N: usize>(
+    a: &[f64],
+    rows: usize,
+    x: &[f64],
+    out: &mut [f64],
+) {
+    if N == 0 {
+        return mat_tr_vec(a, rows, x, out);
+    }
+    debug_assert!(rows == N && out.len() == N);
+    let (a, x, out) = (&a[..N * N], &x[..N], &mut out[..N]);
+    for c in 0..N {
+        let mut s = 0.0;
+        for r in 0..N {
+            s += a[r + c * N] * x[r];
+        }
+        out[c] = s;
     }
 }
 
@@ -473,8 +545,9 @@ impl GramFactor {
         self.apply_n::<0>(j, rhs, out)
     }
 
-    /// [`GramFactor::apply`] at a size the caller fixed once per tick, as
-    /// [`GramFactor::factor_plain_n`].
+    /// [`GramFactor::apply`] at a size the caller fixed once per tick: for M > 0 a square J
+    /// (M × M) with every loop at the fixed size, for M = 0 the run-time sizes; the same numbers
+    /// either way.
     #[inline(always)]
     pub(crate) fn apply_n<const M: usize>(
         &mut self,
@@ -490,8 +563,8 @@ impl GramFactor {
         if M == 0 {
             apply_factor(a, j.as_slice(), j.nrows(), rhs, &mut self.y, out);
         } else {
-            debug_assert_eq!(j.nrows(), M);
-            apply_factor_sized::<M>(a, j.as_slice(), M, rhs, &mut self.y, out);
+            debug_assert!(j.nrows() == M && j.ncols() == M);
+            apply_factor_square::<M>(a, j.as_slice(), rhs, &mut self.y, out);
         }
     }
 }
@@ -535,6 +608,60 @@ mod tests {
                 assert_eq!(damped, general_damped, "J Jᵀ + λ², {rows} × {cols}");
             }
         }
+    }
+
+    /// The square fixed-size products and the square inverse give the run-time sizes' numbers
+    /// bit for bit, for every size the tick fixes (1–7).
+    #[test]
+    fn square_products_are_the_general_path() {
+        let mut seed = 0x0123_4567_89ab_cdefu64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        fn check<const N: usize>(next: &mut impl FnMut() -> f64) {
+            for trial in 0..20 {
+                let a: Vec<f64> = (0..N * N).map(|_| next()).collect();
+                let x: Vec<f64> = (0..N).map(|_| next()).collect();
+                let (mut fast, mut general) = (vec![0.0; N], vec![0.0; N]);
+                square_mat_vec_n::<N>(&a, N, &x, &mut fast);
+                mat_vec_sized::<0>(&a, N, &x, &mut general);
+                assert_eq!(fast, general, "A x, N = {N}");
+                square_mat_tr_vec_n::<N>(&a, N, &x, &mut fast);
+                mat_tr_vec_sized::<0>(&a, N, &x, &mut general);
+                assert_eq!(fast, general, "Aᵀ x, N = {N}");
+                let j = DMatrix::from_column_slice(N, N, &a);
+                let (mut f_fast, mut f_general) = (GramFactor::new(N), GramFactor::new(N));
+                let w = f_fast.factor_plain_n::<N>(&j);
+                assert_eq!(
+                    w.to_bits(),
+                    f_general.factor_plain(&j).to_bits(),
+                    "w, N = {N}"
+                );
+                let lambda = if trial % 2 == 0 {
+                    0.0
+                } else {
+                    0.1 * next().abs()
+                };
+                let ok = f_fast.set_damping(lambda);
+                assert_eq!(ok, f_general.set_damping(lambda));
+                if !ok {
+                    continue;
+                }
+                f_fast.apply_n::<N>(&j, &x, &mut fast);
+                f_general.apply(&j, &x, &mut general);
+                assert_eq!(fast, general, "Jᵀ (J Jᵀ + λ²)⁻¹ x, N = {N}");
+            }
+        }
+        check::<1>(&mut next);
+        check::<2>(&mut next);
+        check::<3>(&mut next);
+        check::<4>(&mut next);
+        check::<5>(&mut next);
+        check::<6>(&mut next);
+        check::<7>(&mut next);
     }
 
     #[test]
