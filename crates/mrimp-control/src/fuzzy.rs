@@ -102,6 +102,38 @@ impl FuzzySets {
     }
 }
 
+impl FuzzySets {
+    /// [`FuzzySets::basis`] into `y` and, with it, the estimate `μ̂_i = Y_im ψ̂_i` of eq. (18)
+    /// for the centres `psi`: each Y_l enters the sum as it is formed, in rule order (the
+    /// numbers of `basis` followed by the sum over l = 0…26, without reading y back).
+    #[inline(always)]
+    pub fn basis_and_estimate(
+        &self,
+        current: f64,
+        velocity: f64,
+        delayed_voltage: f64,
+        y: &mut [f64; RULES],
+        psi: &[f64; RULES],
+    ) -> f64 {
+        let a = self.memberships(current);
+        let b = self.memberships(velocity);
+        let c = self.memberships(delayed_voltage);
+        let mut mu = 0.0;
+        for (ia, wa) in a.iter().enumerate() {
+            for (ib, wb) in b.iter().enumerate() {
+                let wab = wa * wb;
+                for (ic, wc) in c.iter().enumerate() {
+                    let l = rule_index(ia, ib, ic);
+                    let yl = wab * wc;
+                    y[l] = yl;
+                    mu += yl * psi[l];
+                }
+            }
+        }
+        mu
+    }
+}
+
 /// Normalised memberships of one input to N, Z, P as a softmax of the log-memberships
 /// −k(x − c)² (the general form of [`FuzzySets::memberships`]).
 #[inline]
@@ -301,6 +333,39 @@ mod tests {
     }
 
     /// Memberships are mirror images in x (N ↔ P), and Z is largest exactly on |x| < ½.
+    /// The fused basis and estimate against `basis` followed by the sum over the rules, bit for
+    /// bit, on random inputs (both membership forms) and centres.
+    #[test]
+    fn basis_and_estimate_is_basis_then_the_sum() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for sigma_f in [0.55, 0.3, 0.03] {
+            let sets = FuzzySets::new(sigma_f);
+            for _ in 0..500 {
+                let (i, v, u) = (8.0 * next(), 3.0 * next(), 30.0 * next());
+                let psi: [f64; RULES] = std::array::from_fn(|_| 5.0 * next());
+                let (mut y, mut y_ref) = ([0.0; RULES], [0.0; RULES]);
+                let mu = sets.basis_and_estimate(i, v, u, &mut y, &psi);
+                sets.basis(i, v, u, &mut y_ref);
+                let mut mu_ref = 0.0;
+                for l in 0..RULES {
+                    mu_ref += y_ref[l] * psi[l];
+                }
+                assert_eq!(
+                    y.map(f64::to_bits),
+                    y_ref.map(f64::to_bits),
+                    "{i}, {v}, {u}"
+                );
+                assert_eq!(mu.to_bits(), mu_ref.to_bits(), "{i}, {v}, {u}");
+            }
+        }
+    }
+
     #[test]
     fn memberships_are_symmetric_and_switch_at_one_half() {
         let sets = FuzzySets::new(0.55);

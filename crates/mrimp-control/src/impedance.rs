@@ -19,8 +19,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use mrimp_dynamics::base_parameters::BaseParameters;
-use mrimp_dynamics::jacobian::frame_jacobian_time_derivative;
-use mrimp_dynamics::kinematics::{frame_origin, frame_placement};
+use mrimp_dynamics::jacobian::frame_jacobian_time_derivative_and_origin;
+use mrimp_dynamics::kinematics::frame_placement;
 use mrimp_dynamics::regressor::{
     planar_slotine_li_regressor_from_kinematics, slotine_li_regressor_from_kinematics,
     voltage_parameters,
@@ -224,7 +224,7 @@ impl Decay {
     }
 
     /// δ e^{−σt}.
-    #[inline]
+    #[inline(always)]
     fn at(&mut self, t: f64) -> f64 {
         let next = (t - (self.time + self.period)).abs() <= 4.0 * f64::EPSILON * t.abs();
         if next && self.run < Self::REANCHOR {
@@ -678,8 +678,14 @@ impl ImpedanceController {
     fn references<const N: usize>(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
         let t = m.time;
         let frame = self.cfg.task.frame;
-        frame_jacobian_time_derivative(&self.model, &mut self.data, m.q, m.qd, frame);
-        let origin = frame_origin(&self.model, &self.data, frame);
+        // x of the position rows: the frame origin that J's columns are formed from
+        let origin = frame_jacobian_time_derivative_and_origin(
+            &self.model,
+            &mut self.data,
+            m.q,
+            m.qd,
+            frame,
+        );
         let n = if N == 0 { self.model.nv() } else { N };
         let rows = if N == 0 { self.x.len() } else { N };
         {
@@ -1040,7 +1046,7 @@ macro_rules! by_square_size {
 /// = Y_bᵀ w. Slices cut to one length and the box as two compares (what `f64::clamp` does
 /// after asserting lower ≤ upper, which the constructor guarantees), so the loop packs two
 /// parameters per instruction.
-#[inline]
+#[inline(always)]
 fn parameter_step(
     p_hat: &mut [f64],
     p_rate: &[f64],
@@ -1155,19 +1161,16 @@ impl ImpedanceController {
             let (y_fuzzy, mu_hat) = (&mut self.y_fuzzy[..RULES * n], &mut self.mu_hat[..n]);
             let (current, qd) = (&m.current[..n], &m.qd[..n]);
             for i in 0..n {
-                // as arrays of the 27 rules: the sum below runs at its fixed length, unrolled
+                // as arrays of the 27 rules: Y_im and its sum with ψ̂_i at their fixed length
                 let row: &mut [f64; RULES] = (&mut y_fuzzy[RULES * i..RULES * (i + 1)])
                     .try_into()
                     .expect("27 rules");
                 let psi: &[f64; RULES] = psi_all[RULES * i..RULES * (i + 1)]
                     .try_into()
                     .expect("27 rules");
-                self.fuzzy_sets.basis(current[i], qd[i], delayed[i], row);
-                let mut mu = 0.0;
-                for l in 0..RULES {
-                    mu += row[l] * psi[l];
-                }
-                mu_hat[i] = mu;
+                mu_hat[i] = self
+                    .fuzzy_sets
+                    .basis_and_estimate(current[i], qd[i], delayed[i], row, psi);
             }
         } else {
             self.mu_hat.fill(0.0);

@@ -3,7 +3,9 @@
 use nalgebra::Vector3;
 
 use crate::data::Data;
-use crate::kinematics::{forward_kinematics, forward_kinematics_bias, frame_placement};
+use crate::kinematics::{
+    forward_kinematics, forward_kinematics_bias, frame_origin, frame_placement,
+};
 use crate::model::{JointKind, Model};
 use crate::spatial::Motion;
 use crate::{planar, planar_jacobian};
@@ -98,14 +100,26 @@ pub fn frame_jacobian_time_derivative(
     qd: &[f64],
     frame_id: usize,
 ) {
+    frame_jacobian_time_derivative_and_origin(model, data, q, qd, frame_id);
+}
+
+/// [`frame_jacobian_time_derivative`], returning the frame's world origin p as well: the value
+/// of [`crate::kinematics::frame_origin`] at q, bit for bit, which both paths form for J anyway
+/// (a caller that needs x = p too, the controller's tick, skips a second product).
+pub fn frame_jacobian_time_derivative_and_origin(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    frame_id: usize,
+) -> [f64; 3] {
     if let Some(joints) = model.planar_joints() {
         assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
         planar::kinematics(model, joints, data, q);
-        planar_jacobian::frame_jacobian_time_derivative(model, data, qd, frame_id);
-        return;
+        return planar_jacobian::frame_jacobian_time_derivative(model, data, qd, frame_id);
     }
     forward_kinematics(model, data, q);
-    jacobian_and_derivative_from_kinematics(model, data, qd, frame_id);
+    jacobian_and_derivative_from_kinematics(model, data, qd, frame_id)
 }
 
 /// J and J̇ of frame `frame_id` on world placements at the current q, in two passes over the
@@ -115,17 +129,17 @@ pub fn frame_jacobian_time_derivative(
 /// joint), with J's columns; then, with the frame origin's velocity known, J̇'s columns.
 /// Body velocities in body coordinates (and their rotation to the world per column) are never
 /// formed; only the chain's bodies are visited. `data.world_subspace` holds (ω_j, ȯ_j) between
-/// the passes.
+/// the passes. Returns the frame origin p (that of [`crate::kinematics::frame_origin`]).
 fn jacobian_and_derivative_from_kinematics(
     model: &Model,
     data: &mut Data,
     qd: &[f64],
     frame_id: usize,
-) {
+) -> [f64; 3] {
     data.jacobian.fill(0.0);
     data.jacobian_dot.fill(0.0);
     let Some(body) = model.frame(frame_id).body else {
-        return;
+        return frame_origin(model, data, frame_id);
     };
     let origin = frame_placement(model, data, frame_id).trans;
     let chain = model.ancestors(body);
@@ -179,4 +193,5 @@ fn jacobian_and_derivative_from_kinematics(
             .fixed_view_mut::<3, 1>(3, j)
             .copy_from(&lin);
     }
+    [origin.x, origin.y, origin.z]
 }

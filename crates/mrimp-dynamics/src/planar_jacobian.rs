@@ -41,18 +41,18 @@ pub(crate) fn frame_jacobian(model: &Model, data: &mut Data, frame_id: usize) ->
 }
 
 /// J into `data.jacobian` and J̇ into `data.jacobian_dot` from planar kinematics in
-/// `data.world_x_body` and the joint velocities `qd`.
+/// `data.world_x_body` and the joint velocities `qd`; returns the frame's world origin p.
 pub(crate) fn frame_jacobian_time_derivative(
     model: &Model,
     data: &mut Data,
     qd: &[f64],
     frame_id: usize,
-) {
-    frame_jacobian(model, data, frame_id);
+) -> [f64; 3] {
+    let p = frame_jacobian(model, data, frame_id);
     let jac_dot = data.jacobian_dot.as_mut_slice();
     jac_dot.fill(0.0);
     let Some(body) = model.frame(frame_id).body else {
-        return;
+        return p;
     };
     let jac = data.jacobian.as_slice();
     let ancestors = model.ancestors(body);
@@ -71,6 +71,7 @@ pub(crate) fn frame_jacobian_time_derivative(
         jac_dot[6 * j + 3] = -sign * sy - omega * jy;
         jac_dot[6 * j + 4] = sign * sx + omega * jx;
     }
+    p
 }
 
 #[cfg(test)]
@@ -153,6 +154,34 @@ mod tests {
             }
         }
         assert!(checked > 500);
+    }
+
+    /// The origin that J and J̇ return is `frame_origin` on the placements they leave, bit for
+    /// bit, on every frame (the one on the base too), planar and general path.
+    #[test]
+    fn returned_origin_is_the_frame_origin() {
+        use crate::jacobian::frame_jacobian_time_derivative_and_origin;
+        use crate::kinematics::frame_origin;
+        let mut checked = 0;
+        for (k, n) in [1, 2, 3, 6].into_iter().enumerate() {
+            let fast = planar_tree(n, 950 + k as u64);
+            for model in [fast.clone(), fast.without_fast_paths()] {
+                let mut data = Data::new(&model);
+                let mut r = rng(31 + k as u64);
+                for _ in 0..10 {
+                    let (q, qd, _) = random_state(&model, &mut r);
+                    for frame in 0..model.frames().len() {
+                        let p = frame_jacobian_time_derivative_and_origin(
+                            &model, &mut data, &q, &qd, frame,
+                        );
+                        let expected = frame_origin(&model, &data, frame);
+                        assert_eq!(p.map(f64::to_bits), expected.map(f64::to_bits));
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 200, "{checked}");
     }
 
     /// J̇ q̇ is the classical acceleration bias of the frame origin (the general
