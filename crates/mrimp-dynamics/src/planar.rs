@@ -183,7 +183,7 @@ pub(crate) fn regressor(
     qdd_r: &[f64],
 ) {
     let y = data.regressor.as_mut_slice();
-    sweep(
+    sweep::<0>(
         model,
         joints,
         &mut data.planar,
@@ -211,26 +211,45 @@ pub(crate) fn visible_regressor(
     qdd_r: &[f64],
 ) {
     let y = data.planar_regressor.as_mut_slice();
-    sweep(
-        model,
-        joints,
-        &mut data.planar,
-        &data.parent_x_body,
-        &data.world_x_body,
-        (qd, qd_r, qdd_r),
-        y,
-        VISIBLE.len(),
-        [0, 1, 2, 3],
-        false,
-    );
+    let (scratch, parent_x, world_x) = (&mut data.planar, &data.parent_x_body, &data.world_x_body);
+    // the controller's regressor, once per tick: at a fixed joint count the body loop unrolls
+    // and its slices are cut once; the same arithmetic for every N
+    // (`tests::fixed_size_visible_regressor_is_the_general_sweep`)
+    macro_rules! at {
+        ($n:literal) => {
+            sweep::<$n>(
+                model,
+                joints,
+                scratch,
+                parent_x,
+                world_x,
+                (qd, qd_r, qdd_r),
+                y,
+                VISIBLE.len(),
+                [0, 1, 2, 3],
+                false,
+            )
+        };
+    }
+    match model.nv() {
+        1 => at!(1),
+        2 => at!(2),
+        3 => at!(3),
+        4 => at!(4),
+        5 => at!(5),
+        6 => at!(6),
+        7 => at!(7),
+        _ => at!(0),
+    }
 }
 
 /// The regressor recursion of [`regressor`] into `y` (n × `per_body`·n, column-major), body i's
 /// visible parameter k in column `per_body·i + column[k]`; with `zero`, each body's block is
-/// zeroed first (entries of non-ancestor rows and invisible columns stay zero).
+/// zeroed first (entries of non-ancestor rows and invisible columns stay zero). For n = N
+/// (N > 0) or the run-time n (N = 0).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn sweep(
+fn sweep<const N: usize>(
     model: &Model,
     joints: &[PlanarJoint],
     scratch: &mut [PlanarBody],
@@ -242,12 +261,23 @@ fn sweep(
     column: [usize; 4],
     zero: bool,
 ) {
-    let n = model.nv();
+    let n = if N == 0 { model.nv() } else { N };
+    debug_assert_eq!(n, model.nv());
     let g = model.gravity();
     let a0 = [0.0, -g.x, -g.y];
-    for (i, pj) in joints.iter().enumerate() {
+    let (joints, scratch, parent_x, world_x) = (
+        &joints[..n],
+        &mut scratch[..n],
+        &parent_x[..n],
+        &world_x[..n],
+    );
+    let (qd, qdd_r, qd_r) = (&qd[..n], &qdd_r[..n], qd_r.map(|r| &r[..n]));
+    let y = &mut y[..per_body * n * n];
+    for i in 0..n {
+        let pj = &joints[i];
         let x = &parent_x[i];
-        let (v_p, vr_p, a_p) = match model.joint(i).parent {
+        // the parent of the planar constants: the model's, copied at construction
+        let (v_p, vr_p, a_p) = match pj.parent {
             Some(p) => {
                 let b = &scratch[p];
                 (b.v, b.v_r, b.a_r)
@@ -513,6 +543,50 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The visible regressor at its fixed joint counts (n = 1…7) against the run-time-size
+    /// sweep on the same kinematics, bit for bit, on random planar chains and trees (and n = 8,
+    /// which runs the run-time size itself).
+    #[test]
+    fn fixed_size_visible_regressor_is_the_general_sweep() {
+        let mut checked = 0;
+        for n in 1..=8 {
+            for branching in [0.0, 0.4] {
+                let model = random_planar_model(n, branching, 800 + n as u64);
+                let joints = model.planar_joints().expect("planar");
+                let mut data = Data::new(&model);
+                let mut r = rng(90 + n as u64);
+                for _ in 0..10 {
+                    let (q, qd, qdd_r) = random_state(&model, &mut r);
+                    let (_, qd_r, _) = random_state(&model, &mut r);
+                    super::kinematics(&model, joints, &mut data, &q);
+                    super::visible_regressor(&model, joints, &mut data, &qd, Some(&qd_r), &qdd_r);
+                    let fast = data.planar_regressor.clone();
+                    let mut general = DMatrix::zeros(n, 4 * n);
+                    super::sweep::<0>(
+                        &model,
+                        joints,
+                        &mut data.planar,
+                        &data.parent_x_body,
+                        &data.world_x_body,
+                        (&qd, Some(&qd_r), &qdd_r),
+                        general.as_mut_slice(),
+                        super::VISIBLE.len(),
+                        [0, 1, 2, 3],
+                        false,
+                    );
+                    let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&fast),
+                        bits(&general),
+                        "n = {n}, branching {branching}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 160);
     }
 
     /// The visible-column regressor against the general path's Y_SL (every fast path off) on
