@@ -7,8 +7,8 @@ use crate::kinematics::{
     forward_kinematics, forward_kinematics_bias, frame_origin, frame_placement,
 };
 use crate::model::{JointKind, Model};
-use crate::planar_jacobian;
 use crate::spatial::Motion;
+use crate::{planar, planar_jacobian};
 
 /// Jacobian of frame `frame_id` at `q`, world-aligned: rows 0..3 map q̇ to the frame's angular
 /// velocity in world axes, rows 3..6 to the world velocity of the frame origin.
@@ -115,7 +115,8 @@ pub fn frame_jacobian_time_derivative_and_origin(
 ) -> [f64; 3] {
     if let Some(joints) = model.planar_joints() {
         assert_eq!(qd.len(), model.nv(), "qd has the wrong length");
-        return planar_jacobian::kinematics_jacobian_and_rate(model, joints, data, q, qd, frame_id);
+        planar::kinematics(model, joints, data, q);
+        return planar_jacobian::frame_jacobian_time_derivative(model, data, qd, frame_id);
     }
     forward_kinematics(model, data, q);
     jacobian_and_derivative_from_kinematics(model, data, qd, frame_id)

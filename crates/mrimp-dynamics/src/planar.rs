@@ -84,31 +84,14 @@ fn rot_z(c: f64, s: f64) -> Matrix3<f64> {
 /// Forward kinematics into `data.parent_x_body`, `data.world_x_body` (the same placements as
 /// [`crate::kinematics::forward_kinematics`], built from in-plane rotations).
 pub(crate) fn kinematics(model: &Model, joints: &[PlanarJoint], data: &mut Data, q: &[f64]) {
-    kinematics_sized::<0>(model, joints, data, q)
-}
-
-/// [`kinematics`] for n = N joints (N > 0: the loop unrolls, its slices cut once) or the
-/// run-time n (N = 0); the same arithmetic either way.
-#[inline(always)]
-pub(crate) fn kinematics_sized<const N: usize>(
-    model: &Model,
-    joints: &[PlanarJoint],
-    data: &mut Data,
-    q: &[f64],
-) {
     assert_eq!(q.len(), model.nv(), "q has the wrong length");
-    let n = if N == 0 { model.nv() } else { N };
-    let (joints, q) = (&joints[..n], &q[..n]);
-    let (parent_x, world_x) = (&mut data.parent_x_body[..n], &mut data.world_x_body[..n]);
-    for i in 0..n {
-        let pj = &joints[i];
+    for (i, pj) in joints.iter().enumerate() {
         let (s, c) = sin_cos(q[i]);
         let s = pj.sign * s;
         let (lc, ls) = (pj.c * c - pj.s * s, pj.s * c + pj.c * s);
-        // the parent of the planar constants: the model's, copied at construction
-        let (wc, ws, wt) = match pj.parent {
+        let (wc, ws, wt) = match model.joint(i).parent {
             Some(p) => {
-                let parent = &world_x[p];
+                let parent = &data.world_x_body[p];
                 let (pc, ps) = (parent.rot[(0, 0)], parent.rot[(1, 0)]);
                 let t = &pj.trans;
                 (
@@ -123,10 +106,10 @@ pub(crate) fn kinematics_sized<const N: usize>(
             }
             None => (lc, ls, pj.trans),
         };
-        let local = &mut parent_x[i];
+        let local = &mut data.parent_x_body[i];
         local.rot = rot_z(lc, ls);
         local.trans = pj.trans;
-        let world = &mut world_x[i];
+        let world = &mut data.world_x_body[i];
         world.rot = rot_z(wc, ws);
         world.trans = wt;
     }

@@ -17,25 +17,13 @@
 use crate::data::Data;
 use crate::kinematics::frame_origin;
 use crate::model::Model;
-use crate::planar::{self, PlanarJoint};
 
 /// J of frame `frame_id` into `data.jacobian` from planar kinematics in `data.world_x_body`;
 /// returns the frame's world origin p (for J̇).
 pub(crate) fn frame_jacobian(model: &Model, data: &mut Data, frame_id: usize) -> [f64; 3] {
-    frame_jacobian_sized::<0>(model, data, frame_id)
-}
-
-/// [`frame_jacobian`] for n = N joints (N > 0) or the run-time n (N = 0).
-#[inline(always)]
-fn frame_jacobian_sized<const N: usize>(
-    model: &Model,
-    data: &mut Data,
-    frame_id: usize,
-) -> [f64; 3] {
-    let n = if N == 0 { model.nv() } else { N };
     // (slice fills: nalgebra's element iterator costs more than the rest of J for small n)
     let p = frame_origin(model, data, frame_id);
-    let jac = &mut data.jacobian.as_mut_slice()[..6 * n];
+    let jac = data.jacobian.as_mut_slice();
     jac.fill(0.0);
     let Some(body) = model.frame(frame_id).body else {
         return p;
@@ -52,56 +40,21 @@ fn frame_jacobian_sized<const N: usize>(
     p
 }
 
-/// Planar kinematics at q ([`planar::kinematics`]), J and J̇
-/// ([`frame_jacobian_time_derivative_sized`]) in one call at a fixed joint count n = 1…7 (the loops over
-/// the joints unroll, their slices cut once; the run-time n beyond): the same arithmetic at every
-/// size (`tests::fixed_size_jacobian_and_rate_are_the_run_time_size`). Returns the frame's world
-/// origin p.
-pub(crate) fn kinematics_jacobian_and_rate(
-    model: &Model,
-    joints: &[PlanarJoint],
-    data: &mut Data,
-    q: &[f64],
-    qd: &[f64],
-    frame_id: usize,
-) -> [f64; 3] {
-    macro_rules! at {
-        ($n:literal) => {{
-            planar::kinematics_sized::<$n>(model, joints, data, q);
-            frame_jacobian_time_derivative_sized::<$n>(model, data, qd, frame_id)
-        }};
-    }
-    match model.nv() {
-        1 => at!(1),
-        2 => at!(2),
-        3 => at!(3),
-        4 => at!(4),
-        5 => at!(5),
-        6 => at!(6),
-        7 => at!(7),
-        _ => at!(0),
-    }
-}
-
 /// J into `data.jacobian` and J̇ into `data.jacobian_dot` from planar kinematics in
-/// `data.world_x_body` and the joint velocities `qd`, for n = N joints (N > 0) or the run-time n
-/// (N = 0); returns the frame's world origin p.
-#[inline(always)]
-fn frame_jacobian_time_derivative_sized<const N: usize>(
+/// `data.world_x_body` and the joint velocities `qd`; returns the frame's world origin p.
+pub(crate) fn frame_jacobian_time_derivative(
     model: &Model,
     data: &mut Data,
     qd: &[f64],
     frame_id: usize,
 ) -> [f64; 3] {
-    let n = if N == 0 { model.nv() } else { N };
-    let p = frame_jacobian_sized::<N>(model, data, frame_id);
-    let jac_dot = &mut data.jacobian_dot.as_mut_slice()[..6 * n];
+    let p = frame_jacobian(model, data, frame_id);
+    let jac_dot = data.jacobian_dot.as_mut_slice();
     jac_dot.fill(0.0);
     let Some(body) = model.frame(frame_id).body else {
         return p;
     };
-    let qd = &qd[..n];
-    let jac = &data.jacobian.as_slice()[..6 * n];
+    let jac = data.jacobian.as_slice();
     let ancestors = model.ancestors(body);
     let mut omega = 0.0;
     for &j in ancestors {
@@ -229,47 +182,6 @@ mod tests {
             }
         }
         assert!(checked > 200, "{checked}");
-    }
-
-    /// Kinematics, J and J̇ at the fixed joint counts (n = 1…7) against the run-time size, bit
-    /// for bit, on every frame of random planar trees (and n = 8, the run-time size itself).
-    #[test]
-    fn fixed_size_jacobian_and_rate_are_the_run_time_size() {
-        use super::{frame_jacobian_time_derivative_sized, kinematics_jacobian_and_rate};
-        let bits = |m: &[f64]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        let mut checked = 0;
-        for n in 1..=8 {
-            let model = planar_tree(n, 970 + n as u64);
-            let joints = model.planar_joints().expect("planar");
-            let (mut fast, mut general) = (Data::new(&model), Data::new(&model));
-            let mut r = rng(130 + n as u64);
-            for _ in 0..10 {
-                let (q, qd, _) = random_state(&model, &mut r);
-                for frame in 0..model.frames().len() {
-                    let p = kinematics_jacobian_and_rate(&model, joints, &mut fast, &q, &qd, frame);
-                    crate::planar::kinematics_sized::<0>(&model, joints, &mut general, &q);
-                    let p_ref =
-                        frame_jacobian_time_derivative_sized::<0>(&model, &mut general, &qd, frame);
-                    assert_eq!(p.map(f64::to_bits), p_ref.map(f64::to_bits));
-                    assert_eq!(
-                        bits(fast.jacobian.as_slice()),
-                        bits(general.jacobian.as_slice()),
-                        "J, n = {n}"
-                    );
-                    assert_eq!(
-                        bits(fast.jacobian_dot.as_slice()),
-                        bits(general.jacobian_dot.as_slice()),
-                        "J̇, n = {n}"
-                    );
-                    for i in 0..n {
-                        assert_eq!(fast.world_x_body[i], general.world_x_body[i]);
-                        assert_eq!(fast.parent_x_body[i], general.parent_x_body[i]);
-                    }
-                    checked += 1;
-                }
-            }
-        }
-        assert!(checked > 400, "{checked}");
     }
 
     /// J̇ q̇ is the classical acceleration bias of the frame origin (the general
