@@ -689,11 +689,13 @@ impl ImpedanceController {
         let n = if N == 0 { self.model.nv() } else { N };
         let rows = if N == 0 { self.x.len() } else { N };
         {
-            let jac = self.jac.as_mut_slice();
-            let jac_dot = self.jac_dot.as_mut_slice();
-            let full = self.data.jacobian.as_slice();
-            let full_dot = self.data.jacobian_dot.as_slice();
-            for (r, &a) in self.cfg.task.axes.iter().enumerate() {
+            // slices cut to their sizes once: at the tick's fixed size the row copies below
+            // need no bounds check per entry
+            let jac = &mut self.jac.as_mut_slice()[..rows * n];
+            let jac_dot = &mut self.jac_dot.as_mut_slice()[..rows * n];
+            let full = &self.data.jacobian.as_slice()[..6 * n];
+            let full_dot = &self.data.jacobian_dot.as_slice()[..6 * n];
+            for (r, &a) in self.cfg.task.axes[..rows].iter().enumerate() {
                 if a < axis::JOINT {
                     // position rows: the linear rows 3 + a; angular rows: ω = J_ω q̇ (world),
                     // x is filled in by the orientation block
@@ -703,9 +705,23 @@ impl ImpedanceController {
                     } else {
                         a - axis::ORIENTATION
                     };
-                    for c in 0..n {
-                        jac[r + c * rows] = full[src + 6 * c];
-                        jac_dot[r + c * rows] = full_dot[src + 6 * c];
+                    if N == 0 {
+                        for c in 0..n {
+                            jac[r + c * rows] = full[src + 6 * c];
+                            jac_dot[r + c * rows] = full_dot[src + 6 * c];
+                        }
+                    } else {
+                        // row r of J (column-major, stride m) from row src of the 6 × n frame
+                        // J, as strided iterators: at the fixed size without a check per entry
+                        // (at the run-time size they cost more than the checks, on the Panda)
+                        let row = jac[r..].iter_mut().step_by(rows);
+                        for (o, v) in row.zip(full[src..].iter().step_by(6)) {
+                            *o = *v;
+                        }
+                        let row_dot = jac_dot[r..].iter_mut().step_by(rows);
+                        for (o, v) in row_dot.zip(full_dot[src..].iter().step_by(6)) {
+                            *o = *v;
+                        }
                     }
                 } else {
                     let j = a - axis::JOINT;
