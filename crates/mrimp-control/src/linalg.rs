@@ -247,6 +247,43 @@ fn apply_factor_sized<const M: usize>(
 ) {
     let m = if M == 0 { m } else { M };
     let n = j.len() / m;
+    solve_factor_sized::<M>(a, m, rhs, y);
+    let y = &y[..m];
+    for (o, col) in out[..n].iter_mut().zip(j[..m * n].chunks_exact(m)) {
+        let mut s = 0.0;
+        for r in 0..m {
+            s += col[r] * y[r];
+        }
+        *o = s;
+    }
+}
+
+/// [`apply_factor`] for a square J (M × M, M > 0): the same solves and sums, the loop over
+/// J's columns at the fixed count M as well.
+#[inline(always)]
+fn apply_factor_square<const M: usize>(
+    a: &[f64],
+    j: &[f64],
+    rhs: &[f64],
+    y: &mut [f64],
+    out: &mut [f64],
+) {
+    solve_factor_sized::<M>(a, M, rhs, y);
+    let (j, y, out) = (&j[..M * M], &y[..M], &mut out[..M]);
+    for c in 0..M {
+        let mut s = 0.0;
+        for r in 0..M {
+            s += j[r + c * M] * y[r];
+        }
+        out[c] = s;
+    }
+}
+
+/// `y = (L Lᵀ)⁻¹ rhs` for the Cholesky factor L in the lower triangle of `a` (m×m,
+/// column-major), m = M (M > 0) or the run-time m (M = 0).
+#[inline(always)]
+fn solve_factor_sized<const M: usize>(a: &[f64], m: usize, rhs: &[f64], y: &mut [f64]) {
+    let m = if M == 0 { m } else { M };
     let a = &a[..m * m];
     let y = &mut y[..m];
     let rhs = &rhs[..m];
@@ -263,13 +300,6 @@ fn apply_factor_sized<const M: usize>(
             s -= a[k + i * m] * y[k];
         }
         y[i] = s / a[i + i * m];
-    }
-    for (o, col) in out[..n].iter_mut().zip(j[..m * n].chunks_exact(m)) {
-        let mut s = 0.0;
-        for r in 0..m {
-            s += col[r] * y[r];
-        }
-        *o = s;
     }
 }
 
@@ -296,6 +326,61 @@ macro_rules! by_rows {
 #[inline]
 pub fn mat_vec(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
     by_rows!(rows, mat_vec_sized(a, rows, x, out))
+}
+
+/// [`mat_vec`] at a size the caller fixed once per tick: for R > 0 the fixed-size loop, inlined
+/// into the caller without [`mat_vec`]'s dispatch and call; for R = 0 [`mat_vec`] itself. The
+/// same numbers either way (`tests::fixed_sizes_are_the_general_path`).
+#[inline(always)]
+pub(crate) fn mat_vec_n<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    if R == 0 {
+        mat_vec(a, rows, x, out)
+    } else {
+        debug_assert_eq!(rows, R);
+        mat_vec_sized::<R>(a, R, x, out)
+    }
+}
+
+/// [`mat_vec`] for a square A (N × N) at a size the caller fixed once per tick: for N > 0 both
+/// loops at the fixed count (the column loop too, unlike [`mat_vec_n`]); for N = 0 [`mat_vec`]
+/// itself. The same sums in the same order either way
+/// (`tests::square_products_are_the_general_path`).
+#[inline(always)]
+pub(crate) fn square_mat_vec_n<const N: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    if N == 0 {
+        return mat_vec(a, rows, x, out);
+    }
+    debug_assert!(rows == N && x.len() == N);
+    let (a, x, out) = (&a[..N * N], &x[..N], &mut out[..N]);
+    let mut acc = [0.0; N];
+    for c in 0..N {
+        for r in 0..N {
+            acc[r] += a[r + c * N] * x[c];
+        }
+    }
+    out.copy_from_slice(&acc);
+}
+
+/// [`mat_tr_vec`] for a square A (N × N), as [`square_mat_vec_n`].
+#[inline(always)]
+pub(crate) fn square_mat_tr_vec_n<const N: usize>(
+    a: &[f64],
+    rows: usize,
+    x: &[f64],
+    out: &mut [f64],
+) {
+    if N == 0 {
+        return mat_tr_vec(a, rows, x, out);
+    }
+    debug_assert!(rows == N && out.len() == N);
+    let (a, x, out) = (&a[..N * N], &x[..N], &mut out[..N]);
+    for c in 0..N {
+        let mut s = 0.0;
+        for r in 0..N {
+            s += a[r + c * N] * x[r];
+        }
+        out[c] = s;
+    }
 }
 
 /// [`mat_vec`] for rows = R (R > 0) or the run-time rows (R = 0).
@@ -331,6 +416,17 @@ fn mat_vec_sized<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f
 #[inline]
 pub fn mat_tr_vec(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
     by_rows!(rows, mat_tr_vec_sized(a, rows, x, out))
+}
+
+/// [`mat_tr_vec`] at a size the caller fixed once per tick, as [`mat_vec_n`].
+#[inline(always)]
+pub(crate) fn mat_tr_vec_n<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
+    if R == 0 {
+        mat_tr_vec(a, rows, x, out)
+    } else {
+        debug_assert_eq!(rows, R);
+        mat_tr_vec_sized::<R>(a, R, x, out)
+    }
 }
 
 /// [`mat_tr_vec`] for rows = R (R > 0) or the run-time rows (R = 0).
@@ -388,13 +484,31 @@ impl GramFactor {
     /// Factors `J Jᵀ` and returns Yoshikawa's w = √det(J Jᵀ) (0 when singular to rounding),
     /// as [`manipulability`] does.
     pub fn factor_plain(&mut self, j: &DMatrix<f64>) -> f64 {
-        let m = j.nrows();
+        self.factor_plain_n::<0>(j)
+    }
+
+    /// [`GramFactor::factor_plain`] at a size the caller fixed once per tick: M = m > 0 runs
+    /// the fixed-size sums and factorisation inlined, M = 0 dispatches on m at run time; the
+    /// same numbers either way.
+    #[inline(always)]
+    pub(crate) fn factor_plain_n<const M: usize>(&mut self, j: &DMatrix<f64>) -> f64 {
+        let m = if M == 0 { j.nrows() } else { M };
+        debug_assert_eq!(j.nrows(), m);
         debug_assert_eq!(m, self.m);
-        gram_lower(j.as_slice(), m, &mut self.gram);
+        if M == 0 {
+            gram_lower(j.as_slice(), m, &mut self.gram);
+        } else {
+            gram_lower_sized::<M>(j.as_slice(), M, &mut self.gram);
+        }
         // `add_damping(gram, m, 0.0, plain)` is a copy: every entry of J Jᵀ is a sum started
         // from +0.0, so never −0.0, and x + 0.0 = x for every other x (NaN and ±∞ included)
-        self.plain.copy_from_slice(&self.gram);
-        let (ok, w) = cholesky_lower(&mut self.plain, m);
+        let (ok, w) = if M == 0 {
+            self.plain.copy_from_slice(&self.gram);
+            cholesky_lower(&mut self.plain, m)
+        } else {
+            self.plain[..M * M].copy_from_slice(&self.gram[..M * M]);
+            cholesky_lower_sized::<M>(&mut self.plain, M)
+        };
         self.ok = ok;
         self.damped_in_use = false;
         w
@@ -428,12 +542,30 @@ impl GramFactor {
     /// `out = Jᵀ (J Jᵀ + λ² 1)⁻¹ rhs` with the factor of [`GramFactor::set_damping`] (which must
     /// have returned true).
     pub fn apply(&mut self, j: &DMatrix<f64>, rhs: &[f64], out: &mut [f64]) {
+        self.apply_n::<0>(j, rhs, out)
+    }
+
+    /// [`GramFactor::apply`] at a size the caller fixed once per tick: for M > 0 a square J
+    /// (M × M) with every loop at the fixed size, for M = 0 the run-time sizes; the same numbers
+    /// either way.
+    #[inline(always)]
+    pub(crate) fn apply_n<const M: usize>(
+        &mut self,
+        j: &DMatrix<f64>,
+        rhs: &[f64],
+        out: &mut [f64],
+    ) {
         let a = if self.damped_in_use {
             &self.damped
         } else {
             &self.plain
         };
-        apply_factor(a, j.as_slice(), j.nrows(), rhs, &mut self.y, out);
+        if M == 0 {
+            apply_factor(a, j.as_slice(), j.nrows(), rhs, &mut self.y, out);
+        } else {
+            debug_assert!(j.nrows() == M && j.ncols() == M);
+            apply_factor_square::<M>(a, j.as_slice(), rhs, &mut self.y, out);
+        }
     }
 }
 
@@ -476,6 +608,60 @@ mod tests {
                 assert_eq!(damped, general_damped, "J Jᵀ + λ², {rows} × {cols}");
             }
         }
+    }
+
+    /// The square fixed-size products and the square inverse give the run-time sizes' numbers
+    /// bit for bit, for every size the tick fixes (1–7).
+    #[test]
+    fn square_products_are_the_general_path() {
+        let mut seed = 0x0123_4567_89ab_cdefu64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        fn check<const N: usize>(next: &mut impl FnMut() -> f64) {
+            for trial in 0..20 {
+                let a: Vec<f64> = (0..N * N).map(|_| next()).collect();
+                let x: Vec<f64> = (0..N).map(|_| next()).collect();
+                let (mut fast, mut general) = (vec![0.0; N], vec![0.0; N]);
+                square_mat_vec_n::<N>(&a, N, &x, &mut fast);
+                mat_vec_sized::<0>(&a, N, &x, &mut general);
+                assert_eq!(fast, general, "A x, N = {N}");
+                square_mat_tr_vec_n::<N>(&a, N, &x, &mut fast);
+                mat_tr_vec_sized::<0>(&a, N, &x, &mut general);
+                assert_eq!(fast, general, "Aᵀ x, N = {N}");
+                let j = DMatrix::from_column_slice(N, N, &a);
+                let (mut f_fast, mut f_general) = (GramFactor::new(N), GramFactor::new(N));
+                let w = f_fast.factor_plain_n::<N>(&j);
+                assert_eq!(
+                    w.to_bits(),
+                    f_general.factor_plain(&j).to_bits(),
+                    "w, N = {N}"
+                );
+                let lambda = if trial % 2 == 0 {
+                    0.0
+                } else {
+                    0.1 * next().abs()
+                };
+                let ok = f_fast.set_damping(lambda);
+                assert_eq!(ok, f_general.set_damping(lambda));
+                if !ok {
+                    continue;
+                }
+                f_fast.apply_n::<N>(&j, &x, &mut fast);
+                f_general.apply(&j, &x, &mut general);
+                assert_eq!(fast, general, "Jᵀ (J Jᵀ + λ²)⁻¹ x, N = {N}");
+            }
+        }
+        check::<1>(&mut next);
+        check::<2>(&mut next);
+        check::<3>(&mut next);
+        check::<4>(&mut next);
+        check::<5>(&mut next);
+        check::<6>(&mut next);
+        check::<7>(&mut next);
     }
 
     #[test]
