@@ -41,7 +41,7 @@ pub(crate) struct AdaptedColumns {
     /// inertia) and q̇_r,i (damping/back-EMF).
     inertia: Vec<(usize, usize)>,
     damping: Vec<(usize, usize)>,
-    /// Y_b, column-major: read once per tick ([`AdaptedColumns::load`]) for both products.
+    /// Y_b, column-major: read once per tick ([`AdaptedColumns::load_n`]) for both products.
     /// Entries that no list above names (other groups' rows, a planar model's invisible body
     /// columns) are zero from construction on.
     y_b: Vec<f64>,
@@ -120,20 +120,21 @@ impl AdaptedColumns {
         columns
     }
 
+    /// [`AdaptedColumns::load_n`] at the run-time joint count (the tests' reference path).
+    #[cfg(test)]
+    pub(crate) fn load(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
+        self.load_n::<0>(y_sl, qd_r, qdd_r)
+    }
+
     /// Gathers Y_b from the Slotine-Li regressor `y_sl` (column-major, n rows; the layout
     /// given to [`AdaptedColumns::new`]) and q̇_r, q̈_r: body column c row i is
     /// `c_i/κ · Y_SL[i, c]`, the same product that `voltage_regressor` forms; a drive column is
     /// q̈_r,i (rotor inertia) or q̇_r,i (damping/back-EMF) on the rows of its group, else 0.
     /// (A body column is copied whole; the drive columns' two or three entries from flat
     /// lists: at the controller's sizes a loop per drive column cost more in setup.)
-    #[cfg(test)]
-    pub(crate) fn load(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
-        self.load_n::<0>(y_sl, qd_r, qdd_r)
-    }
-
-    /// [`AdaptedColumns::load`] at a joint count the caller fixed once per tick: N = n > 0
-    /// gathers with the fixed-size loops inlined, N = 0 dispatches on n at run time; the same
-    /// numbers either way.
+    ///
+    /// `N`: the joint count the caller fixed once per tick. N = n > 0 gathers with the
+    /// fixed-size loops inlined, N = 0 dispatches on n at run time; the same numbers either way.
     #[inline(always)]
     pub(crate) fn load_n<const N: usize>(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
         let (n, body, scale) = (self.n, &self.body, &self.row_scale);
@@ -152,33 +153,35 @@ impl AdaptedColumns {
         }
     }
 
-    /// `out = Y_b p` (n), with Y_b of the last [`AdaptedColumns::load`].
+    /// [`AdaptedColumns::times_n`] at the run-time joint count (the tests' reference path).
     #[cfg(test)]
     pub(crate) fn times(&self, p: &[f64], out: &mut [f64]) {
         self.times_n::<0>(p, out)
     }
 
-    /// [`AdaptedColumns::times`] at a joint count N fixed by the caller (0: run time).
+    /// `out = Y_b p` (n), with Y_b of the last [`AdaptedColumns::load_n`], at a joint count N
+    /// fixed by the caller (0: run time).
     #[inline(always)]
     pub(crate) fn times_n<const N: usize>(&self, p: &[f64], out: &mut [f64]) {
         mat_vec_n::<N>(&self.y_b, out.len(), p, out)
     }
 
-    /// `out = Y_bᵀ w` (one entry per adapted parameter), with Y_b of the last
-    /// [`AdaptedColumns::load`].
+    /// [`AdaptedColumns::transpose_times_n`] at the run-time joint count (the tests' reference
+    /// path).
     #[cfg(test)]
     pub(crate) fn transpose_times(&self, w: &[f64], out: &mut [f64]) {
         self.transpose_times_n::<0>(w, out)
     }
 
-    /// [`AdaptedColumns::transpose_times`] at a joint count N fixed by the caller (0: run time).
+    /// `out = Y_bᵀ w` (one entry per adapted parameter), with Y_b of the last
+    /// [`AdaptedColumns::load_n`], at a joint count N fixed by the caller (0: run time).
     #[inline(always)]
     pub(crate) fn transpose_times_n<const N: usize>(&self, w: &[f64], out: &mut [f64]) {
         mat_tr_vec_n::<N>(&self.y_b, w.len(), w, out)
     }
 }
 
-/// The body columns of [`AdaptedColumns::load`] for n = N (N > 0) or the run-time n (N = 0):
+/// The body columns of [`AdaptedColumns::load_n`] for n = N (N > 0) or the run-time n (N = 0):
 /// `y_b[:, k] = row_scale ⊙ y_sl[:, c]` for every (k, c) of `body`.
 #[inline(always)]
 fn load_body_sized<const N: usize>(
