@@ -289,7 +289,7 @@ pub fn build_with_collisions(
     };
     let q0 = initial_positions(f, &model, tool_frame, &position_axes)?;
     let environment = environment(f)?;
-    let link_contacts = link_contacts(f, &model, tool_frame, &environment, collisions)?;
+    let link_contacts = link_contacts(f, &model, tool_frame, collisions)?;
     let controller = controller_config(f, &model, tool_frame, axes)?;
     let posture = f.controller.posture.as_ref().map(|p| Posture {
         joint_positions: p.joint_positions.clone().unwrap_or_else(|| q0.clone()),
@@ -309,13 +309,12 @@ pub fn build_with_collisions(
     })
 }
 
-/// The link shapes `link_contacts` selects from the robot's collision primitives, checked
-/// against the environment (every pair must be one `mrimp_contact::link` supports).
+/// The link shapes `link_contacts` selects from the robot's collision primitives (every link
+/// geometry works against every environment shape, `mrimp_contact::link`).
 pub fn link_contacts(
     f: &ScenarioFile,
     model: &Model,
     tool_frame: usize,
-    environment: &Environment,
     collisions: &[CollisionShape],
 ) -> Result<Option<LinkContacts>, SetupError> {
     let field = "link_contacts";
@@ -377,21 +376,6 @@ pub fn link_contacts(
         else {
             continue;
         };
-        let shape = s.shape;
-        for k in 0..environment.len() {
-            if let Some((env, _)) = environment.get(k) {
-                if !shape.supports(env) {
-                    return Err(err(
-                        field,
-                        format!(
-                            "link '{}': its {} collision primitive against environment[{k}] is not supported for link contact (every pair but a box obstacle against a link cylinder is: give the link a capsule)",
-                            c.link,
-                            shape.kind()
-                        ),
-                    ));
-                }
-            }
-        }
         shapes.push(s);
     }
     Ok(Some(LinkContacts::new(shapes)))

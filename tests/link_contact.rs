@@ -434,8 +434,9 @@ fn link_contacts_field_errors_name_the_field() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("link_contacts"), "{e}");
-    // A box obstacle against the forearm's box is a supported pair; against the upper arm's
-    // cylinder it is not, and the error says what to do.
+    // A box obstacle in place of the upper arm's ball: against the forearm's box (separating
+    // axes) and against the upper arm's cylinder (GJK/EPA) alike, the scenario runs and the
+    // upper arm presses on the box.
     let boxed = |links: &str| {
         with(links).replace(
             "  - ball: { center: [0.145, 0, -0.077], radius: 0.040,",
@@ -446,17 +447,16 @@ fn link_contacts_field_errors_name_the_field() {
     mrimp::setup::build_with_collisions(&f, &robot.model, &robot.collisions)
         .unwrap_or_else(|e| panic!("{e}"));
     let f = mrimp::scenario::parse(&boxed("[upper_arm]"), &path).unwrap_or_else(|e| panic!("{e}"));
-    let e = mrimp::setup::build_with_collisions(&f, &robot.model, &robot.collisions)
-        .map(|_| ())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("link 'upper_arm'")
-            && e.contains("environment[1]")
-            && e.contains("not supported")
-            && e.contains("capsule"),
-        "{e}"
-    );
+    let r = mrimp::run::execute_with_collisions(&f, &robot.model, &robot.collisions, |_| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(r.summary.status.finished, "{:?}", r.summary.status);
+    let upper = r
+        .summary
+        .link_contacts
+        .iter()
+        .find(|l| l.link == "upper_arm")
+        .unwrap_or_else(|| panic!("no upper_arm contact: {:?}", r.summary.link_contacts));
+    assert!(upper.peak_normal_force_n > 1.0, "{upper:?}");
 }
 
 /// The shipped scenario with its ball obstacle replaced by a bar (a capsule along y through
@@ -505,4 +505,74 @@ fn a_bar_across_the_arm_plane_loads_the_link_as_the_ball_does() {
         worst = worst.max((a - b).abs());
     }
     eprintln!("bar vs ball: {touching} rows in contact, worst |ΔF| = {worst:.3e} N");
+}
+
+/// A box whose bottom face is the ceiling z = 0.8 m acts on the Panda's links (cylinders and
+/// the hand's box) as the half-space ceiling does: on random states that press links into it,
+/// the link-contact torques agree. The half-space pairs are closed-form; the box against a
+/// cylinder is GJK/EPA (depth to ≈ 1e-9 m, `crates/mrimp-contact/tests/box_cylinder.rs`), box
+/// against box separating axes. States whose deepest link contact is within 1 cm; tolerance
+/// 1e-6 N·m + 1e-6·|τ| (the worst seen is printed).
+#[test]
+fn a_box_face_acts_on_cylinder_links_as_the_plane_does() {
+    let (model, shapes) = panda();
+    let n = model.nv();
+    let law = ContactLaw::spring(1e4).expect("law");
+    let mut plane = Environment::new();
+    plane.push(
+        EnvShape::half_space(Point3::new(0.0, 0.0, 0.8), -Vector3::z()).expect("ceiling"),
+        law,
+    );
+    let mut slab = Environment::new();
+    slab.push(
+        EnvShape::cuboid(
+            Vector3::new(5.0, 5.0, 2.0),
+            Isometry3::translation(0.0, 0.0, 2.8),
+        )
+        .expect("slab"),
+        law,
+    );
+    let make = |env: &Environment| {
+        Plant::new(
+            model.clone(),
+            env.clone(),
+            model.frame_index("panda_hand_tcp").expect("tcp"),
+            ToolShape::point(),
+            vec![Disturbance::None; n],
+        )
+        .and_then(|p| p.with_link_contacts(LinkContacts::new(shapes.clone())))
+        .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (a, b) = (make(&plane), make(&slab));
+    let (mut ws_a, mut ws_b) = (a.workspace(), b.workspace());
+    let mut rng = mrimp_dynamics::random::rng(17);
+    let volts = vec![0.0; n];
+    let (mut da, mut db) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
+    let (mut touching, mut worst) = (0, 0.0_f64);
+    for _ in 0..10_000 {
+        let mut z = random_q(&model, &mut rng);
+        z.extend((0..2 * n).map(|_| rng.random_range(-1.0..1.0)));
+        a.derivative_into(&mut ws_a, 0.0, &z, &volts, &mut da)
+            .unwrap_or_else(|e| panic!("{e}"));
+        b.derivative_into(&mut ws_b, 0.0, &z, &volts, &mut db)
+            .unwrap_or_else(|e| panic!("{e}"));
+        // contacts of up to 1 cm (100 N at this K_e); EPA's error on the curved side grows
+        // with the depth of the overlap it has to resolve
+        let depth = ws_a.link_contacts().max_depth();
+        if depth > 0.01 {
+            continue;
+        }
+        let (ta, tb) = (ws_a.link_contacts().torque(), ws_b.link_contacts().torque());
+        for (x, y) in ta.iter().zip(tb) {
+            let d = (x - y).abs();
+            worst = worst.max(d);
+            assert!(
+                d <= 1e-6 + 1e-6 * x.abs(),
+                "τ {ta:?} vs {tb:?} at z = {z:?}"
+            );
+        }
+        touching += usize::from(ws_a.link_contacts().count() > 0);
+    }
+    println!("worst link-torque difference {worst:e} N·m over {touching} touching states");
+    assert!(touching >= 50, "{touching} states touch by at most 1 cm");
 }

@@ -1,6 +1,7 @@
 //! Contact of pairs in which one shape is a capsule, or both are boxes, without parry's
-//! GJK/EPA penetration solver (that needs parry's `alloc` feature and allocates on every
-//! penetrating query).
+//! GJK/EPA penetration solver (parry's dispatcher allocates a new EPA on every penetrating
+//! query); and of a box obstacle against a link cylinder, the one pair that needs EPA, with its
+//! buffers reused per thread ([`cuboid_cylinder`]).
 //!
 //! A capsule is its axis segment (the *core*) swept by its radius. For a pair with total radius
 //! `R = r₁ + r₂ > 0` (box and cylinder cores have radius 0), the shapes penetrate exactly when
@@ -163,6 +164,126 @@ pub(crate) fn cuboid_cuboid(
     if !point.coords.iter().all(|x| x.is_finite()) {
         return Err(ContactError::NonFinite {
             what: "box-box contact point",
+        });
+    }
+    Ok(Some(LinkContact {
+        point,
+        normal,
+        depth,
+    }))
+}
+
+thread_local! {
+    /// One EPA per thread, reused: its vertex, face and heap buffers keep their capacity between
+    /// queries (parry's own dispatcher makes a new EPA, i.e. allocates, on every penetrating
+    /// query). The buffers are grown when the thread first uses them ([`prepare_thread`]), by
+    /// deep box–cylinder overlaps that run EPA to its iteration cap, so that the queries of a
+    /// run find them large enough.
+    static EPA_BUFFERS: std::cell::RefCell<parry3d_f64::query::epa::EPA> =
+        std::cell::RefCell::new(grown_epa());
+}
+
+/// An EPA whose buffers have held the polytopes of box–cylinder overlaps from shallow to
+/// deep over a spread of proportions: 1 000 pseudo-random pairs (a fixed sequence), boxes and
+/// cylinders from 1 cm to 60 cm, centres up to 1.5 half extents from the box's, each query run
+/// to EPA's cap of 100 iterations or to convergence.
+fn grown_epa() -> parry3d_f64::query::epa::EPA {
+    use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+    let mut epa = parry3d_f64::query::epa::EPA::new();
+    // a fixed low-discrepancy sequence (golden-ratio steps) for the sizes and poses
+    let mut u = 0.5_f64;
+    let mut next = move |lo: f64, hi: f64| {
+        u = (u + 0.618_033_988_749_894_9).fract();
+        lo + (hi - lo) * u
+    };
+    for _ in 0..1000 {
+        let h = Vector::new(next(0.01, 0.6), next(0.01, 0.6), next(0.01, 0.6));
+        let env_box = Cuboid::new(h);
+        let cylinder = Cylinder::new(next(0.01, 0.5), next(0.01, 0.3));
+        let rotation = nalgebra::UnitQuaternion::from_euler_angles(
+            next(-3.2, 3.2),
+            next(-1.6, 1.6),
+            next(-3.2, 3.2),
+        );
+        let centre = Vector3::new(
+            h.x * next(-1.5, 1.5),
+            h.y * next(-1.5, 1.5),
+            h.z * next(-1.5, 1.5),
+        );
+        let pos12 = pose_to_parry(&Isometry3::from_parts(centre.into(), rotation));
+        let mut simplex = VoronoiSimplex::new();
+        simplex.reset(CsoPoint::from_shapes(
+            &pos12,
+            &env_box,
+            &cylinder,
+            Vector::X,
+        ));
+        if gjk::closest_points(&pos12, &env_box, &cylinder, 0.0, true, &mut simplex)
+            == GJKResult::Intersection
+        {
+            let _ = epa.closest_points(&pos12, &env_box, &cylinder, &simplex);
+        }
+    }
+    epa
+}
+
+/// Grows this thread's box–cylinder EPA buffers now (see `EPA_BUFFERS`) rather than at the
+/// thread's first box–cylinder contact; a simulator calls it when it is set up.
+pub fn prepare_thread() {
+    EPA_BUFFERS.with(|_| {});
+}
+
+/// Contact between an environment box and a link cylinder (axis along the link's local z):
+/// two unrounded convex shapes, one curved, which no closed form here covers. GJK decides
+/// whether they overlap (its simplex on the stack); if they do, EPA finds the penetration: the
+/// depth and normal of the least translation that separates them, to EPA's tolerance on the
+/// curved side (see the tests for the accuracy against hand-computed cases).
+pub(crate) fn cuboid_cylinder(
+    env_half_extents: &Vector3<f64>,
+    env_pose: &Isometry3<f64>,
+    half_height: f64,
+    radius: f64,
+    cylinder_pose_y: &Isometry3<f64>,
+) -> Result<Option<LinkContact>, ContactError> {
+    use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+    let env_pos = pose_to_parry(env_pose);
+    let link_pos = pose_to_parry(cylinder_pose_y);
+    let pos12 = env_pos.inverse() * link_pos;
+    let env_box = Cuboid::new(vector_to_parry(env_half_extents));
+    let cylinder = Cylinder::new(half_height, radius);
+    let dir = pos12.translation.try_normalize().unwrap_or(Vector::X);
+    let mut simplex = VoronoiSimplex::new();
+    simplex.reset(CsoPoint::from_shapes(&pos12, &env_box, &cylinder, dir));
+    if gjk::closest_points(&pos12, &env_box, &cylinder, 0.0, true, &mut simplex)
+        != GJKResult::Intersection
+    {
+        return Ok(None);
+    }
+    let found = EPA_BUFFERS.with(|epa| {
+        epa.borrow_mut()
+            .closest_points(&pos12, &env_box, &cylinder, &simplex)
+    });
+    let Some((p_env, p_link, n)) = found else {
+        return Err(ContactError::NonFinite {
+            what: "box-cylinder penetration (EPA did not converge)",
+        });
+    };
+    let depth = (p_env - p_link).dot(n);
+    if !depth.is_finite() {
+        return Err(ContactError::NonFinite {
+            what: "box-cylinder contact depth",
+        });
+    }
+    if depth <= 0.0 {
+        return Ok(None);
+    }
+    let normal = unit_from_parry(env_pos.rotation * n).ok_or(ContactError::NonFinite {
+        what: "box-cylinder contact normal",
+    })?;
+    let point = point_from_parry(env_pos * p_link);
+    if !point.coords.iter().all(|x| x.is_finite()) {
+        return Err(ContactError::NonFinite {
+            what: "box-cylinder contact point",
         });
     }
     Ok(Some(LinkContact {

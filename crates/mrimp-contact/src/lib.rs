@@ -92,6 +92,7 @@ pub mod link;
 pub mod query;
 pub mod shapes;
 
+pub use cores::prepare_thread;
 pub use environment::{ContactSummary, Environment, ShapeContact, ShapeId};
 pub use error::ContactError;
 pub use law::{ContactForce, ContactLaw, Wrench};

@@ -19,19 +19,19 @@
 //! |---|---|---|---|---|
 //! | half-space | ✓ | ✓ | ✓ | ✓ |
 //! | ball | ✓ | ✓ | ✓ | ✓ |
-//! | box | ✓ | — | ✓ | ✓ |
+//! | box | ✓ | ✓ | ✓ | ✓ |
 //! | capsule | ✓ | ✓ | ✓ | ✓ |
 //!
-//! No pair reaches parry's GJK/EPA penetration solver, which needs parry's `alloc` feature and
-//! allocates on every penetrating query. Half-space and ball pairs use closed-form parry
-//! routines (support point against a plane, point projection for a ball, ball–ball); a pair
-//! with a capsule is its axis segment swept by the radius, so it only needs the closest points
-//! of the cores (closed-form for two segments, parry's stack-only GJK distance otherwise); two
-//! boxes use parry's separating-axis routine (see `cores.rs`). A box obstacle against a
-//! cylinder link, the one pair left (two unrounded shapes, one curved), returns
-//! [`ContactError::Unsupported`]; [`LinkShape::supports`] tells ahead of time, so that a
-//! simulator can refuse it when it is set up instead of at the first contact: give such a link
-//! a capsule instead.
+//! Half-space and ball pairs use closed-form parry routines (support point against a plane,
+//! point projection for a ball, ball–ball); a pair with a capsule is its axis segment swept by
+//! the radius, so it only needs the closest points of the cores (closed-form for two segments,
+//! parry's stack-only GJK distance otherwise); two boxes use parry's separating-axis routine
+//! (see `cores.rs`). A box obstacle against a cylinder link (two unrounded shapes, one curved)
+//! is the one pair that takes parry's GJK/EPA penetration solver: GJK on the stack decides the
+//! overlap, and EPA, with buffers reused per thread ([`crate::prepare_thread`]; parry's own
+//! dispatcher allocates a new EPA per query), finds depth and normal, to ≈ 1e-9 m on the curved
+//! side (`tests/box_cylinder.rs`). Its buffers only grow, by doubling, so a thread allocates a
+//! bounded number of times over its life; a simulator grows them when it is set up.
 //!
 //! As in [`crate::query`], the environment shape is always parry's **first** argument (the
 //! workaround for parry 0.31.1's `contact(ball, half_space)` bug). A box or capsule environment
@@ -189,9 +189,10 @@ impl LinkShape {
         }
     }
 
-    /// Whether [`link_contact`] handles this shape against `env` (see the module's table).
-    pub fn supports(&self, env: &EnvShape) -> bool {
-        !matches!(
+    /// Whether [`link_contact`] of this shape against `env` goes through EPA (a box obstacle
+    /// against a link cylinder), whose per-thread buffers [`crate::prepare_thread`] grows.
+    pub fn uses_epa_against(&self, env: &EnvShape) -> bool {
+        matches!(
             (env.geometry(), self.geometry),
             (EnvGeometry::Cuboid { .. }, LinkGeometry::Cylinder { .. })
         )
@@ -219,17 +220,15 @@ fn y_to_z() -> UnitQuaternion<f64> {
 /// `Ok(None)` when they do not penetrate (touching counts as no contact).
 ///
 /// # Errors
-/// [`ContactError::NonFinite`] / [`ContactError::NonUnitRotation`] for a bad pose or result;
-/// [`ContactError::Unsupported`] for a pair [`LinkShape::supports`] rejects.
+/// [`ContactError::NonFinite`] / [`ContactError::NonUnitRotation`] for a bad pose or result
+/// (also when EPA does not converge on a box–cylinder pair); [`ContactError::CoresOverlap`]
+/// for a pair with a capsule whose cores overlap.
 pub fn link_contact(
     env: &EnvShape,
     shape: &LinkShape,
     shape_pose: &Isometry3<f64>,
 ) -> Result<Option<LinkContact>, ContactError> {
     check_pose(shape_pose, "link shape pose")?;
-    if !shape.supports(env) {
-        return Err(ContactError::Unsupported);
-    }
     if let (
         EnvGeometry::Cuboid { .. } | EnvGeometry::Capsule { .. },
         LinkGeometry::Ball { radius },
@@ -296,7 +295,8 @@ pub fn link_contact(
 }
 
 /// A box or capsule obstacle against a link box, cylinder or capsule (the link ball was
-/// handled before): rounded cores, or separating axes for two boxes (`cores.rs`).
+/// handled before): rounded cores, separating axes for two boxes, GJK/EPA for a box against a
+/// cylinder (`cores.rs`).
 fn cored_contact(
     env: &EnvShape,
     shape: &LinkShape,
@@ -304,8 +304,27 @@ fn cored_contact(
 ) -> Result<Option<LinkContact>, ContactError> {
     let env_side = match *env.geometry() {
         EnvGeometry::Cuboid { half_extents } => {
-            if let LinkGeometry::Cuboid { half_extents: link } = shape.geometry {
-                return cores::cuboid_cuboid(&half_extents, env.pose(), &link, shape_pose);
+            match shape.geometry {
+                LinkGeometry::Cuboid { half_extents: link } => {
+                    return cores::cuboid_cuboid(&half_extents, env.pose(), &link, shape_pose);
+                }
+                LinkGeometry::Cylinder {
+                    half_height,
+                    radius,
+                } => {
+                    let turned = Isometry3::from_parts(
+                        shape_pose.translation,
+                        shape_pose.rotation * y_to_z(),
+                    );
+                    return cores::cuboid_cylinder(
+                        &half_extents,
+                        env.pose(),
+                        half_height,
+                        radius,
+                        &turned,
+                    );
+                }
+                _ => {}
             }
             Rounded {
                 core: Core::cuboid(&half_extents),

@@ -225,22 +225,14 @@ fn ball_against_box_and_capsule() {
     check(&got, 0.02, Vector3::x(), Point3::new(0.08, 0.0, 0.1));
 }
 
-/// Pairs without a closed form are refused, and `supports` says so ahead of time.
+/// Every link geometry is supported against every environment shape, and shapes far apart
+/// report no contact.
 #[test]
-fn only_box_against_cylinder_is_refused() {
+fn every_pair_is_supported_and_far_pairs_do_not_touch() {
     let cube = EnvShape::cuboid(Vector3::repeat(0.5), Isometry3::identity()).expect("box");
     let cap = EnvShape::capsule(0.2, 0.1, Isometry3::identity()).expect("capsule");
     // Above the floor (z > 0) and clear of every obstacle.
     let far = pose([3.0, 0.0, 3.0], UnitQuaternion::identity());
-    let cylinder = shape(LinkGeometry::Cylinder {
-        half_height: 0.1,
-        radius: 0.1,
-    });
-    assert!(!cylinder.supports(&cube));
-    assert_eq!(
-        link_contact(&cube, &cylinder, &far),
-        Err(ContactError::Unsupported)
-    );
     for g in [
         LinkGeometry::Cuboid {
             half_extents: Vector3::repeat(0.1),
@@ -257,11 +249,8 @@ fn only_box_against_cylinder_is_refused() {
     ] {
         let s = shape(g);
         for env in [&cube, &cap, &floor(), &ball_env(0.1)] {
-            if s.supports(env) {
-                assert_eq!(link_contact(env, &s, &far), Ok(None), "{g:?}");
-            }
+            assert_eq!(link_contact(env, &s, &far), Ok(None), "{g:?}");
         }
-        assert!(s.supports(&cap) && s.supports(&floor()) && s.supports(&ball_env(0.1)));
     }
 }
 

@@ -104,10 +104,12 @@ fn queries_do_not_allocate() {
     assert!(contacts > 100, "only {contacts} contacts");
 }
 
-/// Every supported link-shape pair, the box and capsule obstacles included (GJK distance and
-/// separating axes), allocates nothing while penetrating or clear.
+/// Every link-shape pair, the box and capsule obstacles included (GJK distance, separating
+/// axes, and EPA for a box against a cylinder once `prepare_thread` has grown its buffers),
+/// allocates nothing while penetrating or clear.
 #[test]
 fn link_queries_do_not_allocate() {
+    mrimp_contact::prepare_thread();
     let rot = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.7);
     let place = |x: f64| Isometry3::from_parts(Translation3::new(x, 0.0, 0.0), rot);
     let envs = [
@@ -134,7 +136,7 @@ fn link_queries_do_not_allocate() {
     let before = allocations();
     let mut contacts = 0;
     for env in &envs {
-        for shape in shapes.iter().filter(|s| s.supports(env)) {
+        for shape in &shapes {
             for k in 0..100 {
                 let s = k as f64 / 100.0;
                 let q = UnitQuaternion::from_euler_angles(3.0 * s, 1.0 - s, 2.0 * s);
@@ -153,4 +155,58 @@ fn link_queries_do_not_allocate() {
     let after = allocations();
     assert_eq!(after - before, 0, "a link query allocated");
     assert!(contacts > 200, "only {contacts} contacts");
+}
+
+/// A box against a cylinder (GJK, then parry's EPA, whose buffers are reused per thread)
+/// over 3 000 random proportions and poses, shallow to deep, none of them among those
+/// `prepare_thread` grows the buffers with. EPA's buffers only grow, each by doubling, so a
+/// thread allocates a bounded number of times over its whole life: here at most 8 times on
+/// the first pass, and not at all when the same 3 000 queries are repeated.
+#[test]
+fn box_cylinder_queries_allocate_only_while_the_buffers_grow() {
+    use rand::{Rng, SeedableRng};
+    mrimp_contact::prepare_thread();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mut cases = Vec::new();
+    for _ in 0..3000 {
+        let half_extents = Vector3::from_fn(|_, _| rng.random_range(0.02..0.6));
+        let env = EnvShape::cuboid(half_extents, Isometry3::identity()).expect("valid");
+        let shape = LinkShape::new(
+            LinkGeometry::Cylinder {
+                half_height: rng.random_range(0.01..0.5),
+                radius: rng.random_range(0.01..0.3),
+            },
+            Isometry3::identity(),
+        )
+        .expect("valid");
+        let rotation = UnitQuaternion::from_euler_angles(
+            rng.random_range(-3.2..3.2),
+            rng.random_range(-1.6..1.6),
+            rng.random_range(-3.2..3.2),
+        );
+        let centre = half_extents.map(|h| h * rng.random_range(-1.5..1.5));
+        cases.push((env, shape, Isometry3::from_parts(centre.into(), rotation)));
+    }
+    let mut contacts = 0;
+    let before = allocations();
+    for (env, shape, pose) in &cases {
+        if let Ok(Some(_)) = link_contact(env, shape, pose) {
+            contacts += 1;
+        }
+    }
+    let first_pass = allocations() - before;
+    assert!(
+        first_pass <= 8,
+        "{first_pass} allocations on the first pass"
+    );
+    let before = allocations();
+    for (env, shape, pose) in &cases {
+        let _ = link_contact(env, shape, pose);
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "a repeated box-cylinder query allocated"
+    );
+    assert!(contacts > 1000, "only {contacts} contacts");
 }

@@ -167,8 +167,9 @@ impl LinkContacts {
         self.entries.is_empty()
     }
 
-    /// Checks the bodies against `model` and every (shape, environment shape) pair against what
-    /// [`mrimp_contact::link_contact`] supports, and keeps the environment's distance bounds.
+    /// Checks the bodies against `model`, keeps the environment's distance bounds, and grows
+    /// this thread's EPA buffers ([`mrimp_contact::prepare_thread`]) when a box obstacle meets
+    /// a link cylinder.
     pub(crate) fn check(&mut self, model: &Model, env: &Environment) -> Result<(), SimError> {
         self.bounds = (0..env.len())
             .filter_map(|id| env.get(id))
@@ -188,15 +189,9 @@ impl LinkContacts {
                     let Some((shape, _)) = env.get(id) else {
                         continue;
                     };
-                    if !e.shape.supports(shape) {
-                        return Err(SimError::setup(format!(
-                            "link '{}': its {} collision shape against environment[{id}] (a {}) \
-                             is not supported for link contact (every pair but a box obstacle \
-                             against a link cylinder is: give the link a capsule)",
-                            self.links[e.link],
-                            e.shape.kind(),
-                            env_kind(shape)
-                        )));
+                    // grown here, on the thread that builds the plant, not at the first contact
+                    if e.shape.uses_epa_against(shape) {
+                        mrimp_contact::prepare_thread();
                     }
                 }
             }
@@ -358,13 +353,4 @@ fn isometry(rot: &nalgebra::Matrix3<f64>, trans: &Vector3<f64>) -> Isometry3<f64
         Translation3::from(*trans),
         UnitQuaternion::new_normalize(*r.quaternion()),
     )
-}
-
-fn env_kind(shape: &mrimp_contact::EnvShape) -> &'static str {
-    match shape.geometry() {
-        mrimp_contact::EnvGeometry::HalfSpace { .. } => "half-space",
-        mrimp_contact::EnvGeometry::Cuboid { .. } => "box",
-        mrimp_contact::EnvGeometry::Ball { .. } => "ball",
-        mrimp_contact::EnvGeometry::Capsule { .. } => "capsule",
-    }
 }
