@@ -258,16 +258,7 @@ fn the_shipped_scenario_reports_the_link_and_keeps_the_tool_force_clean() {
         DriveRequirement::Required,
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let r = mrimp::run::execute_with_collisions(&f, &robot.model, &robot.collisions, |_| {})
-        .unwrap_or_else(|e| panic!("{e}"));
-    assert!(r.summary.status.finished, "{:?}", r.summary.status);
-    let upper = r
-        .summary
-        .link_contacts
-        .iter()
-        .find(|l| l.link == "upper_arm")
-        .unwrap_or_else(|| panic!("no upper_arm contact: {:?}", r.summary.link_contacts));
-    assert!(upper.peak_normal_force_n > 1.0, "{upper:?}");
+    let (r, upper) = run_with_upper_arm_contact(&f, &robot);
     assert!(upper.first_contact_s > 0.0 && upper.first_contact_s < f.duration);
     // The tool's ball: centre (0.55, 0, 0.12), R = 0.05, K = 2000.
     let (center, radius, k) = (Vector3::new(0.55, 0.0, 0.12), 0.05, 2000.0);
@@ -447,16 +438,7 @@ fn link_contacts_field_errors_name_the_field() {
     mrimp::setup::build_with_collisions(&f, &robot.model, &robot.collisions)
         .unwrap_or_else(|e| panic!("{e}"));
     let f = mrimp::scenario::parse(&boxed("[upper_arm]"), &path).unwrap_or_else(|e| panic!("{e}"));
-    let r = mrimp::run::execute_with_collisions(&f, &robot.model, &robot.collisions, |_| {})
-        .unwrap_or_else(|e| panic!("{e}"));
-    assert!(r.summary.status.finished, "{:?}", r.summary.status);
-    let upper = r
-        .summary
-        .link_contacts
-        .iter()
-        .find(|l| l.link == "upper_arm")
-        .unwrap_or_else(|| panic!("no upper_arm contact: {:?}", r.summary.link_contacts));
-    assert!(upper.peak_normal_force_n > 1.0, "{upper:?}");
+    run_with_upper_arm_contact(&f, &robot);
 }
 
 /// The shipped scenario with its ball obstacle replaced by a bar (a capsule along y through
@@ -575,4 +557,24 @@ fn a_box_face_acts_on_cylinder_links_as_the_plane_does() {
     }
     println!("worst link-torque difference {worst:e} N·m over {touching} touching states");
     assert!(touching >= 50, "{touching} states touch by at most 1 cm");
+}
+
+/// Runs `f` to the end and returns the run with the upper arm's link-contact record, which
+/// must show more than 1 N.
+fn run_with_upper_arm_contact(
+    f: &mrimp::scenario::ScenarioFile,
+    robot: &mrimp_urdf::Robot,
+) -> (mrimp::run::RunResult, mrimp::run::LinkContactSummary) {
+    let r = mrimp::run::execute_with_collisions(f, &robot.model, &robot.collisions, |_| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(r.summary.status.finished, "{:?}", r.summary.status);
+    let upper = r
+        .summary
+        .link_contacts
+        .iter()
+        .find(|l| l.link == "upper_arm")
+        .cloned()
+        .unwrap_or_else(|| panic!("no upper_arm contact: {:?}", r.summary.link_contacts));
+    assert!(upper.peak_normal_force_n > 1.0, "{upper:?}");
+    (r, upper)
 }
