@@ -187,9 +187,10 @@ fn run_and_write(b: Bencher, f: &ScenarioFile, model: &mrimp_dynamics::Model, ta
 }
 
 /// One plant derivative evaluation on the Panda with its 7 links' collision shapes against a
-/// floor and two balls (one touching the forearm, one clear): link contacts off, on, and on
-/// without the broad phase (docs/benchmarks.md, "Link contacts").
-#[divan::bench(args = ["off", "on", "on_no_broad_phase"])]
+/// floor and two balls (one touching the forearm, one clear): link contacts off, on, on with a
+/// box in place of the touching ball, and on without the broad phase (docs/benchmarks.md,
+/// "Link contacts").
+#[divan::bench(args = ["off", "on", "on_box", "on_no_broad_phase"])]
 fn panda_derivative_link_contacts(b: Bencher, mode: &str) {
     use mrimp_contact::{ContactLaw, EnvShape, Environment, ToolShape};
     use nalgebra::{Point3, Vector3};
@@ -213,13 +214,18 @@ fn panda_derivative_link_contacts(b: Bencher, mode: &str) {
         shape(EnvShape::half_space(Point3::origin(), Vector3::z())),
         law(1e4),
     );
-    env.push(
-        shape(EnvShape::ball(
-            0.1,
-            Point3::from(fore + Vector3::new(0.0, 0.155, 0.0)),
-        )),
-        law(5e3),
-    );
+    // A ball (closed form) or, for `on_box`, a box of the same half size (GJK/EPA against the
+    // forearm's cylinder), centred 0.155 m from the forearm's axis point.
+    let centre = fore + Vector3::new(0.0, 0.155, 0.0);
+    let obstacle = if mode == "on_box" {
+        EnvShape::cuboid(
+            Vector3::repeat(0.1),
+            nalgebra::Isometry3::translation(centre.x, centre.y, centre.z),
+        )
+    } else {
+        EnvShape::ball(0.1, Point3::from(centre))
+    };
+    env.push(shape(obstacle), law(5e3));
     env.push(
         shape(EnvShape::ball(0.1, Point3::new(-0.6, 0.6, 0.3))),
         law(5e3),
@@ -243,7 +249,7 @@ fn panda_derivative_link_contacts(b: Bencher, mode: &str) {
     let links = mrimp_sim::LinkContacts::new(shapes);
     let plant = match mode {
         "off" => Ok(plant),
-        "on" => plant.with_link_contacts(links),
+        "on" | "on_box" => plant.with_link_contacts(links),
         _ => plant.with_link_contacts(links.with_broad_phase(false)),
     }
     .unwrap_or_else(|e| panic!("{e}"));
@@ -259,7 +265,7 @@ fn panda_derivative_link_contacts(b: Bencher, mode: &str) {
     if mode != "off" {
         assert!(
             ws.link_contacts().count() > 0,
-            "the forearm should touch its ball"
+            "the forearm should touch its obstacle"
         );
     }
     b.bench_local(|| {
