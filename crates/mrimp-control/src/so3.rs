@@ -2,7 +2,7 @@
 //! left Jacobian J_l and its inverse and time derivative, all in world (spatial) form:
 //! for `R(t) = exp(θ(t)) R₀`, `Ṙ Rᵀ = [J_l(θ) θ̇]×`.
 //!
-//! Near φ = ‖θ‖ = 0 the closed forms cancel catastrophically; below [`SERIES`] their Taylor
+//! Near φ = ‖θ‖ = 0 the closed forms cancel catastrophically; below `SERIES` their Taylor
 //! series (truncated after the φ⁸ term, so the first omitted term is below 1e-16 there) are used
 //! instead; above it the closed forms lose at most ~1e-13 to cancellation.
 
@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 /// Angle below which the Taylor series replace the closed forms.
 const SERIES: f64 = 0.1;
 
-/// [θ]×, the cross-product matrix.
+/// \[θ\]×, the cross-product matrix.
 #[inline]
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
@@ -40,7 +40,7 @@ fn coefficients(phi: f64) -> (f64, f64, f64) {
     }
 }
 
-/// exp([θ]×) by Rodrigues' formula.
+/// exp(\[θ\]×) by Rodrigues' formula.
 pub fn exp(theta: &Vector3<f64>) -> Matrix3<f64> {
     let (a, b, _) = coefficients(theta.norm());
     let k = skew(theta);
@@ -65,14 +65,14 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
     v * (2.0 * s.atan2(w) / s)
 }
 
-/// Left Jacobian J_l(θ) = 1 + a[θ]× + b[θ]×², a = (1 − cos φ)/φ², b = (φ − sin φ)/φ³.
+/// Left Jacobian J_l(θ) = 1 + a\[θ\]× + b\[θ\]×², a = (1 − cos φ)/φ², b = (φ − sin φ)/φ³.
 pub fn left_jacobian(theta: &Vector3<f64>) -> Matrix3<f64> {
     let (_, a, b) = coefficients(theta.norm());
     let k = skew(theta);
     Matrix3::identity() + k * a + k * k * b
 }
 
-/// J_l(θ)⁻¹ = 1 − ½[θ]× + c[θ]×², c = 1/φ² − (1 + cos φ)/(2 φ sin φ); valid for φ < π.
+/// J_l(θ)⁻¹ = 1 − ½\[θ\]× + c\[θ\]×², c = 1/φ² − (1 + cos φ)/(2 φ sin φ); valid for φ < π.
 pub fn left_jacobian_inverse(theta: &Vector3<f64>) -> Matrix3<f64> {
     let phi = theta.norm();
     let c = if phi < SERIES {
@@ -113,7 +113,7 @@ pub struct LeftJacobianTerms {
 }
 
 impl LeftJacobianTerms {
-    /// exp([θ]×) for the θ of these terms: [`exp`]'s formula and coefficients, so the same
+    /// exp(\[θ\]×) for the θ of these terms: [`exp`]'s formula and coefficients, so the same
     /// matrix bit for bit.
     #[inline]
     pub fn exp(&self, theta: &Vector3<f64>) -> Matrix3<f64> {

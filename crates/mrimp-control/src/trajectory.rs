@@ -34,7 +34,7 @@ impl AxisTrajectory {
     ///
     /// Inlined up to the samples that need no arithmetic (a constant, a blend outside its
     /// interval: most of a run's ticks, sampled several times per tick by the reference
-    /// model's RK4 stages); the rest is [`AxisTrajectory::eval_moving`], the same numbers.
+    /// model's RK4 stages); the rest is `AxisTrajectory::eval_moving`, the same numbers.
     #[inline]
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
         match self {

@@ -1,4 +1,4 @@
-//! One fused pass over a planar model (see [`crate::planar`]) for a forward-dynamics
+//! One fused pass over a planar model (see `crate::planar`) for a forward-dynamics
 //! evaluation: the bias `C(q, q̇) q̇ + G(q)` of eq. (1), the joint-space inertia
 //! `D(q) + diag(J_m/r²)` of eq. (1) with eq. (7)'s reflected rotor inertia, and the world
 //! placements of the bodies, which a contact query at a tool point needs.
@@ -25,7 +25,7 @@
 //! placements are kept in compact form and written to [`Data::world_x_body`] only on request
 //! ([`write_world_placements`]); the other fields of [`Data`] (spatial velocities,
 //! accelerations and forces, the Jacobian) are not written. Out-of-plane gravity and inertia
-//! products only load the bearings (see [`crate::planar`]). Tests compare every output with
+//! products only load the bearings (see `crate::planar`). Tests compare every output with
 //! the general spatial code on random planar trees.
 
 use nalgebra::{Matrix3, Vector3};

@@ -157,7 +157,7 @@ pub fn random_model(spec: RandomModelSpec, seed: u64) -> Model {
 }
 
 /// A random planar tree of `joints` revolute joints (the planar fast path of
-/// [`crate::planar`] and [`crate::planar_pass`] applies): axes ±z, placements rotated about z
+/// `crate::planar` and [`crate::planar_pass`] applies): axes ±z, placements rotated about z
 /// with offsets in x, y and z, full 3-D inertias, gravity with an out-of-plane component,
 /// distinct drives, and a tool frame `"tool"` on the last body whose placement rotates about
 /// any axis. `branching` as in [`RandomModelSpec`].

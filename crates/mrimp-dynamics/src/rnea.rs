@@ -22,7 +22,7 @@ pub(crate) fn base_acceleration(model: &Model, with_gravity: bool) -> Motion {
 
 /// Inverse dynamics τ = D q̈ + C q̇ + G for joint positions, velocities and accelerations
 /// (each of length n). Result in `data.tau` (also returned); overwrites kinematics, `v`, `a`, and
-/// uses `f` as scratch. Planar models take the in-plane path of [`crate::planar`].
+/// uses `f` as scratch. Planar models take the in-plane path of `crate::planar`.
 pub fn rnea<'d>(
     model: &Model,
     data: &'d mut Data,

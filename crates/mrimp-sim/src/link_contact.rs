@@ -25,8 +25,8 @@
 //!
 //! Per body, a ball (in the body frame) containing all of its shapes, and per shape the ball
 //! about its offset origin ([`LinkShape::bounding_radius`]); each environment shape has the
-//! plant's conservative distance bound ([`crate::bounds::ShapeBound`]). A (body, environment
-//! shape) pair whose bound exceeds the body ball's radius by [`BOUND_MARGIN`] is skipped
+//! plant's conservative distance bound (`bounds::ShapeBound`). A (body, environment
+//! shape) pair whose bound exceeds the body ball's radius by `BOUND_MARGIN` is skipped
 //! (one point transform and a dot product or a norm), then each shape of a body that passed is
 //! tested the same way before parry is called. The bounds are conservative, so pruning never
 //! changes the result: a skipped pair would have given no contact (tested against

@@ -2,7 +2,7 @@
 //! behind this one module so that it can be swapped.
 //!
 //! Everything else in the crate sees only [`from_str`] (serde deserialisation of one document),
-//! [`YamlError`] (a rendered message with line, column and snippet) and [`Located`] (a value with
+//! [`YamlError`] (a rendered message with line, column and snippet) and `Located` (a value with
 //! the position it was read from). The implementation is serde-saphyr.
 
 use serde::{Deserialize, Deserializer};
