@@ -188,7 +188,6 @@ thread_local! {
 /// cylinders from 1 cm to 60 cm, centres up to 1.5 half extents from the box's, each query run
 /// to EPA's cap of 100 iterations or to convergence.
 fn grown_epa() -> parry3d_f64::query::epa::EPA {
-    use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
     let mut epa = parry3d_f64::query::epa::EPA::new();
     // a fixed low-discrepancy sequence (golden-ratio steps) for the sizes and poses
     let mut u = 0.5_f64;
@@ -211,20 +210,43 @@ fn grown_epa() -> parry3d_f64::query::epa::EPA {
             h.z * next(-1.5, 1.5),
         );
         let pos12 = pose_to_parry(&Isometry3::from_parts(centre.into(), rotation));
-        let mut simplex = VoronoiSimplex::new();
-        simplex.reset(CsoPoint::from_shapes(
-            &pos12,
-            &env_box,
-            &cylinder,
-            Vector::X,
-        ));
-        if gjk::closest_points(&pos12, &env_box, &cylinder, 0.0, true, &mut simplex)
-            == GJKResult::Intersection
-        {
-            let _ = epa.closest_points(&pos12, &env_box, &cylinder, &simplex);
-        }
+        let _ = penetration(&mut epa, &pos12, &env_box, &cylinder);
     }
     epa
+}
+
+/// What [`penetration`] found.
+enum Penetration {
+    /// GJK: the shapes do not overlap.
+    Apart,
+    /// EPA's closest points (on the box, on the cylinder; in the box's frame) and the normal
+    /// out of the box.
+    Found(Vector, Vector, Vector),
+    /// EPA did not converge.
+    Failed,
+}
+
+/// GJK from the direction between the centres, then, if the shapes overlap, EPA with `epa`'s
+/// buffers.
+fn penetration(
+    epa: &mut parry3d_f64::query::epa::EPA,
+    pos12: &Pose,
+    env_box: &Cuboid,
+    cylinder: &Cylinder,
+) -> Penetration {
+    use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+    let dir = pos12.translation.try_normalize().unwrap_or(Vector::X);
+    let mut simplex = VoronoiSimplex::new();
+    simplex.reset(CsoPoint::from_shapes(pos12, env_box, cylinder, dir));
+    if gjk::closest_points(pos12, env_box, cylinder, 0.0, true, &mut simplex)
+        != GJKResult::Intersection
+    {
+        return Penetration::Apart;
+    }
+    match epa.closest_points(pos12, env_box, cylinder, &simplex) {
+        Some((p_env, p_link, n)) => Penetration::Found(p_env, p_link, n),
+        None => Penetration::Failed,
+    }
 }
 
 /// Grows this thread's box–cylinder EPA buffers now (see `EPA_BUFFERS`) rather than at the
@@ -245,28 +267,21 @@ pub(crate) fn cuboid_cylinder(
     radius: f64,
     cylinder_pose_y: &Isometry3<f64>,
 ) -> Result<Option<LinkContact>, ContactError> {
-    use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
     let env_pos = pose_to_parry(env_pose);
     let link_pos = pose_to_parry(cylinder_pose_y);
     let pos12 = env_pos.inverse() * link_pos;
     let env_box = Cuboid::new(vector_to_parry(env_half_extents));
     let cylinder = Cylinder::new(half_height, radius);
-    let dir = pos12.translation.try_normalize().unwrap_or(Vector::X);
-    let mut simplex = VoronoiSimplex::new();
-    simplex.reset(CsoPoint::from_shapes(&pos12, &env_box, &cylinder, dir));
-    if gjk::closest_points(&pos12, &env_box, &cylinder, 0.0, true, &mut simplex)
-        != GJKResult::Intersection
-    {
-        return Ok(None);
-    }
-    let found = EPA_BUFFERS.with(|epa| {
-        epa.borrow_mut()
-            .closest_points(&pos12, &env_box, &cylinder, &simplex)
-    });
-    let Some((p_env, p_link, n)) = found else {
-        return Err(ContactError::NonFinite {
-            what: "box-cylinder penetration (EPA did not converge)",
-        });
+    let found =
+        EPA_BUFFERS.with(|epa| penetration(&mut epa.borrow_mut(), &pos12, &env_box, &cylinder));
+    let (p_env, p_link, n) = match found {
+        Penetration::Apart => return Ok(None),
+        Penetration::Found(p_env, p_link, n) => (p_env, p_link, n),
+        Penetration::Failed => {
+            return Err(ContactError::NonFinite {
+                what: "box-cylinder penetration (EPA did not converge)",
+            })
+        }
     };
     let depth = (p_env - p_link).dot(n);
     if !depth.is_finite() {

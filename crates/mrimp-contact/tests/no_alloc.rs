@@ -160,8 +160,10 @@ fn link_queries_do_not_allocate() {
 /// A box against a cylinder (GJK, then parry's EPA, whose buffers are reused per thread)
 /// over 3 000 random proportions and poses, shallow to deep, none of them among those
 /// `prepare_thread` grows the buffers with. EPA's buffers only grow, each by doubling, so a
-/// thread allocates a bounded number of times over its whole life: here at most 8 times on
-/// the first pass, and not at all when the same 3 000 queries are repeated.
+/// thread allocates a bounded number of times over its whole life. Seen: 5 allocations on the
+/// first pass; the bound is 8, two doublings of each of EPA's four buffers (vertices, faces,
+/// silhouette, heap) past what `prepare_thread` left. Repeating the same 3 000 queries must
+/// allocate nothing.
 #[test]
 fn box_cylinder_queries_allocate_only_while_the_buffers_grow() {
     use rand::{Rng, SeedableRng};

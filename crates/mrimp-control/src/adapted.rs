@@ -50,9 +50,8 @@ pub(crate) struct AdaptedColumns {
 /// `$f::<N>(args)` with the constant N = n for n = 1…7 joints (the arms this crate drives:
 /// the loops over a column of Y_b unroll and lose their bounds checks, which at these sizes
 /// cost more than the products), `$f::<0>` (n taken at run time) otherwise. Every size runs
-/// the same arithmetic in the same order, so the results are the same numbers
-/// (`tests::fixed_sizes_are_the_general_path`; the products are
-/// [`crate::linalg::mat_vec`] and [`crate::linalg::mat_tr_vec`]).
+/// the same source, so the same numbers; the gather and products are checked against the
+/// reduced dense Y_v for n = 1…7 (`tests::adapted_columns_match_the_reduced_voltage_regressor`).
 macro_rules! by_joints {
     ($n:expr, $f:ident($($arg:expr),* $(,)?)) => {
         match $n {
@@ -213,39 +212,6 @@ mod tests {
     use mrimp_dynamics::regressor::{slotine_li_regressor, voltage_parameters, voltage_regressor};
     use mrimp_dynamics::Data;
     use nalgebra::DMatrix;
-
-    /// The fixed joint counts gather the general path's Y_b bit for bit.
-    #[test]
-    fn fixed_sizes_are_the_general_path() {
-        for seed in 0..8u64 {
-            let n = 1 + (seed as usize) % 8;
-            let model = random_model(RandomModelSpec::chain(n), seed);
-            let base = BaseParameters::voltage_regrouped(&model, 30, seed)
-                .retain_nonzero(&voltage_parameters(&model), 1e-12);
-            let mut data = Data::new(&model);
-            let cols = AdaptedColumns::new(&data.voltage_layout, &base.independent, n, false);
-            let mut r = rng(300 + seed);
-            let (q, qd, _) = random_state(&model, &mut r);
-            let (_, qd_r, qdd_r) = random_state(&model, &mut r);
-            slotine_li_regressor(&model, &mut data, &q, &qd, &qd_r, &qdd_r);
-            let y_sl = data.regressor.as_slice();
-            let mut fast = cols.clone();
-            fast.load(y_sl, &qd_r, &qdd_r);
-            let mut general = cols.y_b.clone();
-            load_body_sized::<0>(n, &cols.body, &cols.row_scale, y_sl, &mut general);
-            let body_columns: Vec<usize> = cols.body.iter().map(|&(k, _)| k).collect();
-            for (k, (a, b)) in fast
-                .y_b
-                .chunks_exact(n)
-                .zip(general.chunks_exact(n))
-                .enumerate()
-            {
-                if body_columns.contains(&k) {
-                    assert_eq!(a, b, "seed {seed}, column {k}");
-                }
-            }
-        }
-    }
 
     /// Against the reduced copy of the full Y_v (`voltage_regressor` + `reduce_into`) and its
     /// dense products, on random chains and trees with shared and distinct drives.

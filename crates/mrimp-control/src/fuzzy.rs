@@ -332,7 +332,6 @@ mod tests {
         );
     }
 
-    /// Memberships are mirror images in x (N ↔ P), and Z is largest exactly on |x| < ½.
     /// The fused basis and estimate against `basis` followed by the sum over the rules, bit for
     /// bit, on random inputs (both membership forms) and centres.
     #[test]
@@ -366,6 +365,7 @@ mod tests {
         }
     }
 
+    /// Memberships are mirror images in x (N ↔ P), and Z is largest exactly on |x| < ½.
     #[test]
     fn memberships_are_symmetric_and_switch_at_one_half() {
         let sets = FuzzySets::new(0.55);

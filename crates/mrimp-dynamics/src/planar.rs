@@ -213,8 +213,8 @@ pub(crate) fn visible_regressor(
     let y = data.planar_regressor.as_mut_slice();
     let (scratch, parent_x, world_x) = (&mut data.planar, &data.parent_x_body, &data.world_x_body);
     // the controller's regressor, once per tick: at a fixed joint count the body loop unrolls
-    // and its slices are cut once; the same arithmetic for every N
-    // (`tests::fixed_size_visible_regressor_is_the_general_sweep`)
+    // and its slices are cut once; the same source for every N, checked against the general
+    // Y_SL for n = 1…4, 6 and 9 (`tests::visible_columns_equal_the_general_regressor`)
     macro_rules! at {
         ($n:literal) => {
             sweep::<$n>(
@@ -543,50 +543,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    /// The visible regressor at its fixed joint counts (n = 1…7) against the run-time-size
-    /// sweep on the same kinematics, bit for bit, on random planar chains and trees (and n = 8,
-    /// which runs the run-time size itself).
-    #[test]
-    fn fixed_size_visible_regressor_is_the_general_sweep() {
-        let mut checked = 0;
-        for n in 1..=8 {
-            for branching in [0.0, 0.4] {
-                let model = random_planar_model(n, branching, 800 + n as u64);
-                let joints = model.planar_joints().expect("planar");
-                let mut data = Data::new(&model);
-                let mut r = rng(90 + n as u64);
-                for _ in 0..10 {
-                    let (q, qd, qdd_r) = random_state(&model, &mut r);
-                    let (_, qd_r, _) = random_state(&model, &mut r);
-                    super::kinematics(&model, joints, &mut data, &q);
-                    super::visible_regressor(&model, joints, &mut data, &qd, Some(&qd_r), &qdd_r);
-                    let fast = data.planar_regressor.clone();
-                    let mut general = DMatrix::zeros(n, 4 * n);
-                    super::sweep::<0>(
-                        &model,
-                        joints,
-                        &mut data.planar,
-                        &data.parent_x_body,
-                        &data.world_x_body,
-                        (&qd, Some(&qd_r), &qdd_r),
-                        general.as_mut_slice(),
-                        super::VISIBLE.len(),
-                        [0, 1, 2, 3],
-                        false,
-                    );
-                    let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(
-                        bits(&fast),
-                        bits(&general),
-                        "n = {n}, branching {branching}"
-                    );
-                    checked += 1;
-                }
-            }
-        }
-        assert_eq!(checked, 160);
     }
 
     /// The visible-column regressor against the general path's Y_SL (every fast path off) on

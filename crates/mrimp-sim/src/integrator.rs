@@ -323,39 +323,6 @@ mod tests {
         check::<21>(21);
     }
 
-    /// `step_into_len::<M>` (what the simulator's substep takes for an arm of 1–7 joints, M =
-    /// 3n, and M = 0 otherwise) gives `step_into`'s bits.
-    #[test]
-    fn step_into_len_matches_step_into() {
-        fn check<const M: usize>(dim: usize) {
-            let rhs = |_: usize, t: f64, z: &[f64], dz: &mut [f64]| {
-                for (i, (d, x)) in dz.iter_mut().zip(z).enumerate() {
-                    *d = -(1.0 + i as f64) * x.sin() + t.cos();
-                }
-                Ok::<(), ()>(())
-            };
-            let z0: Vec<f64> = (0..dim).map(|i| 0.3 + 0.1 * i as f64).collect();
-            let (mut a, mut b) = (Rk4::new(dim), Rk4::new(dim));
-            let (mut out_a, mut out_b) = (vec![0.0; dim], vec![0.0; dim]);
-            a.step_into(0.2, 1e-3, &z0, &mut out_a, rhs).unwrap();
-            b.step_into_len::<M, _>(0.2, 1e-3, &z0, &mut out_b, rhs)
-                .unwrap();
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&out_a), bits(&out_b), "dim {dim}, M = {M}");
-            assert_ne!(bits(&out_b), bits(&z0), "dim {dim}");
-        }
-        check::<3>(3);
-        check::<6>(6);
-        check::<9>(9);
-        check::<12>(12);
-        check::<15>(15);
-        check::<18>(18);
-        check::<21>(21);
-        for dim in [1, 2, 6, 13, 24] {
-            check::<0>(dim);
-        }
-    }
-
     /// Just inside and outside the real-axis stability limit.
     #[test]
     fn rk4_real_axis_stability_limit() {
