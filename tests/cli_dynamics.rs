@@ -2,10 +2,14 @@
 //! of the paper's two-link arm (Table 1), identities on the UR5, and the input errors.
 
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::{json, Value};
+
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{mrimp, text};
 
 const EXIT_USAGE: i32 = 2;
 const EXIT_INPUT: i32 = 3;
@@ -21,17 +25,6 @@ fn robot(name: &str) -> String {
         .to_str()
         .expect("UTF-8 path")
         .to_owned()
-}
-
-fn mrimp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mrimp"))
-        .args(args)
-        .output()
-        .expect("the mrimp binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
 }
 
 /// A states file under the system temp dir with a unique name, removed on drop.

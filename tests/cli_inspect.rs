@@ -1,10 +1,13 @@
 //! `mrimp inspect`: runs the real binary on every robot in robots/ and on broken input.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::Value;
+
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{mrimp, text};
 
 const EXIT_USAGE: i32 = 2;
 const EXIT_INPUT: i32 = 3;
@@ -26,17 +29,6 @@ fn robots() -> Vec<PathBuf> {
     list.sort();
     assert!(list.len() >= 5, "robots/ has the five robots: {list:?}");
     list
-}
-
-fn mrimp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mrimp"))
-        .args(args)
-        .output()
-        .expect("the mrimp binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
 }
 
 fn path_str(p: &Path) -> &str {

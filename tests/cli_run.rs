@@ -3,30 +3,12 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{mrimp, root, summary};
 
 fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mrimp-cli-run-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn mrimp(args: &[&str]) -> std::process::Output {
-    match Command::new(env!("CARGO_BIN_EXE_mrimp"))
-        .args(args)
-        .current_dir(root())
-        .output()
-    {
-        Ok(o) => o,
-        Err(e) => panic!("cannot start mrimp: {e}"),
-    }
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
-    serde_json::from_str(&text).unwrap_or(serde_json::Value::Null)
+    cli::absent_dir("cli-run", tag)
 }
 
 /// `mrimp run URDF SCENARIO --out OUT --no-plots`, which must stop early (exit 4): its stderr.

@@ -2,28 +2,13 @@
 //! the stiffness sweep's physics, errors that name the field.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{mrimp, root};
 
 fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mrimp-cli-sweep-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let _ = std::fs::create_dir_all(&dir);
-    dir
-}
-
-fn mrimp(args: &[&str]) -> std::process::Output {
-    match Command::new(env!("CARGO_BIN_EXE_mrimp"))
-        .args(args)
-        .current_dir(root())
-        .output()
-    {
-        Ok(o) => o,
-        Err(e) => panic!("cannot start mrimp: {e}"),
-    }
+    cli::empty_dir("cli-sweep", tag)
 }
 
 /// The wall scenario with `replace` applied and `sweep` appended, written into `dir`.

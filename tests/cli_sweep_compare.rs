@@ -3,28 +3,13 @@
 //! tracks the target impedance; the table has every controller and column.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{mrimp, root};
 
 fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mrimp-compare-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let _ = std::fs::create_dir_all(&dir);
-    dir
-}
-
-fn mrimp(args: &[&str]) -> std::process::Output {
-    match Command::new(env!("CARGO_BIN_EXE_mrimp"))
-        .args(args)
-        .current_dir(root())
-        .output()
-    {
-        Ok(o) => o,
-        Err(e) => panic!("cannot start mrimp: {e}"),
-    }
+    cli::empty_dir("compare", tag)
 }
 
 fn scenario(dir: &Path, replace: &[(&str, &str)]) -> PathBuf {

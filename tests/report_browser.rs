@@ -6,29 +6,15 @@
 //! or `$MRIMP_CHROMIUM`. Without it the test says so and passes, unless `MRIMP_REQUIRE_BROWSER`
 //! is set, in which case it fails with that message.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{mrimp, root};
 
 fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mrimp-report-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let _ = std::fs::create_dir_all(&dir);
-    dir
-}
-
-fn mrimp(args: &[&str]) -> std::process::Output {
-    match Command::new(env!("CARGO_BIN_EXE_mrimp"))
-        .args(args)
-        .current_dir(root())
-        .output()
-    {
-        Ok(o) => o,
-        Err(e) => panic!("cannot start mrimp: {e}"),
-    }
+    cli::empty_dir("report", tag)
 }
 
 fn chromium() -> Option<PathBuf> {
