@@ -5,7 +5,10 @@
 use std::path::Path;
 
 use mrimp::scenario::{ControllerKind, SensorNoiseFile};
-use mrimp_sim::{Plant, PlantState, Simulator};
+#[path = "support/setup.rs"]
+mod setup;
+
+use mrimp_sim::Plant;
 
 #[path = "support/counting_alloc.rs"]
 mod counting_alloc;
@@ -26,12 +29,7 @@ fn every_controller_kind_with_noise_allocates_nothing_per_tick() {
         force: 0.5,
         seed: 5,
     });
-    let robot = mrimp_urdf::load_robot(
-        &root.join("robots/two_link.urdf"),
-        None,
-        mrimp_urdf::DriveRequirement::Required,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let robot = setup::robot("two_link");
     for kind in ControllerKind::ALL {
         f.controller.kind = kind;
         let s = mrimp::setup::build(&f, &robot.model).unwrap_or_else(|e| panic!("{e}"));
@@ -45,12 +43,7 @@ fn every_controller_kind_with_noise_allocates_nothing_per_tick() {
         .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));
         let plant = Plant::new(s.model, s.environment, s.tool_frame, s.tool, s.disturbances)
             .unwrap_or_else(|e| panic!("{e}"));
-        let initial = PlantState {
-            q: s.q0,
-            qd: vec![0.0; 2],
-            current: vec![0.0; 2],
-        };
-        let mut sim = Simulator::new(plant, initial, 1).unwrap_or_else(|e| panic!("{e}"));
+        let mut sim = setup::at_rest(plant, s.q0, 1);
         for _ in 0..5_000 {
             sim.step_tick(&mut *ctrl)
                 .unwrap_or_else(|e| panic!("{}: {e}", kind.name()));

@@ -2,24 +2,21 @@
 //! ticks, on the two-link arm (wall scenario) and on the 7-joint Panda, counted by a global
 //! allocator.
 
-use std::path::Path;
-
 use mrimp_contact::{ContactLaw, EnvShape, Environment, ToolShape};
 use mrimp_control::{
     AxisTrajectory, ImpedanceConfig, ImpedanceController, ImpedanceGains, Leakage, TaskSpace,
     Variant,
 };
 use mrimp_dynamics::base_parameters::BaseParameters;
-use mrimp_sim::{Disturbance, Plant, PlantState, Simulator};
+#[path = "support/setup.rs"]
+mod setup;
+
+use mrimp_sim::{Disturbance, Plant};
 use nalgebra::{Point3, Vector3};
 
 #[path = "support/counting_alloc.rs"]
 mod counting_alloc;
 use counting_alloc::count;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 #[test]
 fn the_counter_sees_allocations() {
@@ -28,25 +25,14 @@ fn the_counter_sees_allocations() {
 
 #[test]
 fn ten_thousand_closed_loop_ticks_of_the_wall_scenario_allocate_nothing() {
-    let f = mrimp::scenario::load(&root().join("scenarios/wall.yaml"))
-        .unwrap_or_else(|e| panic!("{e}"));
-    let robot = mrimp_urdf::load_robot(
-        &root().join("robots/two_link.urdf"),
-        None,
-        mrimp_urdf::DriveRequirement::Required,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let f = setup::scenario("wall");
+    let robot = setup::robot("two_link");
     let s = mrimp::setup::build(&f, &robot.model).unwrap_or_else(|e| panic!("{e}"));
     let mut ctrl =
         ImpedanceController::new(s.model.clone(), s.controller).unwrap_or_else(|e| panic!("{e}"));
     let plant = Plant::new(s.model, s.environment, s.tool_frame, s.tool, s.disturbances)
         .unwrap_or_else(|e| panic!("{e}"));
-    let initial = PlantState {
-        q: s.q0,
-        qd: vec![0.0; 2],
-        current: vec![0.0; 2],
-    };
-    let mut sim = Simulator::new(plant, initial, 2).unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = setup::at_rest(plant, s.q0, 2);
     // warm up into contact (the wall is reached at ≈ 2.8 s), then count 10 000 ticks
     for _ in 0..28_000 {
         sim.step_tick(&mut ctrl).unwrap_or_else(|e| panic!("{e}"));
@@ -67,12 +53,7 @@ fn ten_thousand_closed_loop_ticks_of_the_wall_scenario_allocate_nothing() {
 
 #[test]
 fn ten_thousand_closed_loop_ticks_on_the_panda_allocate_nothing() {
-    let robot = mrimp_urdf::load_robot(
-        &root().join("robots/panda.urdf"),
-        None,
-        mrimp_urdf::DriveRequirement::Required,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let robot = setup::robot("panda");
     let model = robot.model;
     let n = model.nv();
     let frame = model
@@ -146,12 +127,7 @@ fn ten_thousand_closed_loop_ticks_on_the_panda_allocate_nothing() {
         vec![Disturbance::None; n],
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let initial = PlantState {
-        q: q0,
-        qd: vec![0.0; n],
-        current: vec![0.0; n],
-    };
-    let mut sim = Simulator::new(plant, initial, 1).unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = setup::at_rest(plant, q0, 1);
     for _ in 0..100 {
         sim.step_tick(&mut ctrl).unwrap_or_else(|e| panic!("{e}"));
     }
@@ -169,14 +145,8 @@ fn ten_thousand_closed_loop_ticks_on_the_panda_allocate_nothing() {
 /// tool on its own ball): 5 000 ticks in link contact (10 000 substeps) allocate nothing.
 #[test]
 fn five_thousand_ticks_with_link_contacts_allocate_nothing() {
-    let f = mrimp::scenario::load(&root().join("scenarios/three_link_link_contact.yaml"))
-        .unwrap_or_else(|e| panic!("{e}"));
-    let robot = mrimp_urdf::load_robot(
-        &root().join("robots/three_link.urdf"),
-        None,
-        mrimp_urdf::DriveRequirement::Required,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let f = setup::scenario("three_link_link_contact");
+    let robot = setup::robot("three_link");
     let s = mrimp::setup::build_with_collisions(&f, &robot.model, &robot.collisions)
         .unwrap_or_else(|e| panic!("{e}"));
     let links = s
@@ -187,12 +157,7 @@ fn five_thousand_ticks_with_link_contacts_allocate_nothing() {
     let plant = Plant::new(s.model, s.environment, s.tool_frame, s.tool, s.disturbances)
         .and_then(|p| p.with_link_contacts(links))
         .unwrap_or_else(|e| panic!("{e}"));
-    let initial = PlantState {
-        q: s.q0,
-        qd: vec![0.0; 3],
-        current: vec![0.0; 3],
-    };
-    let mut sim = Simulator::new(plant, initial, 2).unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = setup::at_rest(plant, s.q0, 2);
     // the upper arm meets its obstacle at ≈ 0.83 s (control period 2e-4 s)
     for _ in 0..4_500 {
         sim.step_tick(&mut ctrl).unwrap_or_else(|e| panic!("{e}"));

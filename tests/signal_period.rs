@@ -3,25 +3,16 @@
 //! on every tick, the same every-tick signals (x_d, x_m, e, ψ̂, w) on every tick, and the full
 //! signal vector on the ticks that are asked for, bit for bit, for both variants.
 
-use std::path::Path;
-
 use mrimp_control::{Controller, ImpedanceController, Variant};
-use mrimp_sim::{Plant, PlantState, Simulator, TickRecord};
+#[path = "support/setup.rs"]
+mod setup;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use mrimp_sim::{Plant, TickRecord};
 
 /// (commanded voltages, signals) of every tick of the wall scenario for `ticks` ticks.
 fn run(variant: Variant, period: u64, ticks: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<bool>) {
-    let f = mrimp::scenario::load(&root().join("scenarios/wall.yaml"))
-        .unwrap_or_else(|e| panic!("{e}"));
-    let robot = mrimp_urdf::load_robot(
-        &root().join("robots/two_link.urdf"),
-        None,
-        mrimp_urdf::DriveRequirement::Required,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let f = setup::scenario("wall");
+    let robot = setup::robot("two_link");
     let s = mrimp::setup::build(&f, &robot.model).unwrap_or_else(|e| panic!("{e}"));
     let mut cfg = s.controller;
     cfg.variant = variant;
@@ -31,14 +22,7 @@ fn run(variant: Variant, period: u64, ticks: usize) -> (Vec<Vec<f64>>, Vec<Vec<f
         .collect();
     let plant = Plant::new(s.model, s.environment, s.tool_frame, s.tool, s.disturbances)
         .unwrap_or_else(|e| panic!("{e}"));
-    let initial = PlantState {
-        q: s.q0,
-        qd: vec![0.0; 2],
-        current: vec![0.0; 2],
-    };
-    let mut sim = Simulator::new(plant, initial, 1)
-        .unwrap_or_else(|e| panic!("{e}"))
-        .with_signal_period(period);
+    let mut sim = setup::at_rest(plant, s.q0, 1).with_signal_period(period);
     let (mut voltages, mut signals) = (Vec::new(), Vec::new());
     for _ in 0..ticks {
         sim.step_tick_with(&mut ctrl, |r: &TickRecord<'_>| {
