@@ -30,7 +30,9 @@
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="10"/>
+    <!-- effort: the motor's stall torque on the link side, K_m u_max / (R r) = 325 N m
+         (two_link.motors.yaml); informational, the plant limits the voltage -->
+    <limit lower="-3.14159265" upper="3.14159265" effort="325" velocity="10"/>
   </joint>
 
   <!-- link 1: m1 = 15 kg, lc1 = 0.5 m, I1 = 5 kg m^2 about the COM -->
@@ -48,7 +50,9 @@
     <child link="link2"/>
     <origin xyz="1 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14159265" upper="3.14159265" effort="100" velocity="10"/>
+    <!-- effort: the motor's stall torque on the link side, K_m u_max / (R r) = 325 N m
+         (two_link.motors.yaml); informational, the plant limits the voltage -->
+    <limit lower="-3.14159265" upper="3.14159265" effort="325" velocity="10"/>
   </joint>
 
   <!-- link 2: m2 = 6 kg, lc2 = 0.5 m, I2 = 2 kg m^2 about the COM -->

@@ -199,7 +199,7 @@ fn two_link_json_shows_table_1_masses_and_table_2_drives() {
     assert_eq!(joints[1]["parent_joint"], "shoulder");
     // the URDF's upper="3.14159265", read exactly
     assert_eq!(joints[1]["upper"].to_string(), "3.14159265");
-    assert_eq!(f(&joints[1]["effort_limit"]), 100.0);
+    assert_eq!(f(&joints[1]["effort_limit"]), 325.0);
 
     // Planar arm: with gravity normal to the plane only ZZ1R, ZZ2, MX2, MY2 are identifiable;
     // with gravity in the plane also MX1R and MY1. Voltage level: + J_m and B_m/K_b of the one
