@@ -7,11 +7,19 @@ use thiserror::Error;
 ///
 /// `Display` reads `FILE: ELEMENT: what is wrong`, for example
 /// `robots/x.urdf: joint 'elbow': child link 'link9' does not exist`.
+///
+/// Notes the loader found on the way (an element URDF does not define, which may be why a
+/// link came out massless) follow on lines of their own, each `  note: …`.
 #[derive(Debug, Error)]
-#[error("{file}: {kind}")]
+#[error("{file}: {kind}{}", note_lines(.notes))]
 pub struct LoadError {
     file: String,
     kind: Box<ErrorKind>,
+    notes: Vec<String>,
+}
+
+fn note_lines(notes: &[String]) -> String {
+    notes.iter().map(|n| format!("\n  note: {n}")).collect()
 }
 
 impl LoadError {
@@ -19,7 +27,19 @@ impl LoadError {
         Self {
             file: file.to_owned(),
             kind: Box::new(kind),
+            notes: Vec::new(),
         }
+    }
+
+    /// This error with `notes` appended.
+    pub(crate) fn with_notes(mut self, notes: Vec<String>) -> Self {
+        self.notes.extend(notes);
+        self
+    }
+
+    /// What the loader noticed before it failed (see the type's documentation).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// The file (or the `source` name given to the `parse_*_str` functions).

@@ -54,7 +54,10 @@
 //!   only) are the fixed base: they become frames with `body: None` and **their mass and inertia
 //!   are ignored**, as a fixed base's are in the dynamics.
 //! * **Warnings** (returned in [`Robot::warnings`], never printed): `<mimic>` joints (loaded as
-//!   independent joints), missing or zero-range `<limit>`s, skipped collision meshes.
+//!   independent joints), missing or zero-range `<limit>`s, skipped collision meshes, and child
+//!   elements URDF does not define inside `<link>`, `<joint>`, `<inertial>`, `<visual>`,
+//!   `<collision>` or `<material>` (a misspelt `<inertail>` would otherwise leave a massless
+//!   link without a word), each with the file, line and column.
 //! * **Collision primitives** ([`Robot::collisions`], [`parse_urdf_with_collisions`]): each
 //!   link's `<collision>` box, cylinder, sphere or capsule with its `<origin>`, re-expressed in
 //!   the frame of the body the link belongs to (links merged through fixed joints keep theirs).

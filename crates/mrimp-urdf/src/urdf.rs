@@ -46,7 +46,7 @@ pub struct ParsedUrdf {
 /// link and the field.
 pub fn parse_urdf_with_collisions(xml: &str, source: &str) -> Result<ParsedUrdf, LoadError> {
     let err = |kind| LoadError::new(source, kind);
-    crate::xmlcheck::check(xml).map_err(err)?;
+    let element_warnings = crate::xmlcheck::check(xml).map_err(err)?;
     let robot = urdf_rs::read_from_string(xml).map_err(|e| {
         let message = e.to_string();
         let message = message
@@ -60,7 +60,19 @@ pub fn parse_urdf_with_collisions(xml: &str, source: &str) -> Result<ParsedUrdf,
         };
         err(ErrorKind::Xml { message })
     })?;
-    build(&robot).map_err(err)
+    // the element warnings carry a line number, which needs the file's name to be found
+    let element_warnings: Vec<String> = element_warnings
+        .into_iter()
+        .map(|w| format!("{source}: {w}"))
+        .collect();
+    match build(&robot) {
+        Ok(mut parsed) => {
+            parsed.warnings.splice(0..0, element_warnings);
+            Ok(parsed)
+        }
+        // an ignored element is often the cause (a misspelt <inertial> leaves a massless link)
+        Err(kind) => Err(err(kind).with_notes(element_warnings)),
+    }
 }
 
 fn build(robot: &urdf_rs::Robot) -> Result<ParsedUrdf, ErrorKind> {

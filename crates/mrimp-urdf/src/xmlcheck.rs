@@ -9,6 +9,11 @@
 //! drops (`<gazebo>`, `<transmission>`, …) are only checked for well-formedness. A document
 //! with a `<!DOCTYPE>` is refused before its root element is read, so entities declared in a
 //! DTD (an entity-expansion bomb) never reach urdf-rs' own XML reader.
+//!
+//! A child element URDF does not define inside `<link>`, `<joint>`, `<inertial>`, `<visual>`,
+//! `<collision>` or `<material>` (a misspelt `<inertail>` or `<dynamcis>`, say) is dropped by
+//! urdf-rs without a word; here it becomes a warning naming its line and the elements URDF
+//! allows there, since the link or joint then loads without what the author meant it to have.
 
 use xml::common::{Position, TextPosition};
 use xml::reader::{ParserConfig, XmlEvent};
@@ -92,6 +97,29 @@ const REQUIRED_CHILDREN: &[(&str, &[&str])] = &[
     ("collision", &["geometry"]),
 ];
 
+/// `(element, the children URDF defines for it)`: any other child is warned about.
+const KNOWN_CHILDREN: &[(&str, &[&str])] = &[
+    ("link", &["inertial", "visual", "collision"]),
+    (
+        "joint",
+        &[
+            "origin",
+            "parent",
+            "child",
+            "axis",
+            "calibration",
+            "dynamics",
+            "limit",
+            "mimic",
+            "safety_controller",
+        ],
+    ),
+    ("inertial", &["origin", "mass", "inertia"]),
+    ("visual", &["origin", "geometry", "material"]),
+    ("collision", &["origin", "geometry"]),
+    ("material", &["color", "texture"]),
+];
+
 /// The children a `<geometry>` may have (urdf-rs's variants).
 const GEOMETRY_KINDS: [&str; 5] = ["box", "cylinder", "capsule", "sphere", "mesh"];
 
@@ -150,8 +178,9 @@ fn describe(stack: &[Open], leaf: &str) -> String {
     s
 }
 
-/// Checks the XML as described in the module documentation.
-pub(crate) fn check(xml: &str) -> Result<(), ErrorKind> {
+/// Checks the XML as described in the module documentation; the warnings about unknown
+/// elements are returned.
+pub(crate) fn check(xml: &str) -> Result<Vec<String>, ErrorKind> {
     let config = ParserConfig::new()
         .trim_whitespace(true)
         .ignore_comments(true)
@@ -159,6 +188,7 @@ pub(crate) fn check(xml: &str) -> Result<(), ErrorKind> {
     let mut reader = config.create_reader(xml.as_bytes());
     let mut stack: Vec<Open> = Vec::new();
     let mut seen_root = false;
+    let mut warnings = Vec::new();
     loop {
         let event = reader.next().map_err(|e| ErrorKind::XmlSyntax {
             pos: pos(e.position()),
@@ -233,6 +263,24 @@ pub(crate) fn check(xml: &str) -> Result<(), ErrorKind> {
                             })?;
                         }
                     }
+                    if let Some((_, known)) = KNOWN_CHILDREN.iter().find(|(e, _)| *e == parent) {
+                        if !known.contains(&element.as_str()) {
+                            let owner = stack.last().and_then(|o| o.label.clone());
+                            warnings.push(format!(
+                                "line {}, column {}: {} has an element <{element}> that URDF \
+                                 does not define there, and it is ignored (URDF allows {})",
+                                here.line,
+                                here.column,
+                                owner
+                                    .unwrap_or_else(|| describe(&stack[..stack.len() - 1], parent)),
+                                known
+                                    .iter()
+                                    .map(|k| format!("<{k}>"))
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            ));
+                        }
+                    }
                     if parent == "geometry" && !GEOMETRY_KINDS.contains(&element.as_str()) {
                         return Err(bad(format!(
                             "<{element}> is not a URDF geometry (box, cylinder, capsule, sphere, \
@@ -294,7 +342,7 @@ pub(crate) fn check(xml: &str) -> Result<(), ErrorKind> {
                     }
                 }
             }
-            XmlEvent::EndDocument => return Ok(()),
+            XmlEvent::EndDocument => return Ok(warnings),
             _ => {}
         }
     }
@@ -373,6 +421,51 @@ mod tests {
         let ok =
             "<robot name=\"r\"><gazebo><origin xyz=\"bad\"/></gazebo><link name=\"a\"/></robot>";
         assert!(check(ok).is_ok(), "{}", msg(ok));
+    }
+
+    /// A misspelt child of a link, joint or inertial is warned about with its line, the link or
+    /// joint it sits in and the elements URDF allows there; URDF's own children and elements
+    /// outside `<link>`/`<joint>`/`<material>` (extensions such as `<gazebo>`) are not.
+    #[test]
+    fn unknown_elements_are_warned_about() {
+        let xml = "<robot name=\"r\">\n<link name=\"a\">\n  <inertail><mass value=\"1\"/></inertail>\n</link>\n\
+                   <link name=\"b\"><inertial><mas value=\"1\"/><mass value=\"1\"/>\
+                   <inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/>\
+                   </inertial></link>\n\
+                   <joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>\
+                   <dynamcis damping=\"1\"/><limit velocity=\"1\"/></joint></robot>";
+        let warnings = match check(xml) {
+            Ok(w) => w,
+            Err(e) => panic!("{e}"),
+        };
+        assert_eq!(warnings.len(), 3, "{warnings:?}");
+        assert!(
+            warnings[0].starts_with("line 3, column 3: link 'a' has an element <inertail>")
+                && warnings[0].contains("URDF allows <inertial>, <visual>, <collision>"),
+            "{}",
+            warnings[0]
+        );
+        assert!(
+            warnings[1].contains("link 'b' <inertial> has an element <mas>")
+                && warnings[1].contains("<origin>, <mass>, <inertia>"),
+            "{}",
+            warnings[1]
+        );
+        assert!(
+            warnings[2].contains("joint 'j' has an element <dynamcis>")
+                && warnings[2].contains("<dynamics>"),
+            "{}",
+            warnings[2]
+        );
+        let clean = "<robot name=\"r\"><gazebo><plugin/></gazebo><material name=\"m\"><color rgba=\"1 0 0 1\"/></material>\
+                     <link name=\"a\"><inertial><origin xyz=\"0 0 0\"/><mass value=\"1\"/>\
+                     <inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>\
+                     <visual><geometry><box size=\"1 1 1\"/></geometry><material name=\"m\"/></visual>\
+                     <collision><origin xyz=\"0 0 0\"/><geometry><sphere radius=\"1\"/></geometry></collision></link>\
+                     <link name=\"b\"/><joint name=\"j\" type=\"revolute\"><origin xyz=\"0 0 0\"/><parent link=\"a\"/>\
+                     <child link=\"b\"/><axis xyz=\"0 0 1\"/><calibration rising=\"0\"/><dynamics damping=\"1\"/>\
+                     <limit velocity=\"1\"/><safety_controller k_velocity=\"1\"/></joint></robot>";
+        assert_eq!(check(clean).map_err(|e| e.to_string()), Ok(Vec::new()));
     }
 
     #[test]

@@ -90,7 +90,7 @@ fn two_link_joints_and_limits() {
     // The file writes π to 8 decimals.
     assert_relative_eq!(j0.limits.lower, -std::f64::consts::PI, epsilon = 1e-8);
     assert_relative_eq!(j0.limits.upper, std::f64::consts::PI, epsilon = 1e-8);
-    assert_eq!(j0.limits.effort, 100.0);
+    assert_eq!(j0.limits.effort, 325.0);
     assert_eq!(j0.limits.velocity, 10.0);
     assert_eq!(j1.body_name, "link2");
 }

@@ -488,3 +488,58 @@ fn no_moving_joint() {
     ));
     assert_mentions(&urdf_error(&xml), URDF, &["no moving joint"]);
 }
+
+/// A misspelt element is dropped by urdf-rs; the loader names it. When the load succeeds it
+/// is a warning with the file and line; when the load fails because of it (the link is then
+/// massless) the error carries it as a note.
+#[test]
+fn misspelt_elements_are_named() {
+    let typo_joint = robot(&format!(
+        "{}{}\n{}",
+        link("a", 1.0, "0 0 0"),
+        link("b", 1.0, "0.5 0 0"),
+        joint(
+            "j",
+            "revolute",
+            "a",
+            "b",
+            &format!(r#"{Z_AXIS}<dynamcis damping="0.1"/>"#)
+        )
+    ));
+    let robot_loaded = match mrimp_urdf::parse_urdf_with_collisions(&typo_joint, URDF) {
+        Ok(r) => r,
+        Err(e) => panic!("{e}"),
+    };
+    assert_eq!(
+        robot_loaded.warnings.len(),
+        1,
+        "{:?}",
+        robot_loaded.warnings
+    );
+    assert_mentions(
+        &robot_loaded.warnings[0],
+        URDF,
+        &["line 4", "joint 'j'", "<dynamcis>", "<dynamics>", "ignored"],
+    );
+
+    let massless = robot(&format!(
+        "{}\n<link name=\"b\"><inertail><mass value=\"1\"/></inertail></link>{}",
+        link("a", 1.0, "0 0 0"),
+        joint("j", "revolute", "a", "b", Z_AXIS)
+    ));
+    let e = match mrimp_urdf::parse_urdf_with_collisions(&massless, URDF) {
+        Ok(_) => panic!("a massless link must not load"),
+        Err(e) => e,
+    };
+    assert_eq!(e.notes().len(), 1, "{e}");
+    assert_mentions(
+        &e.to_string(),
+        URDF,
+        &[
+            "massless",
+            "\n  note: robots/x.urdf: line 3",
+            "link 'b'",
+            "<inertail>",
+        ],
+    );
+}
