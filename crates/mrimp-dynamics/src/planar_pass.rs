@@ -33,7 +33,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::data::Data;
 use crate::model::Model;
 use crate::spatial::Transform;
-use crate::trig::sin_cos;
+use crate::trig::{sin_cos, sin_cos_near};
 
 /// Per-body state of the pass, world axes.
 #[derive(Clone, Copy, Debug, Default)]
@@ -203,6 +203,77 @@ pub fn bias_and_inertia_chain<const N: usize>(
     bias: &mut [f64; N],
     inertia: &mut [[f64; N]; N],
 ) -> bool {
+    chain_pass(model, data, q, qd, bias, inertia, |_, angle| sin_cos(angle))
+}
+
+/// The world angle of a body of a planar chain with its sine and cosine, as an exact pass
+/// ([`bias_and_inertia_chain_near`] with `near = false`) computed them: the starting point
+/// of the angle-addition formula for passes at nearby configurations. The default (angle 0,
+/// sine 0, cosine 1) is exact too, so any reference gives correct results, only a far one
+/// gives no saving.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AngleReference {
+    /// `[angle, sin, cos]`, as [`sin_cos_near`] reads them.
+    angle_sin_cos: [f64; 3],
+}
+
+impl Default for AngleReference {
+    fn default() -> Self {
+        Self {
+            angle_sin_cos: [0.0, 0.0, 1.0],
+        }
+    }
+}
+
+/// [`bias_and_inertia_chain`] for a sequence of passes at nearby configurations, such as the
+/// stages of one RK4 step (angles `q + c h q̇`).
+///
+/// `near = false`: exactly [`bias_and_inertia_chain`] (the same bits), which also records
+/// every body's world angle with its sine and cosine in `reference`. `near = true`: each
+/// body's sine and cosine come from its recorded ones by the angle-addition formula with a
+/// short series for the small difference (about a quarter of the instructions of a full
+/// evaluation; the full one when the difference exceeds 2⁻⁸ rad), and `reference` is kept.
+/// The near results differ from the exact pass's in the last bits only (trig within 2 ulp
+/// of libm, like the full evaluation; tested).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn bias_and_inertia_chain_near<const N: usize>(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64; N],
+    qd: &[f64; N],
+    bias: &mut [f64; N],
+    inertia: &mut [[f64; N]; N],
+    reference: &mut [AngleReference; N],
+    near: bool,
+) -> bool {
+    // two copies of the pass, each with one kind of trig, so that each loop stays small
+    // enough to unroll
+    if near {
+        chain_pass(model, data, q, qd, bias, inertia, |i, angle| {
+            sin_cos_near(angle, &reference[i].angle_sin_cos)
+        })
+    } else {
+        chain_pass(model, data, q, qd, bias, inertia, |i, angle| {
+            let (sin, cos) = sin_cos(angle);
+            reference[i].angle_sin_cos = [angle, sin, cos];
+            (sin, cos)
+        })
+    }
+}
+
+/// The body of [`bias_and_inertia_chain`] with the sine and cosine of body i's world angle
+/// from `trig(i, angle)`.
+#[inline(always)]
+fn chain_pass<const N: usize>(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64; N],
+    qd: &[f64; N],
+    bias: &mut [f64; N],
+    inertia: &mut [[f64; N]; N],
+    mut trig: impl FnMut(usize, f64) -> (f64, f64),
+) -> bool {
     let Some(joints) = model.planar_joints() else {
         return false;
     };
@@ -228,7 +299,7 @@ pub fn bias_and_inertia_chain<const N: usize>(
     for i in 0..N {
         let pj = &joints[i];
         let angle = angle_p + pj.angle + pj.sign * q[i];
-        let (s, c) = sin_cos(angle);
+        let (s, c) = trig(i, angle);
         let t = &pj.trans;
         let ri = [cp * t.x - sp * t.y, sp * t.x + cp * t.y];
         let w = wp + pj.sign * qd[i];
@@ -738,6 +809,89 @@ mod tests {
         assert!(chain_matches_run_time_length::<5>(704));
         assert!(chain_matches_run_time_length::<6>(705));
         assert!(chain_matches_run_time_length::<7>(706));
+    }
+
+    /// [`bias_and_inertia_chain_near`] on one random planar chain of `N` joints: exact
+    /// (`near = false`) it is [`bias_and_inertia`] bit for bit; near, from the angles of an
+    /// exact pass at q₀, at RK4-like stage points q₀ + δ (|δ| up to 2⁻⁸ rad per joint, so
+    /// world angles up to N·2⁻⁸ away, beyond the series' limit from the second body on) it
+    /// agrees with [`bias_and_inertia`] at the same point to 1e-13 relative in bias, D and
+    /// placements, and the reference is kept; at δ = 0 it is the exact pass bit for bit.
+    fn near_pass_matches_exact<const N: usize>(seed: u64) {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let near_close = |a: &[f64], b: &[f64]| {
+            let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-13 * scale)
+        };
+        let model = random_planar_model(N, 0.0, seed);
+        let (mut dn, mut dr) = (Data::new(&model), Data::new(&model));
+        let mut r = rng(seed);
+        let (mut bias, mut inertia) = ([0.0; N], [[0.0; N]; N]);
+        for _ in 0..20 {
+            let (q0, qd, _) = random_state(&model, &mut r);
+            let q0: [f64; N] = q0.try_into().unwrap();
+            let qd: [f64; N] = qd.try_into().unwrap();
+            let mut reference = [AngleReference::default(); N];
+            assert!(bias_and_inertia_chain_near(
+                &model,
+                &mut dn,
+                &q0,
+                &qd,
+                &mut bias,
+                &mut inertia,
+                &mut reference,
+                false
+            ));
+            assert!(bias_and_inertia(&model, &mut dr, &q0, &qd));
+            assert_eq!(bits(&bias), bits(dr.tau.as_slice()), "exact bias, N = {N}");
+            assert_eq!(
+                bits(inertia.as_flattened()),
+                bits(dr.mass_matrix.as_slice())
+            );
+            let recorded = reference;
+            for scale in [0.0, 1e-6, 1e-4, 1.0 / 256.0] {
+                let q: [f64; N] =
+                    std::array::from_fn(|i| q0[i] + scale * r.random_range(-1.0..1.0));
+                assert!(bias_and_inertia_chain_near(
+                    &model,
+                    &mut dn,
+                    &q,
+                    &qd,
+                    &mut bias,
+                    &mut inertia,
+                    &mut reference,
+                    true
+                ));
+                assert_eq!(reference, recorded, "the reference is kept");
+                assert!(bias_and_inertia(&model, &mut dr, &q, &qd));
+                let placements = |d: &Data| {
+                    (0..N)
+                        .flat_map(|i| {
+                            let b = &d.pass[i];
+                            [b.c, b.s, b.p[0], b.p[1]]
+                        })
+                        .collect::<Vec<_>>()
+                };
+                let (pn, pr) = (placements(&dn), placements(&dr));
+                if scale == 0.0 {
+                    assert_eq!(bits(&bias), bits(dr.tau.as_slice()), "δ = 0, N = {N}");
+                    assert_eq!(bits(&pn), bits(&pr), "δ = 0, N = {N}");
+                }
+                assert!(near_close(&bias, dr.tau.as_slice()), "bias, N = {N}");
+                let d_exact = dr.mass_matrix.as_slice();
+                assert!(near_close(inertia.as_flattened(), d_exact), "D, N = {N}");
+                assert!(near_close(&pn, &pr), "placements, N = {N}");
+            }
+        }
+    }
+
+    #[test]
+    fn near_pass_agrees_with_the_exact_pass() {
+        near_pass_matches_exact::<1>(710);
+        near_pass_matches_exact::<2>(711);
+        near_pass_matches_exact::<3>(712);
+        near_pass_matches_exact::<5>(713);
+        near_pass_matches_exact::<7>(714);
     }
 
     #[test]

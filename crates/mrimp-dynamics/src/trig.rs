@@ -78,9 +78,76 @@ fn reduced_sin_cos(x: f64) -> (f64, f64) {
     (w[0] * s + w[1] * c, w[2] * s + w[3] * c)
 }
 
+/// Largest `|angle − reference|` for which [`sin_cos_near`] uses the angle-addition formula:
+/// 2⁻⁸ rad, where the first omitted terms of the two short series, δ⁷/5040 in sin δ and
+/// δ⁶/720 in 1 − cos δ, stay below 5·10⁻¹⁸ (0.02 ulp of 1).
+pub(crate) const NEAR_LIMIT: f64 = 1.0 / 256.0;
+
+/// `(sin x, cos x)` from a nearby angle `x₀` whose sine and cosine are known:
+/// `sin(x₀ + δ) = sin x₀ + (cos x₀ sin δ − sin x₀ (1 − cos δ))` and
+/// `cos(x₀ + δ) = cos x₀ − (sin x₀ sin δ + cos x₀ (1 − cos δ))`, with `sin δ` and `1 − cos δ`
+/// from their Taylor series to δ⁵ and δ⁴ (the corrections are small, so the sums round like
+/// the leading terms: within 2 ulp of libm, tested). `reference` is `[x₀, sin x₀, cos x₀]`.
+/// Under half the instructions of [`sin_cos`]; for the RK4 stage angles `q + c h q̇`,
+/// which lie within a few 10⁻⁴ rad of the substep's start. `|x − x₀| > NEAR_LIMIT` (or a
+/// NaN) takes [`sin_cos`] instead.
+#[inline(always)]
+pub(crate) fn sin_cos_near(x: f64, reference: &[f64; 3]) -> (f64, f64) {
+    let [x0, sin0, cos0] = *reference;
+    let delta = x - x0;
+    // false for NaN as well, so a non-finite angle takes the full evaluation
+    if !(delta.abs() <= NEAR_LIMIT) {
+        return sin_cos_far(x);
+    }
+    let z = delta * delta;
+    let sin_delta = delta - delta * z * (1.0 / 6.0 - z * (1.0 / 120.0));
+    let one_minus_cos = z * (0.5 - z * (1.0 / 24.0));
+    (
+        sin0 + (cos0 * sin_delta - sin0 * one_minus_cos),
+        cos0 - (sin0 * sin_delta + cos0 * one_minus_cos),
+    )
+}
+
+/// [`sin_cos`] out of line, for the rare fallback of [`sin_cos_near`] (kept out of the
+/// loops that inline the near version, so that they stay small enough to unroll).
+#[cold]
+#[inline(never)]
+fn sin_cos_far(x: f64) -> (f64, f64) {
+    sin_cos(x)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::sin_cos;
+    use super::{sin_cos, sin_cos_near, NEAR_LIMIT};
+
+    /// The angle-addition version against libm for angles within [`NEAR_LIMIT`] of a reference
+    /// (its sine and cosine from [`sin_cos`]), to the same 2 ulp; beyond it, and for
+    /// non-finite angles, the same bits as [`sin_cos`]; at the reference itself the
+    /// reference's own values.
+    #[test]
+    fn near_agrees_with_libm_and_falls_back() {
+        let mut worst: f64 = 0.0;
+        let mut x0 = -7.0;
+        while x0 < 7.0 {
+            let (s0, c0) = sin_cos(x0);
+            let reference = [x0, s0, c0];
+            for k in -20..=20 {
+                let x = x0 + NEAR_LIMIT * k as f64 / 20.0;
+                let (s, c) = sin_cos_near(x, &reference);
+                let (sl, cl) = x.sin_cos();
+                worst = worst.max(ulps(s, sl)).max(ulps(c, cl));
+            }
+            let (s, c) = sin_cos_near(x0, &reference);
+            assert_eq!((s, c), (s0, c0), "x0 = {x0}");
+            for x in [x0 + 1.01 * NEAR_LIMIT, x0 - 0.3, f64::NAN, f64::INFINITY] {
+                let (s, c) = sin_cos_near(x, &reference);
+                let (se, ce) = sin_cos(x);
+                assert!(s.to_bits() == se.to_bits() && c.to_bits() == ce.to_bits());
+            }
+            x0 += 0.001_37;
+        }
+        assert!(worst <= 2.0, "worst error {worst} ulp");
+    }
 
     fn ulps(a: f64, b: f64) -> f64 {
         // distance in units of the larger value's last place, floored at ulp(1)/2 so that

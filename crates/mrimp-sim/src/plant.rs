@@ -176,6 +176,9 @@ pub struct Workspace {
     links: LinkWorkspace,
     /// `D + diag(J_m/r²)` of the last [`Plant::mechanics_chain`], column by column.
     chain_inertia: [f64; MAX_CHAIN * MAX_CHAIN],
+    /// World angles with their sines and cosines of the last exact [`Plant::mechanics_chain`],
+    /// which the nearby RK4 stage evaluations of [`Plant::mechanics_n`] start from.
+    chain_angles: [planar_pass::AngleReference; MAX_CHAIN],
 }
 
 impl Workspace {
@@ -489,6 +492,7 @@ impl Plant {
             jacobian_valid: false,
             links: self.links.workspace(n),
             chain_inertia: [0.0; MAX_CHAIN * MAX_CHAIN],
+            chain_angles: [planar_pass::AngleReference::default(); MAX_CHAIN],
         }
     }
 
@@ -826,13 +830,13 @@ impl Plant {
         full: bool,
     ) -> Result<(), ContactError> {
         match self.chain_len {
-            1 => self.mechanics_chain::<1>(ws, z, full),
-            2 => self.mechanics_chain::<2>(ws, z, full),
-            3 => self.mechanics_chain::<3>(ws, z, full),
-            4 => self.mechanics_chain::<4>(ws, z, full),
-            5 => self.mechanics_chain::<5>(ws, z, full),
-            6 => self.mechanics_chain::<6>(ws, z, full),
-            7 => self.mechanics_chain::<7>(ws, z, full),
+            1 => self.mechanics_chain::<1>(ws, z, full, false),
+            2 => self.mechanics_chain::<2>(ws, z, full, false),
+            3 => self.mechanics_chain::<3>(ws, z, full, false),
+            4 => self.mechanics_chain::<4>(ws, z, full, false),
+            5 => self.mechanics_chain::<5>(ws, z, full, false),
+            6 => self.mechanics_chain::<6>(ws, z, full, false),
+            7 => self.mechanics_chain::<7>(ws, z, full, false),
             _ => self.mechanics_any(ws, z, full),
         }
     }
@@ -841,15 +845,21 @@ impl Plant {
     /// (the simulator's substep): a planar chain of `N` joints goes to
     /// [`Plant::mechanics_chain`] without the dispatch on the length, anything else to
     /// [`Plant::mechanics`].
+    ///
+    /// `near`: `z` is an RK4 stage point near the last state that took the exact evaluation
+    /// (the substep's start), whose joint sines and cosines a planar chain then starts from
+    /// ([`planar_pass::bias_and_inertia_chain_near`]; the same results but for the last bits).
+    /// Other models ignore it.
     #[inline(always)]
     pub(crate) fn mechanics_n<const N: usize>(
         &self,
         ws: &mut Workspace,
         z: &[f64],
         full: bool,
+        near: bool,
     ) -> Result<(), ContactError> {
         if N != 0 && self.chain_len == N {
-            self.mechanics_chain::<N>(ws, z, full)
+            self.mechanics_chain::<N>(ws, z, full, near)
         } else {
             self.mechanics(ws, z, full)
         }
@@ -860,12 +870,17 @@ impl Plant {
     /// constant length (unrolled, no index checks, bias and D never stored in `data`), the
     /// contact as on the run-time-length path. The same arithmetic in the same order as
     /// [`Plant::mechanics_any`], so the same bits (tested).
+    ///
+    /// `near = false` also records the joints' world angles with their sines and cosines in
+    /// the workspace; `near = true` starts from those instead of evaluating `sin_cos`, see
+    /// [`Plant::mechanics_n`] (tested against the exact evaluation to 1e-13).
     #[inline(never)]
     fn mechanics_chain<const N: usize>(
         &self,
         ws: &mut Workspace,
         z: &[f64],
         full: bool,
+        near: bool,
     ) -> Result<(), ContactError> {
         let (q, rest) = z.split_first_chunk::<N>().expect("z has 3n entries");
         let (qd, rest) = rest.split_first_chunk::<N>().expect("z has 3n entries");
@@ -881,7 +896,21 @@ impl Plant {
             .0
             .try_into()
             .expect("N columns");
-        if !planar_pass::bias_and_inertia_chain(&self.model, &mut ws.data, q, qd, bias, d) {
+        let angles = ws
+            .chain_angles
+            .first_chunk_mut::<N>()
+            .expect("N ≤ MAX_CHAIN");
+        let model = &self.model;
+        if !planar_pass::bias_and_inertia_chain_near(
+            model,
+            &mut ws.data,
+            q,
+            qd,
+            bias,
+            d,
+            angles,
+            near,
+        ) {
             // not reached: `chain_len` is set only for a planar chain of N joints
             return self.mechanics_any(ws, z, full);
         }

@@ -656,7 +656,9 @@ impl Simulator {
 /// when `z` is not finite (the caller's state check then names the quantity), else
 /// [`Plant::mechanics`] (skipped when `reuse`: the workspace holds it at this `z` already)
 /// and [`Plant::electrical`] with φ's left limit at the last stage, which belongs to
-/// `[t_s, t_s + h)`.
+/// `[t_s, t_s + h)`. Stages 1–3 lie within `h q̇` of the substep's start, whose exact
+/// evaluation (stage 0, or the tick's) left the joints' sines and cosines in the workspace:
+/// a planar chain starts from those ([`Plant::mechanics_n`] with `near`).
 ///
 /// `N`, `M`: the joint count and the state length as for [`Simulator::substep_n`].
 #[inline(always)]
@@ -679,7 +681,7 @@ fn stage_derivative<const N: usize, const M: usize>(
     }
     if !reuse {
         plant
-            .mechanics_n::<N>(ws, z, false)
+            .mechanics_n::<N>(ws, z, false, stage > 0)
             .map_err(|source| SimError::Contact {
                 time: t,
                 last_good_time: t_s,
