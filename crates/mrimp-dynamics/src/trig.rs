@@ -96,16 +96,17 @@ pub(crate) fn sin_cos_near(x: f64, reference: &[f64; 3]) -> (f64, f64) {
     let [x0, sin0, cos0] = *reference;
     let delta = x - x0;
     // false for NaN as well, so a non-finite angle takes the full evaluation
-    if !(delta.abs() <= NEAR_LIMIT) {
-        return sin_cos_far(x);
+    if delta.abs() <= NEAR_LIMIT {
+        let z = delta * delta;
+        let sin_delta = delta - delta * z * (1.0 / 6.0 - z * (1.0 / 120.0));
+        let one_minus_cos = z * (0.5 - z * (1.0 / 24.0));
+        (
+            sin0 + (cos0 * sin_delta - sin0 * one_minus_cos),
+            cos0 - (sin0 * sin_delta + cos0 * one_minus_cos),
+        )
+    } else {
+        sin_cos_far(x)
     }
-    let z = delta * delta;
-    let sin_delta = delta - delta * z * (1.0 / 6.0 - z * (1.0 / 120.0));
-    let one_minus_cos = z * (0.5 - z * (1.0 / 24.0));
-    (
-        sin0 + (cos0 * sin_delta - sin0 * one_minus_cos),
-        cos0 - (sin0 * sin_delta + cos0 * one_minus_cos),
-    )
 }
 
 /// [`sin_cos`] out of line, for the rare fallback of [`sin_cos_near`] (kept out of the
