@@ -120,8 +120,9 @@ impl Rk4 {
     }
 
     /// [`Rk4::step_into`] with the state length a constant `M` (0: any length) for a caller
-    /// that has dispatched on it once per step (the simulator's substep, `M = 3n` for arms of
-    /// 1–7 joints), instead of once per stage kernel: the same arithmetic, so the same bits.
+    /// that has dispatched on it once per step, instead of once per stage kernel: the same
+    /// arithmetic, so the same bits. (The simulator's substep takes [`step_array`] for arms
+    /// of 1–7 joints and this with `M = 0` for longer ones.)
     #[inline(always)]
     pub fn step_into_len<const M: usize, E>(
         &mut self,
@@ -180,6 +181,43 @@ impl Rk4 {
     fn slopes(&self, n: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
         (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n])
     }
+}
+
+/// [`Rk4::step_into`] for a state of constant length `M` with the four slopes and the stage
+/// point in local arrays instead of [`Rk4`]'s buffers: the same arithmetic in the same order,
+/// so the same bits (tested), but the compiler knows that none of them overlaps `z`, `out`
+/// or another, so the stage points and the update are packed 2-wide without overlap tests
+/// or reloads of the buffers' addresses between the stages (the simulator's substep for arms
+/// of 1–7 joints).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // the formula reads best with one index
+pub fn step_array<const M: usize, E>(
+    t: f64,
+    h: f64,
+    z: &[f64; M],
+    out: &mut [f64; M],
+    mut f: impl FnMut(usize, f64, &[f64; M], &mut [f64; M]) -> Result<(), E>,
+) -> Result<(), E> {
+    let half = 0.5 * h;
+    let (mut k1, mut k2, mut k3, mut k4) = ([0.0; M], [0.0; M], [0.0; M], [0.0; M]);
+    let mut stage = [0.0; M];
+    let point = |stage: &mut [f64; M], c: f64, k: &[f64; M]| {
+        for i in 0..M {
+            stage[i] = z[i] + c * k[i];
+        }
+    };
+    f(0, t, z, &mut k1)?;
+    point(&mut stage, half, &k1);
+    f(1, t + half, &stage, &mut k2)?;
+    point(&mut stage, half, &k2);
+    f(2, t + half, &stage, &mut k3)?;
+    point(&mut stage, h, &k3);
+    f(3, t + h, &stage, &mut k4)?;
+    let sixth = h / 6.0;
+    for i in 0..M {
+        out[i] = z[i] + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+    Ok(())
 }
 
 /// Calls `$kernel::<N>(args)` with `N` the state dimension `$n` when it is that of an arm of
@@ -293,6 +331,47 @@ mod tests {
             assert_eq!(bits(&out), bits(&in_place), "dim {dim}");
             assert_ne!(bits(&out), bits(&z0), "dim {dim}");
         }
+    }
+
+    /// `step_array` (slopes on the stack, constant length) gives [`Rk4::step`]'s bits for
+    /// the arm state lengths 3n, n = 1 … 7, and passes the same stage times and points.
+    #[test]
+    fn step_array_matches_step_bit_for_bit() {
+        fn check<const M: usize>() {
+            let rhs = |_: usize, t: f64, z: &[f64], dz: &mut [f64]| {
+                for (i, (d, x)) in dz.iter_mut().zip(z).enumerate() {
+                    *d = -(1.0 + i as f64) * x.sin() + t.cos();
+                }
+                Ok::<(), ()>(())
+            };
+            let z0: [f64; M] = std::array::from_fn(|i| 0.3 + 0.1 * i as f64);
+            let mut in_place = z0.to_vec();
+            let mut seen = Vec::new();
+            Rk4::new(M)
+                .step(0.2, 1e-3, &mut in_place, |s, t, z, dz| {
+                    seen.push((s, t.to_bits(), z.to_vec()));
+                    rhs(s, t, z, dz)
+                })
+                .unwrap();
+            let mut out = [0.0; M];
+            let mut k = 0;
+            step_array::<M, ()>(0.2, 1e-3, &z0, &mut out, |s, t, z, dz| {
+                assert_eq!(seen[k], (s, t.to_bits(), z.to_vec()), "M = {M}, stage {s}");
+                k += 1;
+                rhs(s, t, z, dz)
+            })
+            .unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&out), bits(&in_place), "M = {M}");
+            assert_ne!(bits(&out), bits(&z0), "M = {M}");
+        }
+        check::<3>();
+        check::<6>();
+        check::<9>();
+        check::<12>();
+        check::<15>();
+        check::<18>();
+        check::<21>();
     }
 
     /// The one-sum test agrees with the entry-by-entry one, also when the sum overflows, for

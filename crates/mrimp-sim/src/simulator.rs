@@ -19,7 +19,7 @@ use mrimp_control::{Controller, Measurement};
 use mrimp_dynamics::Model;
 
 use crate::error::{Quantity, SimError};
-use crate::integrator::{all_finite_len, Rk4};
+use crate::integrator::{all_finite_len, step_array, Rk4};
 use crate::plant::{ContactSample, Plant, Workspace};
 use crate::record::{ContactEvent, ContactEventKind, TickRecord};
 use crate::stability::{check_substep, StepWarning};
@@ -563,22 +563,30 @@ impl Simulator {
         // Inlined into each of the four stages, so that `stage` is a constant there (no reuse
         // test, φ's limit and the finiteness test decided at compile time) and a stage costs
         // no call of its own besides `Plant::mechanics`.
-        let result = self.rk4.step_into_len::<M, _>(
-            t_s,
-            h,
-            &self.z,
-            &mut self.z_next,
-            #[inline(always)]
-            |stage, t, z, dz| {
-                let reuse = reuse_contact && stage == 0;
-                stage_derivative::<N, M>(plant, ws, stage, reuse, t, t_s, z, applied, dz)?;
-                if !reuse && stage == 0 {
-                    let s = ws.contact_summary();
-                    start_contact = Some((s.count > 0, s.wrench.force.norm()));
+        // the stage closure, written once for both integrators below
+        macro_rules! stage_fn {
+            () => {
+                #[inline(always)]
+                |stage, t, z, dz| {
+                    let reuse = reuse_contact && stage == 0;
+                    stage_derivative::<N, M>(plant, ws, stage, reuse, t, t_s, z, applied, dz)?;
+                    if !reuse && stage == 0 {
+                        let s = ws.contact_summary();
+                        start_contact = Some((s.count > 0, s.wrench.force.norm()));
+                    }
+                    Ok(())
                 }
-                Ok(())
-            },
-        );
+            };
+        }
+        let result = if M != 0 {
+            // the slopes and stage points on the stack (see `step_array`)
+            let z: &[f64; M] = self.z[..M].try_into().expect("3n entries");
+            let out: &mut [f64; M] = (&mut self.z_next[..M]).try_into().expect("3n entries");
+            step_array::<M, _>(t_s, h, z, out, stage_fn!())
+        } else {
+            self.rk4
+                .step_into_len::<M, _>(t_s, h, &self.z, &mut self.z_next, stage_fn!())
+        };
         let t_end = t_s + h;
         if let Err(e) = result.and_then(|()| self.check_state::<N, M>(&self.z_next, t_end, t_s)) {
             // `z` still holds the state at t_s
