@@ -78,6 +78,26 @@ impl Disturbance {
         }
     }
 
+    /// The one value φ takes at every RK4 stage time of the substep `[t0, t1]` (`value` at
+    /// `t0 ≤ t < t1`, `value_before` at `t1`), when it is constant there: always for `None`,
+    /// for a step that switched on at or before `t0` or switches at or after `t1`, for a sine
+    /// not started before `t1`. None otherwise, and for an empty substep (`t1 ≤ t0`). Lets the
+    /// simulator evaluate φ once per substep instead of at each of the four stages.
+    #[inline]
+    pub fn constant_over(&self, t0: f64, t1: f64) -> Option<f64> {
+        // also None when either time is NaN
+        let nonempty = t1 > t0;
+        match *self {
+            _ if !nonempty => None,
+            Disturbance::None => Some(0.0),
+            Disturbance::Step { amplitude, start } if start <= t0 => Some(amplitude),
+            Disturbance::Step { start, .. } | Disturbance::Sine { start, .. } if start >= t1 => {
+                Some(0.0)
+            }
+            _ => None,
+        }
+    }
+
     /// Checks that every parameter is finite and the frequency is `≥ 0`; on failure names it.
     pub fn validate(&self) -> Result<(), String> {
         let fields: &[(&str, f64)] = match self {
@@ -112,6 +132,54 @@ impl Disturbance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `constant_over` against `value` and `value_before` at stage-like times, for steps and
+    /// sines starting before, at, inside, at the end of and after the substep.
+    #[test]
+    fn constant_over_matches_the_stage_values() {
+        let (t0, h) = (1.5, 1e-4);
+        let t1 = t0 + h;
+        let mut constant = 0;
+        for start in [1.0, t0, t0 + 0.5 * h, t0 + 0.7 * h, t1, 2.0] {
+            for d in [
+                Disturbance::None,
+                Disturbance::Step {
+                    amplitude: 4.0,
+                    start,
+                },
+                Disturbance::Sine {
+                    amplitude: 2.0,
+                    frequency_hz: 5.0,
+                    phase: 0.5,
+                    start,
+                },
+            ] {
+                let stages = [
+                    d.value(t0),
+                    d.value(t0 + 0.5 * h),
+                    d.value(t0 + 0.9 * h),
+                    d.value_before(t1),
+                ];
+                match d.constant_over(t0, t1) {
+                    Some(phi) => {
+                        constant += 1;
+                        assert!(stages.iter().all(|&v| v == phi), "{d:?}: {stages:?}");
+                    }
+                    None => assert!(
+                        stages.iter().any(|&v| v != stages[0])
+                            || matches!(d, Disturbance::Sine { .. }),
+                        "{d:?} is constant, {stages:?}"
+                    ),
+                }
+            }
+        }
+        assert_eq!(
+            constant,
+            6 + 4 + 2,
+            "None always, steps out of (t0, t1), late sines"
+        );
+        assert_eq!(Disturbance::None.constant_over(t0, t0), None);
+    }
 
     #[test]
     fn step_and_sine_values_and_left_limits() {

@@ -1080,6 +1080,31 @@ impl Plant {
         }
     }
 
+    /// [`Plant::electrical_n`] for an arm of `N ≥ 1` joints with the armature drive
+    /// `drive_i = v_applied,i − φ_i` held over the substep (see
+    /// [`Disturbance::constant_over`]): eq. (3) as `((drive − R I_a) − K_b r⁻¹ q̇) / L`, the
+    /// same operations in the same order as `electrical_n`, so the same bits.
+    #[inline(always)]
+    pub(crate) fn electrical_driven<const N: usize>(
+        &self,
+        ws: &Workspace,
+        z: &[f64],
+        drive: &[f64; N],
+        dz: &mut [f64],
+    ) {
+        let (qd, current) = (&z[N..2 * N], &z[2 * N..3 * N]);
+        let (dq, rest) = dz[..3 * N].split_at_mut(N);
+        let (dqd, dcurrent) = rest.split_at_mut(N);
+        let (qdd, terms) = (&ws.tau[..N], &self.terms[..N]);
+        for i in 0..N {
+            dq[i] = qd[i];
+            dqd[i] = qdd[i];
+            let d = &terms[i];
+            dcurrent[i] =
+                (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i]) * d.inv_inductance;
+        }
+    }
+
     /// The contact sample left in the workspace by the last [`Plant::mechanics`] with `full`.
     pub(crate) fn sample_from_workspace(&self, ws: &Workspace) -> ContactSample {
         ContactSample {
@@ -1392,6 +1417,56 @@ mod tests {
                 Plant::new(model, Environment::new(), tool, ToolShape::point(), vec![]).unwrap();
             assert_eq!(plant.chain_len, 0);
         }
+    }
+
+    /// [`Plant::electrical_driven`] with `v − φ` held against [`Plant::electrical_n`]
+    /// evaluating φ itself (a step on since t = 0.5, at t = 1 from the right and the left),
+    /// bit for bit, on random states of random arms of 1–7 joints.
+    #[test]
+    fn held_drive_is_the_per_stage_disturbance_bit_for_bit() {
+        use mrimp_dynamics::random::{random_planar_model, random_state, rng};
+        fn check<const N: usize>(seed: u64) {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let model = random_planar_model(N, 0.0, seed);
+            let tool = model.frames().len() - 1;
+            let steps: Vec<Disturbance> = (0..N)
+                .map(|i| Disturbance::Step {
+                    amplitude: 1.5 + i as f64,
+                    start: 0.5,
+                })
+                .collect();
+            let plant = Plant::new(
+                model.clone(),
+                Environment::new(),
+                tool,
+                ToolShape::point(),
+                steps,
+            )
+            .unwrap();
+            let mut ws = plant.workspace();
+            let mut r = rng(seed);
+            for _ in 0..10 {
+                let (q, qd, current) = random_state(&model, &mut r);
+                let z: Vec<f64> = [q, qd, current.clone()].concat();
+                let applied: Vec<f64> = current.iter().map(|i| 3.0 * i - 1.0).collect();
+                plant.mechanics(&mut ws, &z, false).unwrap();
+                let drive: [f64; N] = std::array::from_fn(|i| {
+                    applied[i] - plant.disturbances()[i].constant_over(0.9, 1.0).unwrap()
+                });
+                let mut held = vec![0.0; 3 * N];
+                plant.electrical_driven::<N>(&ws, &z, &drive, &mut held);
+                for left_limit in [false, true] {
+                    let mut each = vec![0.0; 3 * N];
+                    plant.electrical_n::<N>((&ws, 1.0, left_limit, &z, &applied, &mut each));
+                    assert_eq!(bits(&held), bits(&each), "N = {N}");
+                }
+            }
+        }
+        check::<1>(900);
+        check::<2>(901);
+        check::<3>(902);
+        check::<5>(903);
+        check::<7>(904);
     }
 
     /// The closed-form half-space wrench against the general (parry) query, on random planes,

@@ -559,6 +559,10 @@ impl Simulator {
         let plant = &self.plant;
         let ws = &mut self.ws;
         let applied = &self.applied;
+        let t_end = t_s + h;
+        // v − φ once for the four stages when φ is constant over the substep (almost always)
+        let held = held_drive::<N>(plant, applied, t_s, t_end);
+        let held = held.as_ref();
         let mut start_contact = None;
         // Inlined into each of the four stages, so that `stage` is a constant there (no reuse
         // test, φ's limit and the finiteness test decided at compile time) and a stage costs
@@ -569,7 +573,8 @@ impl Simulator {
                 #[inline(always)]
                 |stage, t, z, dz| {
                     let reuse = reuse_contact && stage == 0;
-                    stage_derivative::<N, M>(plant, ws, stage, reuse, t, t_s, z, applied, dz)?;
+                    let inputs = (applied.as_slice(), held);
+                    stage_derivative::<N, M>(plant, ws, stage, reuse, t, t_s, z, inputs, dz)?;
                     if !reuse && stage == 0 {
                         let s = ws.contact_summary();
                         start_contact = Some((s.count > 0, s.wrench.force.norm()));
@@ -587,7 +592,6 @@ impl Simulator {
             self.rk4
                 .step_into_len::<M, _>(t_s, h, &self.z, &mut self.z_next, stage_fn!())
         };
-        let t_end = t_s + h;
         if let Err(e) = result.and_then(|()| self.check_state::<N, M>(&self.z_next, t_end, t_s)) {
             // `z` still holds the state at t_s
             self.time = t_s;
@@ -679,7 +683,7 @@ fn stage_derivative<const N: usize, const M: usize>(
     t: f64,
     t_s: f64,
     z: &[f64],
-    applied: &[f64],
+    (applied, held): (&[f64], Option<&[f64; N]>),
     dz: &mut [f64],
 ) -> Result<(), SimError> {
     // Stage 0 evaluates the state that passed the last check (or the initial one).
@@ -696,6 +700,34 @@ fn stage_derivative<const N: usize, const M: usize>(
                 source,
             })?;
     }
-    plant.electrical_n::<N>((ws, t, stage == 3, z, applied, dz));
+    match held {
+        Some(drive) => plant.electrical_driven::<N>(ws, z, drive, dz),
+        None => plant.electrical_n::<N>((ws, t, stage == 3, z, applied, dz)),
+    }
     Ok(())
+}
+
+/// `v_applied − φ` per joint for an arm of `N ≥ 1` joints when every φ is constant over the
+/// substep `[t_s, t_end]` ([`crate::disturbance::Disturbance::constant_over`]), for
+/// [`Plant::electrical_driven`]; None otherwise (and for `N = 0`, any length), when each stage
+/// evaluates φ at its own time.
+#[inline(always)]
+fn held_drive<const N: usize>(
+    plant: &Plant,
+    applied: &[f64],
+    t_s: f64,
+    t_end: f64,
+) -> Option<[f64; N]> {
+    if N == 0 {
+        return None;
+    }
+    let (disturbances, applied) = (
+        plant.disturbances().first_chunk::<N>()?,
+        applied.first_chunk::<N>()?,
+    );
+    let mut drive = [0.0; N];
+    for i in 0..N {
+        drive[i] = applied[i] - disturbances[i].constant_over(t_s, t_end)?;
+    }
+    Some(drive)
 }
