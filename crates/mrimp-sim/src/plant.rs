@@ -176,6 +176,9 @@ pub struct Workspace {
     links: LinkWorkspace,
     /// `D + diag(J_m/r²)` of the last [`Plant::mechanics_chain`], column by column.
     chain_inertia: [f64; MAX_CHAIN * MAX_CHAIN],
+    /// World angles with their sines and cosines of the last exact [`Plant::mechanics_chain`],
+    /// which the nearby RK4 stage evaluations of [`Plant::mechanics_n`] start from.
+    chain_angles: [planar_pass::AngleReference; MAX_CHAIN],
 }
 
 impl Workspace {
@@ -489,6 +492,7 @@ impl Plant {
             jacobian_valid: false,
             links: self.links.workspace(n),
             chain_inertia: [0.0; MAX_CHAIN * MAX_CHAIN],
+            chain_angles: [planar_pass::AngleReference::default(); MAX_CHAIN],
         }
     }
 
@@ -826,13 +830,13 @@ impl Plant {
         full: bool,
     ) -> Result<(), ContactError> {
         match self.chain_len {
-            1 => self.mechanics_chain::<1>(ws, z, full),
-            2 => self.mechanics_chain::<2>(ws, z, full),
-            3 => self.mechanics_chain::<3>(ws, z, full),
-            4 => self.mechanics_chain::<4>(ws, z, full),
-            5 => self.mechanics_chain::<5>(ws, z, full),
-            6 => self.mechanics_chain::<6>(ws, z, full),
-            7 => self.mechanics_chain::<7>(ws, z, full),
+            1 => self.mechanics_chain::<1>(ws, z, full, false),
+            2 => self.mechanics_chain::<2>(ws, z, full, false),
+            3 => self.mechanics_chain::<3>(ws, z, full, false),
+            4 => self.mechanics_chain::<4>(ws, z, full, false),
+            5 => self.mechanics_chain::<5>(ws, z, full, false),
+            6 => self.mechanics_chain::<6>(ws, z, full, false),
+            7 => self.mechanics_chain::<7>(ws, z, full, false),
             _ => self.mechanics_any(ws, z, full),
         }
     }
@@ -841,15 +845,21 @@ impl Plant {
     /// (the simulator's substep): a planar chain of `N` joints goes to
     /// [`Plant::mechanics_chain`] without the dispatch on the length, anything else to
     /// [`Plant::mechanics`].
+    ///
+    /// `near`: `z` is an RK4 stage point near the last state that took the exact evaluation
+    /// (the substep's start), whose joint sines and cosines a planar chain then starts from
+    /// ([`planar_pass::bias_and_inertia_chain_near`]; the same results but for the last bits).
+    /// Other models ignore it.
     #[inline(always)]
     pub(crate) fn mechanics_n<const N: usize>(
         &self,
         ws: &mut Workspace,
         z: &[f64],
         full: bool,
+        near: bool,
     ) -> Result<(), ContactError> {
         if N != 0 && self.chain_len == N {
-            self.mechanics_chain::<N>(ws, z, full)
+            self.mechanics_chain::<N>(ws, z, full, near)
         } else {
             self.mechanics(ws, z, full)
         }
@@ -860,12 +870,17 @@ impl Plant {
     /// constant length (unrolled, no index checks, bias and D never stored in `data`), the
     /// contact as on the run-time-length path. The same arithmetic in the same order as
     /// [`Plant::mechanics_any`], so the same bits (tested).
+    ///
+    /// `near = false` also records the joints' world angles with their sines and cosines in
+    /// the workspace; `near = true` starts from those instead of evaluating `sin_cos`, see
+    /// [`Plant::mechanics_n`] (tested against the exact evaluation to 1e-13).
     #[inline(never)]
     fn mechanics_chain<const N: usize>(
         &self,
         ws: &mut Workspace,
         z: &[f64],
         full: bool,
+        near: bool,
     ) -> Result<(), ContactError> {
         let (q, rest) = z.split_first_chunk::<N>().expect("z has 3n entries");
         let (qd, rest) = rest.split_first_chunk::<N>().expect("z has 3n entries");
@@ -881,7 +896,21 @@ impl Plant {
             .0
             .try_into()
             .expect("N columns");
-        if !planar_pass::bias_and_inertia_chain(&self.model, &mut ws.data, q, qd, bias, d) {
+        let angles = ws
+            .chain_angles
+            .first_chunk_mut::<N>()
+            .expect("N ≤ MAX_CHAIN");
+        let model = &self.model;
+        if !planar_pass::bias_and_inertia_chain_near(
+            model,
+            &mut ws.data,
+            q,
+            qd,
+            bias,
+            d,
+            angles,
+            near,
+        ) {
             // not reached: `chain_len` is set only for a planar chain of N joints
             return self.mechanics_any(ws, z, full);
         }
@@ -1048,6 +1077,31 @@ impl Plant {
             let d = &terms[i];
             dcurrent[i] = (applied[i] - phi - d.resistance * current[i] - d.emf_per_speed * qd[i])
                 * d.inv_inductance;
+        }
+    }
+
+    /// [`Plant::electrical_n`] for an arm of `N ≥ 1` joints with the armature drive
+    /// `drive_i = v_applied,i − φ_i` held over the substep (see
+    /// [`Disturbance::constant_over`]): eq. (3) as `((drive − R I_a) − K_b r⁻¹ q̇) / L`, the
+    /// same operations in the same order as `electrical_n`, so the same bits.
+    #[inline(always)]
+    pub(crate) fn electrical_driven<const N: usize>(
+        &self,
+        ws: &Workspace,
+        z: &[f64],
+        drive: &[f64; N],
+        dz: &mut [f64],
+    ) {
+        let (qd, current) = (&z[N..2 * N], &z[2 * N..3 * N]);
+        let (dq, rest) = dz[..3 * N].split_at_mut(N);
+        let (dqd, dcurrent) = rest.split_at_mut(N);
+        let (qdd, terms) = (&ws.tau[..N], &self.terms[..N]);
+        for i in 0..N {
+            dq[i] = qd[i];
+            dqd[i] = qdd[i];
+            let d = &terms[i];
+            dcurrent[i] =
+                (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i]) * d.inv_inductance;
         }
     }
 
@@ -1363,6 +1417,56 @@ mod tests {
                 Plant::new(model, Environment::new(), tool, ToolShape::point(), vec![]).unwrap();
             assert_eq!(plant.chain_len, 0);
         }
+    }
+
+    /// [`Plant::electrical_driven`] with `v − φ` held against [`Plant::electrical_n`]
+    /// evaluating φ itself (a step on since t = 0.5, at t = 1 from the right and the left),
+    /// bit for bit, on random states of random arms of 1–7 joints.
+    #[test]
+    fn held_drive_is_the_per_stage_disturbance_bit_for_bit() {
+        use mrimp_dynamics::random::{random_planar_model, random_state, rng};
+        fn check<const N: usize>(seed: u64) {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let model = random_planar_model(N, 0.0, seed);
+            let tool = model.frames().len() - 1;
+            let steps: Vec<Disturbance> = (0..N)
+                .map(|i| Disturbance::Step {
+                    amplitude: 1.5 + i as f64,
+                    start: 0.5,
+                })
+                .collect();
+            let plant = Plant::new(
+                model.clone(),
+                Environment::new(),
+                tool,
+                ToolShape::point(),
+                steps,
+            )
+            .unwrap();
+            let mut ws = plant.workspace();
+            let mut r = rng(seed);
+            for _ in 0..10 {
+                let (q, qd, current) = random_state(&model, &mut r);
+                let z: Vec<f64> = [q, qd, current.clone()].concat();
+                let applied: Vec<f64> = current.iter().map(|i| 3.0 * i - 1.0).collect();
+                plant.mechanics(&mut ws, &z, false).unwrap();
+                let drive: [f64; N] = std::array::from_fn(|i| {
+                    applied[i] - plant.disturbances()[i].constant_over(0.9, 1.0).unwrap()
+                });
+                let mut held = vec![0.0; 3 * N];
+                plant.electrical_driven::<N>(&ws, &z, &drive, &mut held);
+                for left_limit in [false, true] {
+                    let mut each = vec![0.0; 3 * N];
+                    plant.electrical_n::<N>((&ws, 1.0, left_limit, &z, &applied, &mut each));
+                    assert_eq!(bits(&held), bits(&each), "N = {N}");
+                }
+            }
+        }
+        check::<1>(900);
+        check::<2>(901);
+        check::<3>(902);
+        check::<5>(903);
+        check::<7>(904);
     }
 
     /// The closed-form half-space wrench against the general (parry) query, on random planes,

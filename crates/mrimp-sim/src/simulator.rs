@@ -19,7 +19,7 @@ use mrimp_control::{Controller, Measurement};
 use mrimp_dynamics::Model;
 
 use crate::error::{Quantity, SimError};
-use crate::integrator::{all_finite_len, Rk4};
+use crate::integrator::{all_finite_len, step_array, Rk4};
 use crate::plant::{ContactSample, Plant, Workspace};
 use crate::record::{ContactEvent, ContactEventKind, TickRecord};
 use crate::stability::{check_substep, StepWarning};
@@ -559,27 +559,39 @@ impl Simulator {
         let plant = &self.plant;
         let ws = &mut self.ws;
         let applied = &self.applied;
+        let t_end = t_s + h;
+        // v − φ once for the four stages when φ is constant over the substep (almost always)
+        let held = held_drive::<N>(plant, applied, t_s, t_end);
+        let held = held.as_ref();
         let mut start_contact = None;
         // Inlined into each of the four stages, so that `stage` is a constant there (no reuse
         // test, φ's limit and the finiteness test decided at compile time) and a stage costs
         // no call of its own besides `Plant::mechanics`.
-        let result = self.rk4.step_into_len::<M, _>(
-            t_s,
-            h,
-            &self.z,
-            &mut self.z_next,
-            #[inline(always)]
-            |stage, t, z, dz| {
-                let reuse = reuse_contact && stage == 0;
-                stage_derivative::<N, M>(plant, ws, stage, reuse, t, t_s, z, applied, dz)?;
-                if !reuse && stage == 0 {
-                    let s = ws.contact_summary();
-                    start_contact = Some((s.count > 0, s.wrench.force.norm()));
+        // the stage closure, written once for both integrators below
+        macro_rules! stage_fn {
+            () => {
+                #[inline(always)]
+                |stage, t, z, dz| {
+                    let reuse = reuse_contact && stage == 0;
+                    let inputs = (applied.as_slice(), held);
+                    stage_derivative::<N, M>(plant, ws, stage, reuse, t, t_s, z, inputs, dz)?;
+                    if !reuse && stage == 0 {
+                        let s = ws.contact_summary();
+                        start_contact = Some((s.count > 0, s.wrench.force.norm()));
+                    }
+                    Ok(())
                 }
-                Ok(())
-            },
-        );
-        let t_end = t_s + h;
+            };
+        }
+        let result = if M != 0 {
+            // the slopes and stage points on the stack (see `step_array`)
+            let z: &[f64; M] = self.z[..M].try_into().expect("3n entries");
+            let out: &mut [f64; M] = (&mut self.z_next[..M]).try_into().expect("3n entries");
+            step_array::<M, _>(t_s, h, z, out, stage_fn!())
+        } else {
+            self.rk4
+                .step_into_len::<M, _>(t_s, h, &self.z, &mut self.z_next, stage_fn!())
+        };
         if let Err(e) = result.and_then(|()| self.check_state::<N, M>(&self.z_next, t_end, t_s)) {
             // `z` still holds the state at t_s
             self.time = t_s;
@@ -656,7 +668,9 @@ impl Simulator {
 /// when `z` is not finite (the caller's state check then names the quantity), else
 /// [`Plant::mechanics`] (skipped when `reuse`: the workspace holds it at this `z` already)
 /// and [`Plant::electrical`] with φ's left limit at the last stage, which belongs to
-/// `[t_s, t_s + h)`.
+/// `[t_s, t_s + h)`. Stages 1–3 lie within `h q̇` of the substep's start, whose exact
+/// evaluation (stage 0, or the tick's) left the joints' sines and cosines in the workspace:
+/// a planar chain starts from those ([`Plant::mechanics_n`] with `near`).
 ///
 /// `N`, `M`: the joint count and the state length as for [`Simulator::substep_n`].
 #[inline(always)]
@@ -669,7 +683,7 @@ fn stage_derivative<const N: usize, const M: usize>(
     t: f64,
     t_s: f64,
     z: &[f64],
-    applied: &[f64],
+    (applied, held): (&[f64], Option<&[f64; N]>),
     dz: &mut [f64],
 ) -> Result<(), SimError> {
     // Stage 0 evaluates the state that passed the last check (or the initial one).
@@ -679,13 +693,41 @@ fn stage_derivative<const N: usize, const M: usize>(
     }
     if !reuse {
         plant
-            .mechanics_n::<N>(ws, z, false)
+            .mechanics_n::<N>(ws, z, false, stage > 0)
             .map_err(|source| SimError::Contact {
                 time: t,
                 last_good_time: t_s,
                 source,
             })?;
     }
-    plant.electrical_n::<N>((ws, t, stage == 3, z, applied, dz));
+    match held {
+        Some(drive) => plant.electrical_driven::<N>(ws, z, drive, dz),
+        None => plant.electrical_n::<N>((ws, t, stage == 3, z, applied, dz)),
+    }
     Ok(())
+}
+
+/// `v_applied − φ` per joint for an arm of `N ≥ 1` joints when every φ is constant over the
+/// substep `[t_s, t_end]` ([`crate::disturbance::Disturbance::constant_over`]), for
+/// [`Plant::electrical_driven`]; None otherwise (and for `N = 0`, any length), when each stage
+/// evaluates φ at its own time.
+#[inline(always)]
+fn held_drive<const N: usize>(
+    plant: &Plant,
+    applied: &[f64],
+    t_s: f64,
+    t_end: f64,
+) -> Option<[f64; N]> {
+    if N == 0 {
+        return None;
+    }
+    let (disturbances, applied) = (
+        plant.disturbances().first_chunk::<N>()?,
+        applied.first_chunk::<N>()?,
+    );
+    let mut drive = [0.0; N];
+    for i in 0..N {
+        drive[i] = applied[i] - disturbances[i].constant_over(t_s, t_end)?;
+    }
+    Some(drive)
 }
