@@ -19,11 +19,13 @@
 #![allow(clippy::needless_range_loop)]
 
 use mrimp_dynamics::base_parameters::BaseParameters;
-use mrimp_dynamics::jacobian::frame_jacobian_time_derivative_and_origin;
+use mrimp_dynamics::jacobian::{
+    frame_jacobian_time_derivative_and_origin, planar_frame_rates, PlanarFrameRates,
+};
 use mrimp_dynamics::kinematics::frame_placement;
 use mrimp_dynamics::regressor::{
-    planar_slotine_li_regressor_from_kinematics, slotine_li_regressor_from_kinematics,
-    voltage_parameters,
+    planar_slotine_li_regressor_from_kinematics, planar_slotine_li_regressor_from_rates,
+    slotine_li_regressor_from_kinematics, voltage_parameters,
 };
 use mrimp_dynamics::{Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
@@ -673,19 +675,34 @@ impl ImpedanceController {
         DMatrix::from_row_slice(n, RULES, &self.signals.values()[first..first + n * RULES])
     }
 
-    /// Steps 1–4: task errors and joint reference velocities/accelerations.
+    /// Steps 1–4: task errors and joint reference velocities/accelerations. Returns the
+    /// placements, J and J̇ of a planar model at the fixed size N (without an orientation
+    /// block, which reads the placements in `data`), for step 5's regressor.
     #[inline(always)]
-    fn references<const N: usize>(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
+    fn references<const N: usize>(
+        &mut self,
+        m: &Measurement<'_>,
+    ) -> Result<Option<PlanarFrameRates<N>>, ControlError> {
         let t = m.time;
         let frame = self.cfg.task.frame;
+        // a planar arm at the fixed size: placements, x, J and J̇ in one pass on the stack
+        // (about half the instructions of the general call and the row copies below)
+        let rates = if N > 0 && self.orientation.is_none() {
+            planar_frame_rates::<N>(&self.model, &mut self.data, m.q, m.qd, frame)
+        } else {
+            None
+        };
         // x of the position rows: the frame origin that J's columns are formed from
-        let origin = frame_jacobian_time_derivative_and_origin(
-            &self.model,
-            &mut self.data,
-            m.q,
-            m.qd,
-            frame,
-        );
+        let origin = match &rates {
+            Some(rates) => rates.origin(),
+            None => frame_jacobian_time_derivative_and_origin(
+                &self.model,
+                &mut self.data,
+                m.q,
+                m.qd,
+                frame,
+            ),
+        };
         let n = if N == 0 { self.model.nv() } else { N };
         let rows = if N == 0 { self.x.len() } else { N };
         {
@@ -705,7 +722,13 @@ impl ImpedanceController {
                     } else {
                         a - axis::ORIENTATION
                     };
-                    if N == 0 {
+                    if let Some(rates) = &rates {
+                        let (row, row_dot) = (rates.jacobian_row(src), rates.jacobian_dot_row(src));
+                        for c in 0..N {
+                            jac[r + c * rows] = row[c];
+                            jac_dot[r + c * rows] = row_dot[c];
+                        }
+                    } else if N == 0 {
                         for c in 0..n {
                             jac[r + c * rows] = full[src + 6 * c];
                             jac_dot[r + c * rows] = full_dot[src + 6 * c];
@@ -861,7 +884,7 @@ impl ImpedanceController {
         for ((s, qd), qd_r) in self.s[..n].iter_mut().zip(m.qd).zip(&self.qd_r) {
             *s = qd - qd_r;
         }
-        Ok(())
+        Ok(rates)
     }
 
     /// Adds (1 − J⁺J) `null_tmp` to q̇_r (`acceleration` false) or q̈_r (true), J⁺ the damped
@@ -1150,21 +1173,36 @@ impl ImpedanceController {
         let n = if N == 0 { self.model.nv() } else { N };
         let t = m.time;
         let dt = self.cfg.period;
-        self.references::<N>(m)?;
+        let rates = self.references::<N>(m)?;
 
         // 5. Y(q, q̇, q̇_r, q̈_r) (eq. 51): its adapted columns, from Y_SL on the placements
         // that step 1 computed at this q; a planar model's Y_SL only in its visible columns
         let (qd_r, qdd_r) = (self.qd_r.as_slice(), self.qdd_r.as_slice());
-        let y_sl = match planar_slotine_li_regressor_from_kinematics(
-            &self.model,
-            &mut self.data,
-            m.qd,
-            qd_r,
-            qdd_r,
-        ) {
-            Some(y) => y,
-            None => {
-                slotine_li_regressor_from_kinematics(&self.model, &mut self.data, m.qd, qd_r, qdd_r)
+        let y_sl = if let Some(rates) = &rates {
+            planar_slotine_li_regressor_from_rates(
+                &self.model,
+                &mut self.data,
+                rates,
+                m.qd,
+                qd_r,
+                qdd_r,
+            )
+        } else {
+            match planar_slotine_li_regressor_from_kinematics(
+                &self.model,
+                &mut self.data,
+                m.qd,
+                qd_r,
+                qdd_r,
+            ) {
+                Some(y) => y,
+                None => slotine_li_regressor_from_kinematics(
+                    &self.model,
+                    &mut self.data,
+                    m.qd,
+                    qd_r,
+                    qdd_r,
+                ),
             }
         };
         self.adapted.load_n::<N>(y_sl.as_slice(), qd_r, qdd_r);

@@ -103,6 +103,77 @@ pub fn frame_jacobian_time_derivative(
     frame_jacobian_time_derivative_and_origin(model, data, q, qd, frame_id);
 }
 
+/// A planar model's frame origin, J and J̇ at N joints ([`planar_frame_rates`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanarFrameRates<const N: usize> {
+    origin: [f64; 3],
+    /// Rows ω_z, ẋ, ẏ of J (rows 2, 3, 4 of the 6 × N frame Jacobian).
+    jacobian: [[f64; N]; 3],
+    /// Rows ẍ, ÿ of J̇ (rows 3, 4).
+    jacobian_dot: [[f64; N]; 2],
+}
+
+impl<const N: usize> PlanarFrameRates<N> {
+    /// The frame's world origin p, as [`crate::kinematics::frame_origin`] gives it.
+    #[inline(always)]
+    pub fn origin(&self) -> [f64; 3] {
+        self.origin
+    }
+
+    /// Row `row` (0–5, the layout of [`frame_jacobian`]: angular then linear) of J.
+    #[inline(always)]
+    pub fn jacobian_row(&self, row: usize) -> [f64; N] {
+        match row {
+            2..=4 => self.jacobian[row - 2],
+            _ => [0.0; N],
+        }
+    }
+
+    /// Row `row` (0–5) of J̇: the rotation axes stay e_z, so only the rows ẍ, ÿ move.
+    #[inline(always)]
+    pub fn jacobian_dot_row(&self, row: usize) -> [f64; N] {
+        match row {
+            3 | 4 => self.jacobian_dot[row - 3],
+            _ => [0.0; N],
+        }
+    }
+}
+
+/// For a planar model of exactly N joints, [`frame_jacobian_time_derivative_and_origin`] in
+/// one pass: the placements at q in compact form (four numbers per placement in the bodies'
+/// scratch of `data`, not two 3×3 transforms), the frame origin, and the rows of J and J̇ that
+/// can be nonzero, each the number the general call leaves in `data.jacobian`,
+/// `data.jacobian_dot` and returns, bit for bit (`planar_jacobian::tests`). `None` (nothing
+/// written) for any other model or joint count. `data.world_x_body`, `data.jacobian` and
+/// `data.jacobian_dot` are not written: a controller's tick that needs x, J, J̇ and then Y_SL
+/// at one q follows with [`crate::regressor::planar_slotine_li_regressor_from_rates`], which
+/// reads the compact placements.
+#[inline(always)]
+pub fn planar_frame_rates<const N: usize>(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    frame_id: usize,
+) -> Option<PlanarFrameRates<N>> {
+    let joints = model.planar_joints()?;
+    if N == 0 || model.nv() != N {
+        return None;
+    }
+    assert!(
+        q.len() == N && qd.len() == N,
+        "q or qd has the wrong length"
+    );
+    planar::fixed_kinematics::<N>(joints, &mut data.planar, q);
+    let (origin, jacobian, jacobian_dot) =
+        planar_jacobian::frame_rates_fixed(model, data, qd, frame_id);
+    Some(PlanarFrameRates {
+        origin,
+        jacobian,
+        jacobian_dot,
+    })
+}
+
 /// [`frame_jacobian_time_derivative`], returning the frame's world origin p as well: the value
 /// of [`crate::kinematics::frame_origin`] at q, bit for bit, which both paths form for J anyway
 /// (a caller that needs x = p too, the controller's tick, skips a second product).

@@ -74,6 +74,11 @@ pub(crate) struct PlanarBody {
     f: [f64; 3],
     /// World composite inertia (m, h_x, h_y, I_zz about the world z axis).
     composite: [f64; 4],
+    /// Compact placements of [`fixed_kinematics`]: (cos, sin, x, y) of the joint frame
+    /// relative to the parent body and to the world, and its world z.
+    local: [f64; 4],
+    world: [f64; 4],
+    height: f64,
 }
 
 #[inline(always)]
@@ -157,13 +162,108 @@ pub(crate) fn mass_matrix_from_kinematics(model: &Model, joints: &[PlanarJoint],
     }
 }
 
-/// `iXλ m` for a planar motion (ω, v_x, v_y) and the local placement `x = λ_X_i`.
+/// `iXλ m` for a planar motion (ω, v_x, v_y) and the local placement `x = λ_X_i` as
+/// (cos, sin, x, y) ([`Placements::local`]).
 #[inline(always)]
-fn inv_act(x: &Transform, m: &[f64; 3]) -> [f64; 3] {
-    let (c, s) = (x.rot[(0, 0)], x.rot[(1, 0)]);
-    let lx = m[1] - m[0] * x.trans.y;
-    let ly = m[2] + m[0] * x.trans.x;
+fn inv_act(x: [f64; 4], m: &[f64; 3]) -> [f64; 3] {
+    let [c, s, tx, ty] = x;
+    let lx = m[1] - m[0] * ty;
+    let ly = m[2] + m[0] * tx;
     [m[0], c * lx + s * ly, c * ly - s * lx]
+}
+
+/// (cos, sin, x, y) of an in-plane transform: rotation entries (0, 0), (1, 0), translation.
+#[inline(always)]
+fn compact(x: &Transform) -> [f64; 4] {
+    [x.rot[(0, 0)], x.rot[(1, 0)], x.trans.x, x.trans.y]
+}
+
+/// The in-plane placements that the planar recursions read, per body i: its joint frame
+/// relative to the parent body (`local`, λ_X_i) and to the world (`world`), each as
+/// (cos, sin, x, y). Either the 3×3 transforms of [`Data`] ([`kinematics`]) or the compact
+/// ones of [`fixed_kinematics`] in the bodies' scratch (passed as `bodies`): the same
+/// numbers, so the recursions give the same values on both.
+pub(crate) trait Placements {
+    fn local(&self, bodies: &[PlanarBody], i: usize) -> [f64; 4];
+    fn world(&self, bodies: &[PlanarBody], i: usize) -> [f64; 4];
+}
+
+/// [`Placements`] from `data.parent_x_body` and `data.world_x_body`.
+struct TransformPlacements<'a> {
+    parent: &'a [Transform],
+    world: &'a [Transform],
+}
+
+impl Placements for TransformPlacements<'_> {
+    #[inline(always)]
+    fn local(&self, _: &[PlanarBody], i: usize) -> [f64; 4] {
+        compact(&self.parent[i])
+    }
+    #[inline(always)]
+    fn world(&self, _: &[PlanarBody], i: usize) -> [f64; 4] {
+        compact(&self.world[i])
+    }
+}
+
+/// [`Placements`] of [`fixed_kinematics`], kept in the bodies' scratch.
+pub(crate) struct CompactPlacements;
+
+impl Placements for CompactPlacements {
+    #[inline(always)]
+    fn local(&self, bodies: &[PlanarBody], i: usize) -> [f64; 4] {
+        bodies[i].local
+    }
+    #[inline(always)]
+    fn world(&self, bodies: &[PlanarBody], i: usize) -> [f64; 4] {
+        bodies[i].world
+    }
+}
+
+/// [`kinematics`] for a model of N joints (N ≥ 1, `q` of length N) in compact form into the
+/// bodies' scratch `bodies`: the four numbers per placement that the in-plane recursions read
+/// and the world z, not two 3×3 transforms per body (24 stores) in [`Data`]. The same
+/// products in the same order, so every number is the corresponding entry of
+/// `data.parent_x_body` / `data.world_x_body` bit for bit
+/// (`tests::compact_kinematics_are_the_transforms`).
+#[inline(always)]
+pub(crate) fn fixed_kinematics<const N: usize>(
+    joints: &[PlanarJoint],
+    bodies: &mut [PlanarBody],
+    q: &[f64],
+) {
+    let (joints, bodies, q) = (&joints[..N], &mut bodies[..N], &q[..N]);
+    for i in 0..N {
+        let pj = &joints[i];
+        let (s, c) = sin_cos(q[i]);
+        let s = pj.sign * s;
+        let (lc, ls) = (pj.c * c - pj.s * s, pj.s * c + pj.c * s);
+        let t = &pj.trans;
+        let (world, z) = match pj.parent {
+            Some(p) => {
+                let [pc, ps, px, py] = bodies[p].world;
+                (
+                    [
+                        pc * lc - ps * ls,
+                        ps * lc + pc * ls,
+                        px + pc * t.x - ps * t.y,
+                        py + ps * t.x + pc * t.y,
+                    ],
+                    bodies[p].height + t.z,
+                )
+            }
+            None => ([lc, ls, t.x, t.y], t.z),
+        };
+        let body = &mut bodies[i];
+        body.local = [lc, ls, t.x, t.y];
+        body.world = world;
+        body.height = z;
+    }
+}
+
+/// The world placement of body i from [`fixed_kinematics`]: (cos, sin, x, y) and z.
+#[inline(always)]
+pub(crate) fn compact_world(data: &Data, i: usize) -> ([f64; 4], f64) {
+    (data.planar[i].world, data.planar[i].height)
 }
 
 /// The four parameters of a body that a planar model's τ depends on, as offsets in the body's
@@ -183,12 +283,15 @@ pub(crate) fn regressor(
     qdd_r: &[f64],
 ) {
     let y = data.regressor.as_mut_slice();
+    let placements = TransformPlacements {
+        parent: &data.parent_x_body,
+        world: &data.world_x_body,
+    };
     sweep::<0>(
         model,
         joints,
         &mut data.planar,
-        &data.parent_x_body,
-        &data.world_x_body,
+        &placements,
         (qd, qd_r, qdd_r),
         y,
         PARAMS_PER_BODY,
@@ -211,7 +314,11 @@ pub(crate) fn visible_regressor(
     qdd_r: &[f64],
 ) {
     let y = data.planar_regressor.as_mut_slice();
-    let (scratch, parent_x, world_x) = (&mut data.planar, &data.parent_x_body, &data.world_x_body);
+    let scratch = &mut data.planar;
+    let placements = TransformPlacements {
+        parent: &data.parent_x_body,
+        world: &data.world_x_body,
+    };
     // the controller's regressor, once per tick: at a fixed joint count the body loop unrolls
     // and its slices are cut once; the same source for every N, checked against the general
     // Y_SL for n = 1…4, 6 and 9 (`tests::visible_columns_equal_the_general_regressor`)
@@ -221,8 +328,7 @@ pub(crate) fn visible_regressor(
                 model,
                 joints,
                 scratch,
-                parent_x,
-                world_x,
+                &placements,
                 (qd, qd_r, qdd_r),
                 y,
                 VISIBLE.len(),
@@ -243,6 +349,30 @@ pub(crate) fn visible_regressor(
     }
 }
 
+/// [`visible_regressor`] (Slotine-Li) for a model of N joints on the compact kinematics that
+/// [`fixed_kinematics`] left in `data.planar` at the current q instead of the transforms in
+/// [`Data`]: the same recursion on the same numbers, so the same values, into
+/// `data.planar_regressor`.
+#[inline(always)]
+pub(crate) fn visible_regressor_fixed<const N: usize>(
+    model: &Model,
+    joints: &[PlanarJoint],
+    data: &mut Data,
+    (qd, qd_r, qdd_r): (&[f64], &[f64], &[f64]),
+) {
+    sweep::<N>(
+        model,
+        joints,
+        &mut data.planar,
+        &CompactPlacements,
+        (qd, Some(qd_r), qdd_r),
+        data.planar_regressor.as_mut_slice(),
+        VISIBLE.len(),
+        [0, 1, 2, 3],
+        false,
+    )
+}
+
 /// The regressor recursion of [`regressor`] into `y` (n × `per_body`·n, column-major), body i's
 /// visible parameter k in column `per_body·i + column[k]`; with `zero`, each body's block is
 /// zeroed first (entries of non-ancestor rows and invisible columns stay zero). For n = N
@@ -253,8 +383,7 @@ fn sweep<const N: usize>(
     model: &Model,
     joints: &[PlanarJoint],
     scratch: &mut [PlanarBody],
-    parent_x: &[Transform],
-    world_x: &[Transform],
+    placements: &impl Placements,
     (qd, qd_r, qdd_r): (&[f64], Option<&[f64]>, &[f64]),
     y: &mut [f64],
     per_body: usize,
@@ -265,17 +394,12 @@ fn sweep<const N: usize>(
     debug_assert_eq!(n, model.nv());
     let g = model.gravity();
     let a0 = [0.0, -g.x, -g.y];
-    let (joints, scratch, parent_x, world_x) = (
-        &joints[..n],
-        &mut scratch[..n],
-        &parent_x[..n],
-        &world_x[..n],
-    );
+    let (joints, scratch) = (&joints[..n], &mut scratch[..n]);
     let (qd, qdd_r, qd_r) = (&qd[..n], &qdd_r[..n], qd_r.map(|r| &r[..n]));
     let y = &mut y[..per_body * n * n];
     for i in 0..n {
         let pj = &joints[i];
-        let x = &parent_x[i];
+        let x = placements.local(scratch, i);
         // the parent of the planar constants: the model's, copied at construction
         let (v_p, vr_p, a_p) = match pj.parent {
             Some(p) => {
@@ -309,8 +433,7 @@ fn sweep<const N: usize>(
         let gy = a_r[2] + v_r[0] * v[1];
         let az = a_r[0];
         let pzz = v[0] * v_r[0];
-        let world = &world_x[i];
-        let (c, s) = (world.rot[(0, 0)], world.rot[(1, 0)]);
+        let [c, s, wx, wy] = placements.world(scratch, i);
         let cols = &mut y[per_body * n * i..per_body * n * (i + 1)];
         if zero {
             cols.fill(0.0);
@@ -321,8 +444,8 @@ fn sweep<const N: usize>(
             let (uw, ux, uy) = if j == i {
                 (pj.sign, 0.0, 0.0)
             } else {
-                let o = &world_x[j].trans;
-                let (dy, mdx) = (o.y - world.trans.y, world.trans.x - o.x);
+                let [_, _, ox, oy] = placements.world(scratch, j);
+                let (dy, mdx) = (oy - wy, wx - ox);
                 let sj = joints[j].sign;
                 (sj, sj * (c * dy + s * mdx), sj * (c * mdx - s * dy))
             };
@@ -364,7 +487,7 @@ pub(crate) fn inverse_dynamics(
     let g = model.gravity();
     let a0 = [0.0, -g.x, -g.y];
     for (i, pj) in joints.iter().enumerate() {
-        let x = &data.parent_x_body[i];
+        let x = compact(&data.parent_x_body[i]);
         let (v_p, vr_p, a_p) = match model.joint(i).parent {
             Some(p) => {
                 let b = &data.planar[p];
@@ -439,7 +562,7 @@ pub(crate) fn body_velocities(model: &Model, joints: &[PlanarJoint], data: &mut 
             Some(p) => data.planar[p].v,
             None => [0.0; 3],
         };
-        let mut v = inv_act(&data.parent_x_body[i], &v_p);
+        let mut v = inv_act(compact(&data.parent_x_body[i]), &v_p);
         v[0] += pj.sign * qd[i];
         data.planar[i].v = v;
         data.v[i] = in_plane_motion(&v, 0.0);

@@ -14,9 +14,12 @@
 //! general cross product with `a = (0, 0, σ)` reduces to the same two products); J̇ agrees with
 //! the general formula to rounding. `tests` compares both with the general path.
 
+use nalgebra::{Matrix3, Vector3};
+
 use crate::data::Data;
 use crate::kinematics::frame_origin;
 use crate::model::Model;
+use crate::planar::compact_world;
 
 /// J of frame `frame_id` into `data.jacobian` from planar kinematics in `data.world_x_body`;
 /// returns the frame's world origin p (for J̇).
@@ -72,6 +75,55 @@ pub(crate) fn frame_jacobian_time_derivative(
         jac_dot[6 * j + 4] = sign * sx + omega * jx;
     }
     p
+}
+
+/// Frame origin p, the rows (ω_z, ẋ, ẏ) of J and the rows (ẍ, ÿ) of J̇ of frame `frame_id`
+/// of a planar model of N joints, from the compact placements that
+/// [`crate::planar::fixed_kinematics`] left in `data` at the current q and the joint velocities
+/// `qd`: [`frame_jacobian_time_derivative`] with the same arithmetic in the same order (the
+/// rows it leaves in `data.jacobian` rows 2, 3, 4 and `data.jacobian_dot` rows 3, 4, bit for
+/// bit; every other row of both is zero for a planar model). Columns of joints that do not
+/// move the frame are zero.
+#[inline(always)]
+pub(crate) fn frame_rates_fixed<const N: usize>(
+    model: &Model,
+    data: &Data,
+    qd: &[f64],
+    frame_id: usize,
+) -> ([f64; 3], [[f64; N]; 3], [[f64; N]; 2]) {
+    let qd = &qd[..N];
+    let (mut jac, mut jac_dot) = ([[0.0; N]; 3], [[0.0; N]; 2]);
+    let frame = model.frame(frame_id);
+    let Some(body) = frame.body else {
+        let t = &frame.placement.trans;
+        return ([t.x, t.y, t.z], jac, jac_dot);
+    };
+    // `frame_origin` on the body's world transform as `kinematics` builds it (nalgebra's
+    // product, so the same rounding, zero entries included)
+    let ([c, s, x, y], z) = compact_world(data, body);
+    let rot = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
+    let p = rot * frame.placement.trans + Vector3::new(x, y, z);
+    let p = [p.x, p.y, p.z];
+    let ancestors = model.ancestors(body);
+    let mut omega = 0.0;
+    for &j in ancestors {
+        let sign = model.joint(j).axis.z;
+        let ([_, _, ox, oy], _) = compact_world(data, j);
+        jac[0][j] = sign;
+        jac[1][j] = 0.0 - sign * (p[1] - oy);
+        jac[2][j] = sign * (p[0] - ox) - 0.0;
+        omega += sign * qd[j];
+    }
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for &j in ancestors {
+        let (sign, jx, jy) = (jac[0][j], jac[1][j], jac[2][j]);
+        sx += jx * qd[j];
+        sy += jy * qd[j];
+        omega -= sign * qd[j];
+        jac_dot[0][j] = -sign * sy - omega * jy;
+        jac_dot[1][j] = sign * sx + omega * jx;
+    }
+    (p, jac, jac_dot)
 }
 
 #[cfg(test)]
@@ -181,6 +233,84 @@ mod tests {
                 }
             }
         }
+        assert!(checked > 200, "{checked}");
+    }
+
+    /// `planar_frame_rates` at N = n against the 3×3 planar path (itself checked against the
+    /// general spatial code above), bit for bit, on random planar trees with a frame on every
+    /// body and one on the base: the origin, all six rows of J and J̇, and Y_SL's visible
+    /// columns from its compact placements against those from the transforms; `None` for a
+    /// joint count other than N and for a model that is not planar.
+    #[test]
+    fn fixed_size_rates_and_regressor_are_the_transform_path() {
+        use crate::jacobian::{frame_jacobian_time_derivative_and_origin, planar_frame_rates};
+        use crate::regressor::{
+            planar_slotine_li_regressor_from_kinematics, planar_slotine_li_regressor_from_rates,
+        };
+        fn check<const N: usize>(seed: u64) -> usize {
+            let model = planar_tree(N, seed);
+            let (mut fixed, mut general) = (Data::new(&model), Data::new(&model));
+            let mut r = rng(seed + 1);
+            let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            let mut checked = 0;
+            for _ in 0..10 {
+                let (q, qd, qdd_r) = random_state(&model, &mut r);
+                let (_, qd_r, _) = random_state(&model, &mut r);
+                for frame in 0..model.frames().len() {
+                    let rates = planar_frame_rates::<N>(&model, &mut fixed, &q, &qd, frame)
+                        .expect("planar, N joints");
+                    let origin = frame_jacobian_time_derivative_and_origin(
+                        &model,
+                        &mut general,
+                        &q,
+                        &qd,
+                        frame,
+                    );
+                    assert_eq!(bits(&rates.origin()), bits(&origin), "N = {N}");
+                    for row in 0..6 {
+                        let want: Vec<f64> = general.jacobian.row(row).iter().copied().collect();
+                        assert_eq!(bits(&rates.jacobian_row(row)), bits(&want), "N = {N}");
+                        let want: Vec<f64> =
+                            general.jacobian_dot.row(row).iter().copied().collect();
+                        assert_eq!(bits(&rates.jacobian_dot_row(row)), bits(&want), "N = {N}");
+                    }
+                    let from_rates = planar_slotine_li_regressor_from_rates(
+                        &model, &mut fixed, &rates, &qd, &qd_r, &qdd_r,
+                    )
+                    .clone();
+                    let from_transforms = planar_slotine_li_regressor_from_kinematics(
+                        &model,
+                        &mut general,
+                        &qd,
+                        &qd_r,
+                        &qdd_r,
+                    )
+                    .expect("planar");
+                    assert_eq!(
+                        bits(from_rates.as_slice()),
+                        bits(from_transforms.as_slice()),
+                        "N = {N}"
+                    );
+                    checked += 1;
+                }
+            }
+            let (z, mut d) = (vec![0.0; N + 1], Data::new(&model));
+            let other = planar_tree(N + 1, seed);
+            assert!(planar_frame_rates::<N>(&other, &mut d, &z, &z, 0).is_none());
+            let spatial = model.clone().without_fast_paths();
+            let mut d = Data::new(&spatial);
+            assert!(planar_frame_rates::<N>(&spatial, &mut d, &q0(N), &q0(N), 0).is_none());
+            checked
+        }
+        fn q0(n: usize) -> Vec<f64> {
+            vec![0.1; n]
+        }
+        let checked = check::<1>(1)
+            + check::<2>(2)
+            + check::<3>(3)
+            + check::<4>(4)
+            + check::<6>(6)
+            + check::<7>(7);
         assert!(checked > 200, "{checked}");
     }
 

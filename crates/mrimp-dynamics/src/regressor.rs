@@ -95,6 +95,32 @@ pub fn planar_slotine_li_regressor_from_kinematics<'d>(
     Some(&data.planar_regressor)
 }
 
+/// [`planar_slotine_li_regressor_from_kinematics`] on the compact placements that
+/// [`crate::jacobian::planar_frame_rates`] left in `data` (at the current q; `_rates` is its
+/// result, the proof that it ran on this model at N joints) instead of the transforms: the
+/// same recursion on the same numbers, so the same matrix (n × 4n) bit for bit, into
+/// `data.planar_regressor`, with the joint loop at the fixed N. The controller's tick computes
+/// J, J̇ and these columns of Y_SL from one set of placements that never becomes 3×3.
+#[inline(always)]
+pub fn planar_slotine_li_regressor_from_rates<'d, const N: usize>(
+    model: &Model,
+    data: &'d mut Data,
+    _rates: &crate::jacobian::PlanarFrameRates<N>,
+    qd: &[f64],
+    qd_r: &[f64],
+    qdd_r: &[f64],
+) -> &'d nalgebra::DMatrix<f64> {
+    let joints = model
+        .planar_joints()
+        .expect("the rates come from a planar model");
+    assert!(
+        qd.len() == N && qd_r.len() == N && qdd_r.len() == N,
+        "qd, qd_r or qdd_r has the wrong length"
+    );
+    planar::visible_regressor_fixed::<N>(model, joints, data, (qd, qd_r, qdd_r));
+    &data.planar_regressor
+}
+
 /// Kinematics and assembly, planar or general.
 fn dispatch(
     model: &Model,
