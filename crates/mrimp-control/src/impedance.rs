@@ -864,8 +864,8 @@ impl ImpedanceController {
         );
         for ((o, a), b) in self.task_tmp2[..rows]
             .iter_mut()
-            .zip(&self.xr_ddot)
-            .zip(&self.task_tmp)
+            .zip(&self.xr_ddot[..rows])
+            .zip(&self.task_tmp[..rows])
         {
             *o = a - b;
         }
@@ -881,7 +881,7 @@ impl ImpedanceController {
             }
             self.add_null_space_projection(true);
         }
-        for ((s, qd), qd_r) in self.s[..n].iter_mut().zip(m.qd).zip(&self.qd_r) {
+        for ((s, qd), qd_r) in self.s[..n].iter_mut().zip(&m.qd[..n]).zip(&self.qd_r[..n]) {
             *s = qd - qd_r;
         }
         Ok(rates)
@@ -1171,6 +1171,7 @@ impl ImpedanceController {
         voltages: &mut [f64],
     ) -> Result<(), ControlError> {
         let n = if N == 0 { self.model.nv() } else { N };
+        let rows = if N == 0 { self.x.len() } else { N };
         let t = m.time;
         let dt = self.cfg.period;
         let rates = self.references::<N>(m)?;
@@ -1242,7 +1243,7 @@ impl ImpedanceController {
             Variant::Paper => {
                 // J(q̇ − q̇_r) = Ξ; v₁ = η̂² Jᵀ J Ξ / (η̂ ‖J Ξ‖ + δ e^{−σt})
                 mat_vec::<N>(&self.jac, self.xi.as_slice(), self.task_tmp.as_mut_slice());
-                let norm = norm(self.task_tmp.as_slice());
+                let norm = norm(&self.task_tmp[..rows]);
                 mat_tr_vec::<N>(
                     &self.jac,
                     self.task_tmp.as_slice(),
@@ -1264,7 +1265,7 @@ impl ImpedanceController {
             Variant::Consistent => {
                 // Λ⁻¹ Jᵀ k₂ J s  and  v₁ = Λ⁻¹ η̂² Jᵀ J s / (η̂ ‖J s‖ + δ e^{−σt})
                 mat_vec::<N>(&self.jac, self.s.as_slice(), self.task_tmp.as_mut_slice());
-                let norm = norm(self.task_tmp.as_slice());
+                let norm = norm(&self.task_tmp[..rows]);
                 for r in 0..self.task_tmp.len() {
                     self.task_tmp2[r] = self.cfg.k2[r] * self.task_tmp[r];
                 }
@@ -1388,7 +1389,6 @@ impl ImpedanceController {
         // always, the rest when wanted
         let idx = &self.idx;
         let values = self.signals.values_mut();
-        let rows = self.x.len();
         {
             // x_d, x_m and e in one pass over the rows (a few entries: one loop's setup, not
             // three)
@@ -1419,8 +1419,11 @@ impl ImpedanceController {
             values[idx.p_hat..idx.p_hat + self.p_hat.len()].copy_from_slice(self.p_hat.as_slice());
         }
 
-        for r in 0..self.reference.len() {
-            let a = self.cfg.task.axes[r];
+        let (axes, trajectories) = (&self.cfg.task.axes[..rows], &self.cfg.trajectory[..rows]);
+        let (samplers, references) = (&mut self.samplers[..rows], &mut self.reference[..rows]);
+        let xm_ddot = &self.xm_ddot[..rows];
+        for r in 0..rows {
+            let a = axes[r];
             if (axis::ORIENTATION..axis::JOINT).contains(&a) {
                 continue;
             }
@@ -1430,10 +1433,10 @@ impl ImpedanceController {
                 0.0
             };
             // the first RK4 stage is this tick's ẍ_m (same state, time and force)
-            let traj = &self.cfg.trajectory[r];
+            let traj = &trajectories[r];
             let mid = traj.eval(t + 0.5 * dt);
-            let end = self.samplers[r].ahead(traj, t + dt);
-            self.reference[r].advance_sampled(self.xm_ddot[r], mid, end, dt, force);
+            let end = samplers[r].ahead(traj, t + dt);
+            references[r].advance_sampled(xm_ddot[r], mid, end, dt, force);
         }
         if let Some(o) = self.orientation.as_mut() {
             let row = o.row;
