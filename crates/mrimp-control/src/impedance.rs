@@ -285,7 +285,8 @@ pub struct ImpedanceController {
     gram: GramFactor,
     /// (x_d, ẋ_d, ẍ_d) per task row at this tick's t.
     desired: Vec<(f64, f64, f64)>,
-    /// Per task row: x_d(t + T) of the last reference-model step, this tick's x_d(t).
+    /// Per task row: x_d(t + T) of the last reference-model step, this tick's x_d(t), and the
+    /// settled sample of its trajectory.
     samplers: Vec<TrajectorySampler>,
     /// The membership functions of eqs. (13)–(15) for σ_f.
     fuzzy_sets: FuzzySets,
@@ -558,7 +559,11 @@ impl ImpedanceController {
             joint_tmp2: vec![0.0; n],
             gram: GramFactor::new(m),
             desired: vec![(0.0, 0.0, 0.0); m],
-            samplers: vec![TrajectorySampler::new(); m],
+            samplers: cfg
+                .trajectory
+                .iter()
+                .map(TrajectorySampler::for_trajectory)
+                .collect(),
             fuzzy_sets: FuzzySets::new(cfg.sigma_f),
             decay: Decay::new(cfg.delta, cfg.sigma, cfg.period),
             xm_ddot: vec![0.0; m],
@@ -1434,7 +1439,7 @@ impl ImpedanceController {
             };
             // the first RK4 stage is this tick's ẍ_m (same state, time and force)
             let traj = &trajectories[r];
-            let mid = traj.eval(t + 0.5 * dt);
+            let mid = samplers[r].eval(traj, t + 0.5 * dt);
             let end = samplers[r].ahead(traj, t + dt);
             references[r].advance_sampled(xm_ddot[r], mid, end, dt, force);
         }

@@ -112,6 +112,25 @@ impl AxisTrajectory {
         }
     }
 
+    /// `(t_s, sample)` such that `eval(t)` is `sample` for every t ≥ t_s, the very numbers (a
+    /// constant: t_s = −∞; a blend from start + duration, formed as `eval` forms it; a
+    /// piecewise-linear trajectory from its last knot); `None` for a sine, which never settles.
+    pub fn settled(&self) -> Option<(f64, (f64, f64, f64))> {
+        match self {
+            AxisTrajectory::Constant { value } => Some((f64::NEG_INFINITY, (*value, 0.0, 0.0))),
+            AxisTrajectory::CosineBlend {
+                to,
+                start,
+                duration,
+                ..
+            } => Some((start + duration, (*to, 0.0, 0.0))),
+            AxisTrajectory::Linear { knots } => {
+                knots.last().map(|&(time, value)| (time, (value, 0.0, 0.0)))
+            }
+            AxisTrajectory::Sine { .. } => None,
+        }
+    }
+
     /// Whether (x_d, ẋ_d, ẍ_d) are the same numbers at every t: a [`AxisTrajectory::Constant`]
     /// (a blend or a sine that happens not to move still goes through arithmetic on t, and so
     /// through signed zeros).
@@ -183,10 +202,18 @@ impl AxisTrajectory {
 /// number — a grid `k·T` need not equal `(k − 1)·T + T`, about 30 % of the steps at
 /// T = 10⁻⁴ s, and then it evaluates again): two evaluations per step instead of three on the
 /// other steps, with the same values.
+///
+/// Built [`TrajectorySampler::for_trajectory`], it also knows when its trajectory has settled
+/// ([`AxisTrajectory::settled`]) and from then on hands out the settled sample without
+/// evaluating: most of a run's ticks (a constant axis, a blend after its interval) cost one
+/// comparison per sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrajectorySampler {
     time: f64,
     sample: (f64, f64, f64),
+    /// t_s and the sample from t_s on; NaN (no t compares ≥) when not known.
+    settle_time: f64,
+    settled: (f64, f64, f64),
 }
 
 impl Default for TrajectorySampler {
@@ -201,22 +228,54 @@ impl TrajectorySampler {
         Self {
             time: f64::NAN,
             sample: (f64::NAN, f64::NAN, f64::NAN),
+            settle_time: f64::NAN,
+            settled: (f64::NAN, f64::NAN, f64::NAN),
         }
     }
 
-    /// (x_d, ẋ_d, ẍ_d) at t: the remembered sample if it was taken at exactly t.
+    /// Nothing remembered yet, and the settled sample of `trajectory`: every later call must
+    /// pass this same trajectory.
+    pub fn for_trajectory(trajectory: &AxisTrajectory) -> Self {
+        let (settle_time, settled) = trajectory
+            .settled()
+            .unwrap_or((f64::NAN, (f64::NAN, f64::NAN, f64::NAN)));
+        Self {
+            settle_time,
+            settled,
+            ..Self::new()
+        }
+    }
+
+    /// (x_d, ẋ_d, ẍ_d) at t, settled or evaluated (not remembered).
+    #[inline]
+    pub fn eval(&self, trajectory: &AxisTrajectory, t: f64) -> (f64, f64, f64) {
+        if t >= self.settle_time {
+            self.settled
+        } else {
+            trajectory.eval(t)
+        }
+    }
+
+    /// (x_d, ẋ_d, ẍ_d) at t: the settled sample, or the remembered one if it was taken at
+    /// exactly t.
     #[inline]
     pub fn at(&self, trajectory: &AxisTrajectory, t: f64) -> (f64, f64, f64) {
-        if self.time == t {
+        if t >= self.settle_time {
+            self.settled
+        } else if self.time == t {
             self.sample
         } else {
             trajectory.eval(t)
         }
     }
 
-    /// (x_d, ẋ_d, ẍ_d) at t, remembered for a later [`TrajectorySampler::at`] of the same t.
+    /// (x_d, ẋ_d, ẍ_d) at t, remembered for a later [`TrajectorySampler::at`] of the same t
+    /// (a settled sample needs no remembering).
     #[inline]
     pub fn ahead(&mut self, trajectory: &AxisTrajectory, t: f64) -> (f64, f64, f64) {
+        if t >= self.settle_time {
+            return self.settled;
+        }
         let sample = trajectory.eval(t);
         self.time = t;
         self.sample = sample;
@@ -314,5 +373,61 @@ mod tests {
             "{reused} reused, {missed} evaluated"
         );
         assert_eq!(sampler.at(&traj, 0.5), traj.eval(0.5));
+    }
+
+    /// A sampler that knows the settled sample returns what `eval` returns, bit for bit, at,
+    /// just before and after the settling time and on a run's grid through it, for every
+    /// kind of trajectory (signed zeros included); a sine never settles.
+    #[test]
+    fn settled_samples_are_the_evaluated_samples() {
+        let cases = [
+            AxisTrajectory::Constant { value: -0.0 },
+            AxisTrajectory::Constant { value: 1.3 },
+            AxisTrajectory::CosineBlend {
+                from: 0.0,
+                to: 1.3,
+                start: 0.0,
+                duration: 3.0,
+            },
+            AxisTrajectory::CosineBlend {
+                from: 0.4,
+                to: -0.0,
+                start: 0.1,
+                duration: 0.2,
+            },
+            AxisTrajectory::Linear {
+                knots: vec![(0.0, 0.0), (0.15, 2.0), (0.25, 1.0)],
+            },
+            AxisTrajectory::Linear {
+                knots: vec![(0.2, 0.5)],
+            },
+            AxisTrajectory::Sine {
+                offset: 0.1,
+                amplitude: 0.3,
+                frequency_hz: 0.7,
+                phase: 0.2,
+            },
+        ];
+        let bits = |x: (f64, f64, f64)| [x.0.to_bits(), x.1.to_bits(), x.2.to_bits()];
+        for traj in &cases {
+            let mut sampler = TrajectorySampler::for_trajectory(traj);
+            let mut times: Vec<f64> = (0..4000).map(|k| f64::from(k) * 1e-4).collect();
+            if let Some((ts, _)) = traj.settled() {
+                if ts.is_finite() {
+                    times.extend([ts.next_down(), ts, ts.next_up(), ts + 1.0]);
+                }
+            }
+            times.extend([-1.0, 1e9, f64::INFINITY, f64::NEG_INFINITY]);
+            for &t in &times {
+                let expected = bits(traj.eval(t));
+                assert_eq!(bits(sampler.eval(traj, t)), expected, "{traj:?} at {t}");
+                assert_eq!(bits(sampler.at(traj, t)), expected, "{traj:?} at {t}");
+                assert_eq!(
+                    bits(sampler.ahead(traj, t + 1e-4)),
+                    bits(traj.eval(t + 1e-4))
+                );
+            }
+        }
+        assert!(cases[6].settled().is_none());
     }
 }
