@@ -439,23 +439,27 @@ fn sweep<const N: usize>(
             cols.fill(0.0);
         }
         let [c_m, c_hx, c_hy, c_izz] = column.map(|k| k * n);
-        let mut entries = |j: usize, (uw, ux, uy): (f64, f64, f64)| {
-            cols[c_m + j] = ux * gx + uy * gy;
-            cols[c_hx + j] = uw * gy - ux * pzz + uy * az;
-            cols[c_hy + j] = -uw * gx - ux * az - uy * pzz;
-            cols[c_izz + j] = uw * az;
-        };
+        // (a macro, not a closure: the closure was not inlined)
+        macro_rules! entries {
+            ($j:expr, ($uw:expr, $ux:expr, $uy:expr)) => {{
+                let (j, uw, ux, uy): (usize, f64, f64, f64) = ($j, $uw, $ux, $uy);
+                cols[c_m + j] = ux * gx + uy * gy;
+                cols[c_hx + j] = uw * gy - ux * pzz + uy * az;
+                cols[c_hy + j] = -uw * gx - ux * az - uy * pzz;
+                cols[c_izz + j] = uw * az;
+            }};
+        }
         // ancestors are listed body-first: j = i, whose S_i in its own coordinates is
         // (σ_i, 0, 0) (the same products with those zeros), then the others
         let ancestors = model.ancestors(i);
         debug_assert_eq!(ancestors[0], i);
-        entries(i, (pj.sign, 0.0, 0.0));
+        entries!(i, (pj.sign, 0.0, 0.0));
         for &j in &ancestors[1..] {
             // S_j in body-i coordinates: σ_j (1, R_iᵀ (d_y, −d_x)) with d = p_j − p_i
             let [_, _, ox, oy] = placements.world(scratch, j);
             let (dy, mdx) = (oy - wy, wx - ox);
             let sj = joints[j].sign;
-            entries(j, (sj, sj * (c * dy + s * mdx), sj * (c * mdx - s * dy)));
+            entries!(j, (sj, sj * (c * dy + s * mdx), sj * (c * mdx - s * dy)));
         }
     }
 }
