@@ -7,7 +7,7 @@
 // iterator adaptors cost more than the products.
 #![allow(clippy::needless_range_loop)]
 
-use crate::linalg::{mat_tr_vec_n, mat_vec_n};
+use crate::linalg::mat_vec_n;
 use mrimp_dynamics::regressor::{VoltageLayout, PLANAR_PARAMETERS};
 use mrimp_dynamics::spatial::PARAMS_PER_BODY;
 
@@ -165,18 +165,18 @@ impl AdaptedColumns {
         mat_vec_n::<N>(&self.y_b, out.len(), p, out)
     }
 
-    /// [`AdaptedColumns::transpose_times_n`] at the run-time joint count (the tests' reference
-    /// path).
-    #[cfg(test)]
-    pub(crate) fn transpose_times(&self, w: &[f64], out: &mut [f64]) {
-        self.transpose_times_n::<0>(w, out)
+    /// Y_b of the last [`AdaptedColumns::load_n`]: n × p, column-major.
+    #[inline(always)]
+    pub(crate) fn columns(&self) -> &[f64] {
+        &self.y_b
     }
 
     /// `out = Y_bᵀ w` (one entry per adapted parameter), with Y_b of the last
-    /// [`AdaptedColumns::load_n`], at a joint count N fixed by the caller (0: run time).
-    #[inline(always)]
-    pub(crate) fn transpose_times_n<const N: usize>(&self, w: &[f64], out: &mut [f64]) {
-        mat_tr_vec_n::<N>(&self.y_b, w.len(), w, out)
+    /// [`AdaptedColumns::load_n`]: the tests' reference for the controller's adaptation step,
+    /// which forms each entry in place from [`AdaptedColumns::columns`].
+    #[cfg(test)]
+    pub(crate) fn transpose_times(&self, w: &[f64], out: &mut [f64]) {
+        crate::linalg::mat_tr_vec(&self.y_b, w.len(), w, out)
     }
 }
 

@@ -300,7 +300,6 @@ pub struct ImpedanceController {
     adapted: AdaptedColumns,
     mu_hat: Vec<f64>,
     v1: Vec<f64>,
-    p_rate: Vec<f64>,
     signals: Signals,
     idx: SignalIndex,
     /// Whether this tick's caller reads every signal ([`Controller::set_signals_wanted`]).
@@ -571,7 +570,6 @@ impl ImpedanceController {
             adapted,
             mu_hat: vec![0.0; n],
             v1: vec![0.0; n],
-            p_rate: vec![0.0; p],
             signals,
             idx,
             signals_wanted: true,
@@ -1086,14 +1084,16 @@ macro_rules! by_square_size {
 }
 
 /// One explicit Euler step of eq. (63) with its leakage, clamped to the projection box:
-/// `P̂_k ← clamp(P̂_k − T γ_k ((Y_bᵀ w)_k + σ_P (P̂_k − P̂_k(0))), lower_k, upper_k)`, `p_rate`
-/// = Y_bᵀ w. Slices cut to one length and the box as two compares (what `f64::clamp` does
-/// after asserting lower ≤ upper, which the constructor guarantees), so the loop packs two
-/// parameters per instruction.
+/// `P̂_k ← clamp(P̂_k − T γ_k ((Y_bᵀ w)_k + σ_P (P̂_k − P̂_k(0))), lower_k, upper_k)`, with
+/// (Y_bᵀ w)_k formed in place from column k of `y_b` (`rows` × p, column-major; rows = N for
+/// N > 0) as [`linalg::mat_tr_vec`] forms it (from 0, over the rows in order),
+/// not stored and read back. The box as two compares (what `f64::clamp` does after asserting
+/// lower ≤ upper, which the constructor guarantees).
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn parameter_step(
+fn parameter_step<const N: usize>(
     p_hat: &mut [f64],
-    p_rate: &[f64],
+    (y_b, rows, w): (&[f64], usize, &[f64]),
     p_initial: &[f64],
     gamma: &[f64],
     leak: f64,
@@ -1101,11 +1101,17 @@ fn parameter_step(
     (lower, upper): (&[f64], &[f64]),
 ) {
     let len = p_hat.len();
-    let (p_rate, p_initial, gamma) = (&p_rate[..len], &p_initial[..len], &gamma[..len]);
+    let rows = if N == 0 { rows } else { N };
+    let (y_b, w) = (&y_b[..rows * len], &w[..rows]);
+    let (p_initial, gamma) = (&p_initial[..len], &gamma[..len]);
     let (lower, upper) = (&lower[..len], &upper[..len]);
-    for k in 0..len {
+    for (k, col) in y_b.chunks_exact(rows).enumerate().take(len) {
+        let mut y_w = 0.0;
+        for r in 0..rows {
+            y_w += col[r] * w[r];
+        }
         let leak = leak * (p_hat[k] - p_initial[k]);
-        let rate = -gamma[k] * (p_rate[k] + leak);
+        let rate = -gamma[k] * (y_w + leak);
         let p = p_hat[k] + dt * rate;
         let p = if p < lower[k] { lower[k] } else { p };
         p_hat[k] = if p > upper[k] { upper[k] } else { p };
@@ -1328,22 +1334,16 @@ impl ImpedanceController {
                     }
                 }
             }
-            self.adapted
-                .transpose_times_n::<N>(&self.joint_tmp2[..n], self.p_rate.as_mut_slice());
             let p_hat = self.p_hat.as_mut_slice();
             let (p_initial, p_lower, p_upper) = (
                 self.p_initial.as_slice(),
                 self.p_lower.as_slice(),
                 self.p_upper.as_slice(),
             );
-            let (gamma, p_rate, leak_p) = (
-                &self.cfg.gamma[..p_hat.len()],
-                &self.p_rate[..p_hat.len()],
-                self.cfg.leakage.parameters,
-            );
-            parameter_step(
+            let (gamma, leak_p) = (&self.cfg.gamma[..p_hat.len()], self.cfg.leakage.parameters);
+            parameter_step::<N>(
                 p_hat,
-                p_rate,
+                (self.adapted.columns(), n, &self.joint_tmp2[..n]),
                 p_initial,
                 gamma,
                 leak_p,
@@ -1612,6 +1612,53 @@ mod tests {
             }
         }
         assert!(ticks > 500, "{ticks} ticks compared");
+    }
+
+    /// The adaptation step with Y_bᵀ w formed in place, at fixed and run-time sizes, against
+    /// `mat_tr_vec` followed by the step of eq. (63) written out, bit for bit, with and without
+    /// leakage and with entries clamped to the box.
+    #[test]
+    fn parameter_step_forms_the_transposed_product_in_place() {
+        fn check<const N: usize>(rows: usize, seed: u64) {
+            let mut r = rng(seed);
+            let p = 1 + (seed as usize) % 9;
+            let mut v = |n: usize, lo: f64, hi: f64| -> Vec<f64> {
+                (0..n).map(|_| r.random_range(lo..hi)).collect()
+            };
+            let (y_b, w) = (v(rows * p, -3.0, 3.0), v(rows, -2.0, 2.0));
+            let (p0, gamma) = (v(p, -1.0, 1.0), v(p, 0.0, 50.0));
+            let p_start = v(p, -1.0, 1.0);
+            let lower: Vec<f64> = p_start.iter().map(|x| x - 1e-3).collect();
+            let upper: Vec<f64> = p_start.iter().map(|x| x + 1e-3).collect();
+            for leak in [0.0, 0.3] {
+                let mut want = p_start.clone();
+                let mut y_w = vec![0.0; p];
+                linalg::mat_tr_vec(&y_b, rows, &w, &mut y_w);
+                for k in 0..p {
+                    let rate = -gamma[k] * (y_w[k] + leak * (want[k] - p0[k]));
+                    want[k] = (want[k] + 1e-4 * rate).clamp(lower[k], upper[k]);
+                }
+                let mut got = p_start.clone();
+                parameter_step::<N>(
+                    &mut got,
+                    (&y_b, rows, &w),
+                    &p0,
+                    &gamma,
+                    leak,
+                    1e-4,
+                    (&lower, &upper),
+                );
+                let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&got), bits(&want), "N = {N}, rows = {rows}, p = {p}");
+            }
+        }
+        for seed in 0..20 {
+            check::<0>(1 + seed as usize % 7, seed);
+            check::<1>(1, seed);
+            check::<2>(2, seed);
+            check::<3>(3, seed);
+            check::<7>(7, seed);
+        }
     }
 
     /// The per-tick product against δ e^{−σt} by `exp` over 10⁵ ticks of a run's grid

@@ -418,17 +418,6 @@ pub fn mat_tr_vec(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
     by_rows!(rows, mat_tr_vec_sized(a, rows, x, out))
 }
 
-/// [`mat_tr_vec`] at a size the caller fixed once per tick, as [`mat_vec_n`].
-#[inline(always)]
-pub(crate) fn mat_tr_vec_n<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
-    if R == 0 {
-        mat_tr_vec(a, rows, x, out)
-    } else {
-        debug_assert_eq!(rows, R);
-        mat_tr_vec_sized::<R>(a, R, x, out)
-    }
-}
-
 /// [`mat_tr_vec`] for rows = R (R > 0) or the run-time rows (R = 0).
 #[inline(always)]
 fn mat_tr_vec_sized<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
