@@ -71,7 +71,8 @@ impl ReferenceAxis {
 
     /// [`ReferenceAxis::advance`] with the trajectory samples at t and t + dt shared with the
     /// neighbouring steps through `sampler` (the same arithmetic and values, one evaluation
-    /// fewer per step on a time grid).
+    /// fewer per step on a time grid), and none once the trajectory has settled if `sampler`
+    /// was built [`TrajectorySampler::for_trajectory`].
     pub fn advance_with(
         &mut self,
         trajectory: &AxisTrajectory,
@@ -86,7 +87,7 @@ impl ReferenceAxis {
             self.velocity,
             force,
         );
-        let mid = trajectory.eval(t + 0.5 * dt);
+        let mid = sampler.eval(trajectory, t + 0.5 * dt);
         let end = sampler.ahead(trajectory, t + dt);
         self.advance_sampled(a1, mid, end, dt, force);
     }
@@ -137,13 +138,16 @@ mod tests {
             ReferenceAxis::new(gains, &traj, 0.0),
         );
         let mut sampler = TrajectorySampler::new();
+        let (mut c, mut settled) = (a, TrajectorySampler::for_trajectory(&traj));
         let dt = 1e-4;
         for k in 0..35_000 {
             let t = k as f64 * dt;
             let force = if t > 2.8 { 40.0 * (t - 2.8) } else { 0.0 };
             a.advance(&traj, t, dt, force);
             b.advance_with(&traj, &mut sampler, t, dt, force);
+            c.advance_with(&traj, &mut settled, t, dt, force);
             assert_eq!(a, b, "t = {t}");
+            assert_eq!(a, c, "t = {t}");
         }
     }
 
