@@ -300,6 +300,8 @@ pub struct ImpedanceController {
     adapted: AdaptedColumns,
     mu_hat: Vec<f64>,
     v1: Vec<f64>,
+    /// Y_bᵀ w of the adaptation step at the run-time size.
+    p_rate: Vec<f64>,
     signals: Signals,
     idx: SignalIndex,
     /// Whether this tick's caller reads every signal ([`Controller::set_signals_wanted`]).
@@ -570,6 +572,7 @@ impl ImpedanceController {
             adapted,
             mu_hat: vec![0.0; n],
             v1: vec![0.0; n],
+            p_rate: vec![0.0; p],
             signals,
             idx,
             signals_wanted: true,
@@ -1084,16 +1087,14 @@ macro_rules! by_square_size {
 }
 
 /// One explicit Euler step of eq. (63) with its leakage, clamped to the projection box:
-/// `P̂_k ← clamp(P̂_k − T γ_k ((Y_bᵀ w)_k + σ_P (P̂_k − P̂_k(0))), lower_k, upper_k)`, with
-/// (Y_bᵀ w)_k formed in place from column k of `y_b` (`rows` × p, column-major; rows = N for
-/// N > 0) as [`linalg::mat_tr_vec`] forms it (from 0, over the rows in order),
-/// not stored and read back. The box as two compares (what `f64::clamp` does after asserting
-/// lower ≤ upper, which the constructor guarantees).
-#[allow(clippy::too_many_arguments)]
+/// `P̂_k ← clamp(P̂_k − T γ_k ((Y_bᵀ w)_k + σ_P (P̂_k − P̂_k(0))), lower_k, upper_k)`, `p_rate`
+/// = Y_bᵀ w. Slices cut to one length and the box as two compares (what `f64::clamp` does
+/// after asserting lower ≤ upper, which the constructor guarantees), so the loop packs two
+/// parameters per instruction.
 #[inline(always)]
-fn parameter_step<const N: usize>(
+fn parameter_step(
     p_hat: &mut [f64],
-    (y_b, rows, w): (&[f64], usize, &[f64]),
+    p_rate: &[f64],
     p_initial: &[f64],
     gamma: &[f64],
     leak: f64,
@@ -1101,20 +1102,76 @@ fn parameter_step<const N: usize>(
     (lower, upper): (&[f64], &[f64]),
 ) {
     let len = p_hat.len();
-    let rows = if N == 0 { rows } else { N };
-    let (y_b, w) = (&y_b[..rows * len], &w[..rows]);
+    let (p_rate, p_initial, gamma) = (&p_rate[..len], &p_initial[..len], &gamma[..len]);
+    let (lower, upper) = (&lower[..len], &upper[..len]);
+    for k in 0..len {
+        p_hat[k] = parameter_update(
+            p_hat[k],
+            p_rate[k],
+            p_initial[k],
+            gamma[k],
+            leak,
+            dt,
+            (lower[k], upper[k]),
+        );
+    }
+}
+
+/// [`parameter_step`] for N = n > 0 joints with (Y_bᵀ w)_k formed in place from column k of
+/// `y_b` (N × p, column-major) as [`linalg::mat_tr_vec`] forms it (from 0, over the rows in
+/// order), not stored and read back. (At the run-time size the stored product is cheaper: its
+/// dot products are dispatched to a fixed row count, which a loop here is not.)
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn parameter_step_fused<const N: usize>(
+    p_hat: &mut [f64],
+    (y_b, w): (&[f64], &[f64]),
+    p_initial: &[f64],
+    gamma: &[f64],
+    leak: f64,
+    dt: f64,
+    (lower, upper): (&[f64], &[f64]),
+) {
+    let len = p_hat.len();
+    let (y_b, w) = (&y_b[..N * len], &w[..N]);
     let (p_initial, gamma) = (&p_initial[..len], &gamma[..len]);
     let (lower, upper) = (&lower[..len], &upper[..len]);
-    for (k, col) in y_b.chunks_exact(rows).enumerate().take(len) {
+    for (k, col) in y_b.chunks_exact(N).enumerate().take(len) {
         let mut y_w = 0.0;
-        for r in 0..rows {
+        for r in 0..N {
             y_w += col[r] * w[r];
         }
-        let leak = leak * (p_hat[k] - p_initial[k]);
-        let rate = -gamma[k] * (y_w + leak);
-        let p = p_hat[k] + dt * rate;
-        let p = if p < lower[k] { lower[k] } else { p };
-        p_hat[k] = if p > upper[k] { upper[k] } else { p };
+        p_hat[k] = parameter_update(
+            p_hat[k],
+            y_w,
+            p_initial[k],
+            gamma[k],
+            leak,
+            dt,
+            (lower[k], upper[k]),
+        );
+    }
+}
+
+/// Entry k of [`parameter_step`]: P̂_k after one step, from (Y_bᵀ w)_k = `y_w`.
+#[inline(always)]
+fn parameter_update(
+    p_hat: f64,
+    y_w: f64,
+    p_initial: f64,
+    gamma: f64,
+    leak: f64,
+    dt: f64,
+    (lower, upper): (f64, f64),
+) -> f64 {
+    let leak = leak * (p_hat - p_initial);
+    let rate = -gamma * (y_w + leak);
+    let p = p_hat + dt * rate;
+    let p = if p < lower { lower } else { p };
+    if p > upper {
+        upper
+    } else {
+        p
     }
 }
 
@@ -1341,15 +1398,29 @@ impl ImpedanceController {
                 self.p_upper.as_slice(),
             );
             let (gamma, leak_p) = (&self.cfg.gamma[..p_hat.len()], self.cfg.leakage.parameters);
-            parameter_step::<N>(
-                p_hat,
-                (self.adapted.columns(), n, &self.joint_tmp2[..n]),
-                p_initial,
-                gamma,
-                leak_p,
-                dt,
-                (p_lower, p_upper),
-            );
+            let (y_b, weights) = (self.adapted.columns(), &self.joint_tmp2[..n]);
+            if N == 0 {
+                linalg::mat_tr_vec(y_b, n, weights, &mut self.p_rate);
+                parameter_step(
+                    p_hat,
+                    &self.p_rate,
+                    p_initial,
+                    gamma,
+                    leak_p,
+                    dt,
+                    (p_lower, p_upper),
+                );
+            } else {
+                parameter_step_fused::<N>(
+                    p_hat,
+                    (y_b, weights),
+                    p_initial,
+                    gamma,
+                    leak_p,
+                    dt,
+                    (p_lower, p_upper),
+                );
+            }
             if self.cfg.fuzzy_enabled {
                 let (rate, leak_f) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
                 let values = self.signals.values_mut();
@@ -1614,7 +1685,7 @@ mod tests {
         assert!(ticks > 500, "{ticks} ticks compared");
     }
 
-    /// The adaptation step with Y_bᵀ w formed in place, at fixed and run-time sizes, against
+    /// The adaptation step, with Y_bᵀ w stored and (at the fixed sizes) formed in place, against
     /// `mat_tr_vec` followed by the step of eq. (63) written out, bit for bit, with and without
     /// leakage and with entries clamped to the box.
     #[test]
@@ -1638,18 +1709,23 @@ mod tests {
                     let rate = -gamma[k] * (y_w[k] + leak * (want[k] - p0[k]));
                     want[k] = (want[k] + 1e-4 * rate).clamp(lower[k], upper[k]);
                 }
-                let mut got = p_start.clone();
-                parameter_step::<N>(
-                    &mut got,
-                    (&y_b, rows, &w),
-                    &p0,
-                    &gamma,
-                    leak,
-                    1e-4,
-                    (&lower, &upper),
-                );
                 let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&got), bits(&want), "N = {N}, rows = {rows}, p = {p}");
+                let mut stored = p_start.clone();
+                parameter_step(&mut stored, &y_w, &p0, &gamma, leak, 1e-4, (&lower, &upper));
+                assert_eq!(bits(&stored), bits(&want), "rows = {rows}, p = {p}");
+                if N > 0 {
+                    let mut fused = p_start.clone();
+                    parameter_step_fused::<N>(
+                        &mut fused,
+                        (&y_b, &w),
+                        &p0,
+                        &gamma,
+                        leak,
+                        1e-4,
+                        (&lower, &upper),
+                    );
+                    assert_eq!(bits(&fused), bits(&want), "N = {N}, p = {p}");
+                }
             }
         }
         for seed in 0..20 {
