@@ -204,9 +204,9 @@ impl AxisTrajectory {
 /// other steps, with the same values.
 ///
 /// Built [`TrajectorySampler::for_trajectory`], it also knows when its trajectory has settled
-/// ([`AxisTrajectory::settled`]) and from then on hands out the settled sample without
-/// evaluating: most of a run's ticks (a constant axis, a blend after its interval) cost one
-/// comparison per sample.
+/// ([`AxisTrajectory::settled`]; eq. 77's blend after t = 3 s) and from then on hands out the
+/// settled sample without evaluating: most of a run's ticks (a constant axis, a blend after its
+/// interval) cost one comparison per sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrajectorySampler {
     time: f64,

@@ -140,7 +140,8 @@ impl<const N: usize> PlanarFrameRates<N> {
 }
 
 /// For a planar model of exactly N joints, [`frame_jacobian_time_derivative_and_origin`] in
-/// one pass: the placements at q in compact form (four numbers per placement in the bodies'
+/// one pass (the x, J of ẋ = J q̇ (eq. 4) and the J̇ of q̈_r (eq. 50) of a controller's tick): the
+/// placements at q in compact form (four numbers per placement in the bodies'
 /// scratch of `data`, not two 3×3 transforms), the frame origin, and the rows of J and J̇ that
 /// can be nonzero, each the number the general call leaves in `data.jacobian`,
 /// `data.jacobian_dot` and returns, bit for bit (`planar_jacobian::tests`). `None` (nothing

@@ -100,7 +100,8 @@ pub fn planar_slotine_li_regressor_from_kinematics<'d>(
 /// result, the proof that it ran on this model at N joints) instead of the transforms: the
 /// same recursion on the same numbers, so the same matrix (n × 4n) bit for bit, into
 /// `data.planar_regressor`, with the joint loop at the fixed N. The controller's tick computes
-/// J, J̇ and these columns of Y_SL from one set of placements that never becomes 3×3.
+/// J, J̇ and these columns of Y_SL (the body columns of Y in eq. 51) from one set of placements
+/// that never becomes 3×3.
 #[inline(always)]
 pub fn planar_slotine_li_regressor_from_rates<'d, const N: usize>(
     model: &Model,
