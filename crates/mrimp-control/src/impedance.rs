@@ -19,11 +19,13 @@
 #![allow(clippy::needless_range_loop)]
 
 use mrimp_dynamics::base_parameters::BaseParameters;
-use mrimp_dynamics::jacobian::frame_jacobian_time_derivative_and_origin;
+use mrimp_dynamics::jacobian::{
+    frame_jacobian_time_derivative_and_origin, planar_frame_rates, PlanarFrameRates,
+};
 use mrimp_dynamics::kinematics::frame_placement;
 use mrimp_dynamics::regressor::{
-    planar_slotine_li_regressor_from_kinematics, slotine_li_regressor_from_kinematics,
-    voltage_parameters,
+    planar_slotine_li_regressor_from_kinematics, planar_slotine_li_regressor_from_rates,
+    slotine_li_regressor_from_kinematics, voltage_parameters,
 };
 use mrimp_dynamics::{Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
@@ -283,7 +285,8 @@ pub struct ImpedanceController {
     gram: GramFactor,
     /// (x_d, ẋ_d, ẍ_d) per task row at this tick's t.
     desired: Vec<(f64, f64, f64)>,
-    /// Per task row: x_d(t + T) of the last reference-model step, this tick's x_d(t).
+    /// Per task row: x_d(t + T) of the last reference-model step, this tick's x_d(t), and the
+    /// settled sample of its trajectory.
     samplers: Vec<TrajectorySampler>,
     /// The membership functions of eqs. (13)–(15) for σ_f.
     fuzzy_sets: FuzzySets,
@@ -297,6 +300,7 @@ pub struct ImpedanceController {
     adapted: AdaptedColumns,
     mu_hat: Vec<f64>,
     v1: Vec<f64>,
+    /// Y_bᵀ w of the adaptation step at the run-time size.
     p_rate: Vec<f64>,
     signals: Signals,
     idx: SignalIndex,
@@ -556,7 +560,11 @@ impl ImpedanceController {
             joint_tmp2: vec![0.0; n],
             gram: GramFactor::new(m),
             desired: vec![(0.0, 0.0, 0.0); m],
-            samplers: vec![TrajectorySampler::new(); m],
+            samplers: cfg
+                .trajectory
+                .iter()
+                .map(TrajectorySampler::for_trajectory)
+                .collect(),
             fuzzy_sets: FuzzySets::new(cfg.sigma_f),
             decay: Decay::new(cfg.delta, cfg.sigma, cfg.period),
             xm_ddot: vec![0.0; m],
@@ -673,19 +681,34 @@ impl ImpedanceController {
         DMatrix::from_row_slice(n, RULES, &self.signals.values()[first..first + n * RULES])
     }
 
-    /// Steps 1–4: task errors and joint reference velocities/accelerations.
+    /// Steps 1–4: task errors and joint reference velocities/accelerations. Returns the
+    /// placements, J and J̇ of a planar model at the fixed size N (without an orientation
+    /// block, which reads the placements in `data`), for step 5's regressor.
     #[inline(always)]
-    fn references<const N: usize>(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
+    fn references<const N: usize>(
+        &mut self,
+        m: &Measurement<'_>,
+    ) -> Result<Option<PlanarFrameRates<N>>, ControlError> {
         let t = m.time;
         let frame = self.cfg.task.frame;
+        // a planar arm at the fixed size: placements, x, J and J̇ in one pass on the stack
+        // (about half the instructions of the general call and the row copies below)
+        let rates = if N > 0 && self.orientation.is_none() {
+            planar_frame_rates::<N>(&self.model, &mut self.data, m.q, m.qd, frame)
+        } else {
+            None
+        };
         // x of the position rows: the frame origin that J's columns are formed from
-        let origin = frame_jacobian_time_derivative_and_origin(
-            &self.model,
-            &mut self.data,
-            m.q,
-            m.qd,
-            frame,
-        );
+        let origin = match &rates {
+            Some(rates) => rates.origin(),
+            None => frame_jacobian_time_derivative_and_origin(
+                &self.model,
+                &mut self.data,
+                m.q,
+                m.qd,
+                frame,
+            ),
+        };
         let n = if N == 0 { self.model.nv() } else { N };
         let rows = if N == 0 { self.x.len() } else { N };
         {
@@ -705,7 +728,13 @@ impl ImpedanceController {
                     } else {
                         a - axis::ORIENTATION
                     };
-                    if N == 0 {
+                    if let Some(rates) = &rates {
+                        let (row, row_dot) = (rates.jacobian_row(src), rates.jacobian_dot_row(src));
+                        for c in 0..N {
+                            jac[r + c * rows] = row[c];
+                            jac_dot[r + c * rows] = row_dot[c];
+                        }
+                    } else if N == 0 {
                         for c in 0..n {
                             jac[r + c * rows] = full[src + 6 * c];
                             jac_dot[r + c * rows] = full_dot[src + 6 * c];
@@ -841,8 +870,8 @@ impl ImpedanceController {
         );
         for ((o, a), b) in self.task_tmp2[..rows]
             .iter_mut()
-            .zip(&self.xr_ddot)
-            .zip(&self.task_tmp)
+            .zip(&self.xr_ddot[..rows])
+            .zip(&self.task_tmp[..rows])
         {
             *o = a - b;
         }
@@ -858,10 +887,10 @@ impl ImpedanceController {
             }
             self.add_null_space_projection(true);
         }
-        for ((s, qd), qd_r) in self.s[..n].iter_mut().zip(m.qd).zip(&self.qd_r) {
+        for ((s, qd), qd_r) in self.s[..n].iter_mut().zip(&m.qd[..n]).zip(&self.qd_r[..n]) {
             *s = qd - qd_r;
         }
-        Ok(())
+        Ok(rates)
     }
 
     /// Adds (1 − J⁺J) `null_tmp` to q̇_r (`acceleration` false) or q̈_r (true), J⁺ the damped
@@ -1076,11 +1105,73 @@ fn parameter_step(
     let (p_rate, p_initial, gamma) = (&p_rate[..len], &p_initial[..len], &gamma[..len]);
     let (lower, upper) = (&lower[..len], &upper[..len]);
     for k in 0..len {
-        let leak = leak * (p_hat[k] - p_initial[k]);
-        let rate = -gamma[k] * (p_rate[k] + leak);
-        let p = p_hat[k] + dt * rate;
-        let p = if p < lower[k] { lower[k] } else { p };
-        p_hat[k] = if p > upper[k] { upper[k] } else { p };
+        p_hat[k] = parameter_update(
+            p_hat[k],
+            p_rate[k],
+            p_initial[k],
+            gamma[k],
+            leak,
+            dt,
+            (lower[k], upper[k]),
+        );
+    }
+}
+
+/// [`parameter_step`] for N = n > 0 joints with (Y_bᵀ w)_k formed in place from column k of
+/// `y_b` (N × p, column-major) as [`linalg::mat_tr_vec`] forms it (from 0, over the rows in
+/// order), not stored and read back. (At the run-time size the stored product is cheaper: its
+/// dot products are dispatched to a fixed row count, which a loop here is not.)
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn parameter_step_fused<const N: usize>(
+    p_hat: &mut [f64],
+    (y_b, w): (&[f64], &[f64]),
+    p_initial: &[f64],
+    gamma: &[f64],
+    leak: f64,
+    dt: f64,
+    (lower, upper): (&[f64], &[f64]),
+) {
+    let len = p_hat.len();
+    let (y_b, w) = (&y_b[..N * len], &w[..N]);
+    let (p_initial, gamma) = (&p_initial[..len], &gamma[..len]);
+    let (lower, upper) = (&lower[..len], &upper[..len]);
+    for (k, col) in y_b.chunks_exact(N).enumerate().take(len) {
+        let mut y_w = 0.0;
+        for r in 0..N {
+            y_w += col[r] * w[r];
+        }
+        p_hat[k] = parameter_update(
+            p_hat[k],
+            y_w,
+            p_initial[k],
+            gamma[k],
+            leak,
+            dt,
+            (lower[k], upper[k]),
+        );
+    }
+}
+
+/// Entry k of [`parameter_step`]: P̂_k after one step, from (Y_bᵀ w)_k = `y_w`.
+#[inline(always)]
+fn parameter_update(
+    p_hat: f64,
+    y_w: f64,
+    p_initial: f64,
+    gamma: f64,
+    leak: f64,
+    dt: f64,
+    (lower, upper): (f64, f64),
+) -> f64 {
+    let leak = leak * (p_hat - p_initial);
+    let rate = -gamma * (y_w + leak);
+    let p = p_hat + dt * rate;
+    let p = if p < lower { lower } else { p };
+    if p > upper {
+        upper
+    } else {
+        p
     }
 }
 
@@ -1148,23 +1239,39 @@ impl ImpedanceController {
         voltages: &mut [f64],
     ) -> Result<(), ControlError> {
         let n = if N == 0 { self.model.nv() } else { N };
+        let rows = if N == 0 { self.x.len() } else { N };
         let t = m.time;
         let dt = self.cfg.period;
-        self.references::<N>(m)?;
+        let rates = self.references::<N>(m)?;
 
         // 5. Y(q, q̇, q̇_r, q̈_r) (eq. 51): its adapted columns, from Y_SL on the placements
         // that step 1 computed at this q; a planar model's Y_SL only in its visible columns
         let (qd_r, qdd_r) = (self.qd_r.as_slice(), self.qdd_r.as_slice());
-        let y_sl = match planar_slotine_li_regressor_from_kinematics(
-            &self.model,
-            &mut self.data,
-            m.qd,
-            qd_r,
-            qdd_r,
-        ) {
-            Some(y) => y,
-            None => {
-                slotine_li_regressor_from_kinematics(&self.model, &mut self.data, m.qd, qd_r, qdd_r)
+        let y_sl = if let Some(rates) = &rates {
+            planar_slotine_li_regressor_from_rates(
+                &self.model,
+                &mut self.data,
+                rates,
+                m.qd,
+                qd_r,
+                qdd_r,
+            )
+        } else {
+            match planar_slotine_li_regressor_from_kinematics(
+                &self.model,
+                &mut self.data,
+                m.qd,
+                qd_r,
+                qdd_r,
+            ) {
+                Some(y) => y,
+                None => slotine_li_regressor_from_kinematics(
+                    &self.model,
+                    &mut self.data,
+                    m.qd,
+                    qd_r,
+                    qdd_r,
+                ),
             }
         };
         self.adapted.load_n::<N>(y_sl.as_slice(), qd_r, qdd_r);
@@ -1204,7 +1311,7 @@ impl ImpedanceController {
             Variant::Paper => {
                 // J(q̇ − q̇_r) = Ξ; v₁ = η̂² Jᵀ J Ξ / (η̂ ‖J Ξ‖ + δ e^{−σt})
                 mat_vec::<N>(&self.jac, self.xi.as_slice(), self.task_tmp.as_mut_slice());
-                let norm = norm(self.task_tmp.as_slice());
+                let norm = norm(&self.task_tmp[..rows]);
                 mat_tr_vec::<N>(
                     &self.jac,
                     self.task_tmp.as_slice(),
@@ -1226,7 +1333,7 @@ impl ImpedanceController {
             Variant::Consistent => {
                 // Λ⁻¹ Jᵀ k₂ J s  and  v₁ = Λ⁻¹ η̂² Jᵀ J s / (η̂ ‖J s‖ + δ e^{−σt})
                 mat_vec::<N>(&self.jac, self.s.as_slice(), self.task_tmp.as_mut_slice());
-                let norm = norm(self.task_tmp.as_slice());
+                let norm = norm(&self.task_tmp[..rows]);
                 for r in 0..self.task_tmp.len() {
                     self.task_tmp2[r] = self.cfg.k2[r] * self.task_tmp[r];
                 }
@@ -1284,28 +1391,36 @@ impl ImpedanceController {
                     }
                 }
             }
-            self.adapted
-                .transpose_times_n::<N>(&self.joint_tmp2[..n], self.p_rate.as_mut_slice());
             let p_hat = self.p_hat.as_mut_slice();
             let (p_initial, p_lower, p_upper) = (
                 self.p_initial.as_slice(),
                 self.p_lower.as_slice(),
                 self.p_upper.as_slice(),
             );
-            let (gamma, p_rate, leak_p) = (
-                &self.cfg.gamma[..p_hat.len()],
-                &self.p_rate[..p_hat.len()],
-                self.cfg.leakage.parameters,
-            );
-            parameter_step(
-                p_hat,
-                p_rate,
-                p_initial,
-                gamma,
-                leak_p,
-                dt,
-                (p_lower, p_upper),
-            );
+            let (gamma, leak_p) = (&self.cfg.gamma[..p_hat.len()], self.cfg.leakage.parameters);
+            let (y_b, weights) = (self.adapted.columns(), &self.joint_tmp2[..n]);
+            if N == 0 {
+                linalg::mat_tr_vec(y_b, n, weights, &mut self.p_rate);
+                parameter_step(
+                    p_hat,
+                    &self.p_rate,
+                    p_initial,
+                    gamma,
+                    leak_p,
+                    dt,
+                    (p_lower, p_upper),
+                );
+            } else {
+                parameter_step_fused::<N>(
+                    p_hat,
+                    (y_b, weights),
+                    p_initial,
+                    gamma,
+                    leak_p,
+                    dt,
+                    (p_lower, p_upper),
+                );
+            }
             if self.cfg.fuzzy_enabled {
                 let (rate, leak_f) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
                 let values = self.signals.values_mut();
@@ -1350,7 +1465,6 @@ impl ImpedanceController {
         // always, the rest when wanted
         let idx = &self.idx;
         let values = self.signals.values_mut();
-        let rows = self.x.len();
         {
             // x_d, x_m and e in one pass over the rows (a few entries: one loop's setup, not
             // three)
@@ -1381,8 +1495,11 @@ impl ImpedanceController {
             values[idx.p_hat..idx.p_hat + self.p_hat.len()].copy_from_slice(self.p_hat.as_slice());
         }
 
-        for r in 0..self.reference.len() {
-            let a = self.cfg.task.axes[r];
+        let (axes, trajectories) = (&self.cfg.task.axes[..rows], &self.cfg.trajectory[..rows]);
+        let (samplers, references) = (&mut self.samplers[..rows], &mut self.reference[..rows]);
+        let xm_ddot = &self.xm_ddot[..rows];
+        for r in 0..rows {
+            let a = axes[r];
             if (axis::ORIENTATION..axis::JOINT).contains(&a) {
                 continue;
             }
@@ -1392,10 +1509,10 @@ impl ImpedanceController {
                 0.0
             };
             // the first RK4 stage is this tick's ẍ_m (same state, time and force)
-            let traj = &self.cfg.trajectory[r];
-            let mid = traj.eval(t + 0.5 * dt);
-            let end = self.samplers[r].ahead(traj, t + dt);
-            self.reference[r].advance_sampled(self.xm_ddot[r], mid, end, dt, force);
+            let traj = &trajectories[r];
+            let mid = samplers[r].eval(traj, t + 0.5 * dt);
+            let end = samplers[r].ahead(traj, t + dt);
+            references[r].advance_sampled(xm_ddot[r], mid, end, dt, force);
         }
         if let Some(o) = self.orientation.as_mut() {
             let row = o.row;
@@ -1566,6 +1683,58 @@ mod tests {
             }
         }
         assert!(ticks > 500, "{ticks} ticks compared");
+    }
+
+    /// The adaptation step, with Y_bᵀ w stored and (at the fixed sizes) formed in place, against
+    /// `mat_tr_vec` followed by the step of eq. (63) written out, bit for bit, with and without
+    /// leakage and with entries clamped to the box.
+    #[test]
+    fn parameter_step_forms_the_transposed_product_in_place() {
+        fn check<const N: usize>(rows: usize, seed: u64) {
+            let mut r = rng(seed);
+            let p = 1 + (seed as usize) % 9;
+            let mut v = |n: usize, lo: f64, hi: f64| -> Vec<f64> {
+                (0..n).map(|_| r.random_range(lo..hi)).collect()
+            };
+            let (y_b, w) = (v(rows * p, -3.0, 3.0), v(rows, -2.0, 2.0));
+            let (p0, gamma) = (v(p, -1.0, 1.0), v(p, 0.0, 50.0));
+            let p_start = v(p, -1.0, 1.0);
+            let lower: Vec<f64> = p_start.iter().map(|x| x - 1e-3).collect();
+            let upper: Vec<f64> = p_start.iter().map(|x| x + 1e-3).collect();
+            for leak in [0.0, 0.3] {
+                let mut want = p_start.clone();
+                let mut y_w = vec![0.0; p];
+                linalg::mat_tr_vec(&y_b, rows, &w, &mut y_w);
+                for k in 0..p {
+                    let rate = -gamma[k] * (y_w[k] + leak * (want[k] - p0[k]));
+                    want[k] = (want[k] + 1e-4 * rate).clamp(lower[k], upper[k]);
+                }
+                let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                let mut stored = p_start.clone();
+                parameter_step(&mut stored, &y_w, &p0, &gamma, leak, 1e-4, (&lower, &upper));
+                assert_eq!(bits(&stored), bits(&want), "rows = {rows}, p = {p}");
+                if N > 0 {
+                    let mut fused = p_start.clone();
+                    parameter_step_fused::<N>(
+                        &mut fused,
+                        (&y_b, &w),
+                        &p0,
+                        &gamma,
+                        leak,
+                        1e-4,
+                        (&lower, &upper),
+                    );
+                    assert_eq!(bits(&fused), bits(&want), "N = {N}, p = {p}");
+                }
+            }
+        }
+        for seed in 0..20 {
+            check::<0>(1 + seed as usize % 7, seed);
+            check::<1>(1, seed);
+            check::<2>(2, seed);
+            check::<3>(3, seed);
+            check::<7>(7, seed);
+        }
     }
 
     /// The per-tick product against δ e^{−σt} by `exp` over 10⁵ ticks of a run's grid
