@@ -298,7 +298,10 @@ pub fn execute_observed(
         .zip(&controller.impedance)
         .enumerate()
         .filter(|(k, _)| task_axes[*k] < 3)
-        .map(|(k, (t, g))| (k, ReferenceAxis::new(*g, t, 0.0), TrajectorySampler::new()))
+        .map(|(k, (t, g))| {
+            let sampler = TrajectorySampler::for_trajectory(t);
+            (k, ReferenceAxis::new(*g, t, 0.0), sampler)
+        })
         .collect();
     let mut ctrl = setup::control_law(
         scenario,
