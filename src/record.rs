@@ -81,17 +81,23 @@ impl Record {
         let mut buf = zmij::Buffer::new();
         // One row is assembled in `line` and handed to `out` in one call: a `write_all` per
         // number and per comma cost about as much again as the formatting itself.
-        let mut line = Vec::with_capacity(kept.len() * MAX_NUMBER_LEN + 1);
+        // A fixed-length row with a write position: each number then costs one copy, without
+        // the capacity test and growth path of `Vec::extend_from_slice`.
+        let mut line = vec![0u8; kept.len() * (MAX_NUMBER_LEN + 1) + 1];
         for row in self.data.chunks(w.max(1)) {
-            line.clear();
-            for (k, &c) in kept.iter().enumerate() {
-                if k > 0 {
-                    line.push(b',');
-                }
-                line.extend_from_slice(number_text(&mut buf, row[c]).as_bytes());
+            let mut end = 0;
+            for &c in &kept {
+                let text = number_text(&mut buf, row[c]).as_bytes();
+                line[end..end + text.len()].copy_from_slice(text);
+                line[end + text.len()] = b',';
+                end += text.len() + 1;
             }
-            line.push(b'\n');
-            out.write_all(&line)?;
+            // the last comma becomes the line's end (an empty selection writes an empty line)
+            if end == 0 {
+                end = 1;
+            }
+            line[end - 1] = b'\n';
+            out.write_all(&line[..end])?;
         }
         Ok(())
     }
