@@ -203,7 +203,13 @@ pub fn bias_and_inertia_chain<const N: usize>(
     bias: &mut [f64; N],
     inertia: &mut [[f64; N]; N],
 ) -> bool {
-    chain_pass(model, data, q, qd, bias, inertia, |_, angle| sin_cos(angle))
+    let Some(chain) = ChainConstants::<N>::of_length(model, N) else {
+        return false;
+    };
+    chain_pass(&chain, data, q, qd, bias, inertia, |_, angle| {
+        sin_cos(angle)
+    });
+    true
 }
 
 /// The world angle of a body of a planar chain with its sine and cosine, as an exact pass
@@ -247,48 +253,34 @@ pub fn bias_and_inertia_chain_near<const N: usize>(
     reference: &mut [AngleReference; N],
     near: bool,
 ) -> bool {
-    // two copies of the pass, each with one kind of trig, so that each loop stays small
-    // enough to unroll
-    if near {
-        chain_pass(model, data, q, qd, bias, inertia, |i, angle| {
-            sin_cos_near(angle, &reference[i].angle_sin_cos)
-        })
-    } else {
-        chain_pass(model, data, q, qd, bias, inertia, |i, angle| {
-            let (sin, cos) = sin_cos(angle);
-            reference[i].angle_sin_cos = [angle, sin, cos];
-            (sin, cos)
-        })
-    }
+    let Some(chain) = ChainConstants::<N>::of_length(model, N) else {
+        return false;
+    };
+    chain.pass_near(data, q, qd, bias, inertia, reference, near);
+    true
 }
 
 /// The body of [`bias_and_inertia_chain`] with the sine and cosine of body i's world angle
 /// from `trig(i, angle)`.
 #[inline(always)]
-fn chain_pass<const N: usize>(
-    model: &Model,
+fn chain_pass<const N: usize, const M: usize>(
+    chain: &ChainConstants<M>,
     data: &mut Data,
     q: &[f64; N],
     qd: &[f64; N],
     bias: &mut [f64; N],
     inertia: &mut [[f64; N]; N],
     mut trig: impl FnMut(usize, f64) -> (f64, f64),
-) -> bool {
-    let Some(joints) = model.planar_joints() else {
-        return false;
-    };
-    if model.nv() != N || !model.is_chain() {
-        return false;
-    }
-    let g = model.gravity();
-    // every per-body slice cut to the constant N: no index checks below
-    let (joints, inertias) = (&joints[..N], &model.inertias()[..N]);
-    let armature = &model.armature()[..N];
+) {
+    const { assert!(N <= M) };
+    debug_assert_eq!(chain.len, N, "constants of a chain of N joints");
+    // the constants in arrays of constant length M ≥ N, so no index below needs a check
+    let k = chain;
     let pass = &mut data.pass[..N];
     // Forward: the parent's state (body i − 1, or the base for i = 0) carried in locals, the
     // backward sweep's inputs in arrays of constant length.
     let (mut angle_p, mut cp, mut sp, mut pp, mut wp, mut ap) =
-        (0.0, 1.0, 0.0, [0.0; 2], 0.0, [-g.x, -g.y]);
+        (0.0, 1.0, 0.0, [0.0; 2], 0.0, chain.minus_gravity);
     let mut p = [[0.0; 2]; N];
     let mut r = [[0.0; 2]; N];
     let mut f = [[0.0; 2]; N];
@@ -297,17 +289,16 @@ fn chain_pass<const N: usize>(
     let mut h = [[0.0; 2]; N];
     let mut j_zz = [0.0; N];
     for i in 0..N {
-        let pj = &joints[i];
-        let angle = angle_p + pj.angle + pj.sign * q[i];
+        let sign = k.sign[i];
+        let angle = angle_p + k.angle[i] + sign * q[i];
         let (s, c) = trig(i, angle);
-        let t = &pj.trans;
-        let ri = [cp * t.x - sp * t.y, sp * t.x + cp * t.y];
-        let w = wp + pj.sign * qd[i];
+        let t = &k.trans[i];
+        let ri = [cp * t[0] - sp * t[1], sp * t[0] + cp * t[1]];
+        let w = wp + sign * qd[i];
         let wp2 = wp * wp;
         let a = [ap[0] - wp2 * ri[0], ap[1] - wp2 * ri[1]];
-        let inertia_i = &inertias[i];
-        let (mi, hb) = (inertia_i.mass, &inertia_i.first_moment);
-        let hi = [c * hb.x - s * hb.y, s * hb.x + c * hb.y];
+        let (mi, hb) = (k.mass[i], &k.first_moment[i]);
+        let hi = [c * hb[0] - s * hb[1], s * hb[0] + c * hb[1]];
         let w2 = w * w;
         let pi = [pp[0] + ri[0], pp[1] + ri[1]];
         p[i] = pi;
@@ -317,7 +308,7 @@ fn chain_pass<const N: usize>(
         m[i] = mi;
         h[i] = hi;
         // I_zz about the body origin does not change under rotations about z
-        j_zz[i] = inertia_i.rot_inertia[(2, 2)];
+        j_zz[i] = k.j_zz[i];
         let b = &mut pass[i];
         (b.c, b.s, b.p) = (c, s, pi);
         (angle_p, cp, sp, pp, wp, ap) = (angle, c, s, pi, w, a);
@@ -326,32 +317,211 @@ fn chain_pass<const N: usize>(
     // The same sums as `bias_and_inertia` with ancestors i − 1, …, 0; every entry of D is
     // written.
     for i in (0..N).rev() {
-        let sign = joints[i].sign;
+        let sign = k.sign[i];
         bias[i] = sign * nz[i];
-        inertia[i][i] = j_zz[i] + armature[i];
+        inertia[i][i] = j_zz[i] + k.armature[i];
         for j in (0..i).rev() {
             let pj = &p[j];
             let dij = sign
-                * joints[j].sign
+                * k.sign[j]
                 * (j_zz[i] + (p[i][0] - pj[0]) * h[i][0] + (p[i][1] - pj[1]) * h[i][1]);
             inertia[i][j] = dij;
             inertia[j][i] = dij;
         }
         if i > 0 {
             let (ri, fi, hi, mi) = (r[i], f[i], h[i], m[i]);
-            let k = i - 1;
-            f[k][0] += fi[0];
-            f[k][1] += fi[1];
-            nz[k] += nz[i] + (ri[0] * fi[1] - ri[1] * fi[0]);
-            j_zz[k] += j_zz[i]
+            let l = i - 1;
+            f[l][0] += fi[0];
+            f[l][1] += fi[1];
+            nz[l] += nz[i] + (ri[0] * fi[1] - ri[1] * fi[0]);
+            j_zz[l] += j_zz[i]
                 + 2.0 * (ri[0] * hi[0] + ri[1] * hi[1])
                 + mi * (ri[0] * ri[0] + ri[1] * ri[1]);
-            h[k][0] += hi[0] + mi * ri[0];
-            h[k][1] += hi[1] + mi * ri[1];
-            m[k] += mi;
+            h[l][0] += hi[0] + mi * ri[0];
+            h[l][1] += hi[1] + mi * ri[1];
+            m[l] += mi;
         }
     }
-    true
+}
+
+/// The constants of a planar chain ([`is_planar_chain`]) of up to `M` joints that the chain
+/// pass and the tool kinematics after it read, copied once into arrays of constant length:
+/// the model keeps them in slices of run-time length behind an `Option` (and the inertias as
+/// 3×3 matrices), which costs a length or `None` check per slice at every evaluation. The
+/// same numbers, so [`ChainConstants::pass_near`] and its companions give the same bits as
+/// [`bias_and_inertia_chain_near`] and theirs (tested). Entries from the chain's length on
+/// are zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChainConstants<const M: usize> {
+    /// The chain's joint count n ≤ M.
+    len: usize,
+    /// `[−g_x, −g_y]`: the base's acceleration in the pass, gravity folded in.
+    minus_gravity: [f64; 2],
+    /// Per joint: the placement's angle about z, the axis sign σ, the placement's in-plane
+    /// translation and the body origin's constant world z.
+    angle: [f64; M],
+    sign: [f64; M],
+    trans: [[f64; 2]; M],
+    height: [f64; M],
+    /// Per body: mass, in-plane first moment about its origin (body axes) and I_zz about it.
+    mass: [f64; M],
+    first_moment: [[f64; 2]; M],
+    j_zz: [f64; M],
+    /// Reflected rotor inertia J_m/r² (eq. (7)).
+    armature: [f64; M],
+}
+
+impl<const M: usize> Default for ChainConstants<M> {
+    /// The empty chain (length 0).
+    fn default() -> Self {
+        Self {
+            len: 0,
+            minus_gravity: [0.0; 2],
+            angle: [0.0; M],
+            sign: [0.0; M],
+            trans: [[0.0; 2]; M],
+            height: [0.0; M],
+            mass: [0.0; M],
+            first_moment: [[0.0; 2]; M],
+            j_zz: [0.0; M],
+            armature: [0.0; M],
+        }
+    }
+}
+
+impl<const M: usize> ChainConstants<M> {
+    /// The constants of `model` if it is a planar chain ([`is_planar_chain`]) of at most `M`
+    /// joints, else `None`.
+    pub fn new(model: &Model) -> Option<Self> {
+        let joints = model.planar_joints()?;
+        let n = model.nv();
+        if !model.is_chain() || n > M {
+            return None;
+        }
+        let g = model.gravity();
+        let mut k = Self {
+            len: n,
+            minus_gravity: [-g.x, -g.y],
+            ..Self::default()
+        };
+        let bodies = joints.iter().zip(model.inertias()).zip(model.armature());
+        for (i, ((pj, inertia), &armature)) in bodies.enumerate() {
+            k.angle[i] = pj.angle;
+            k.sign[i] = pj.sign;
+            k.trans[i] = [pj.trans.x, pj.trans.y];
+            k.height[i] = pj.height;
+            k.mass[i] = inertia.mass;
+            k.first_moment[i] = [inertia.first_moment.x, inertia.first_moment.y];
+            k.j_zz[i] = inertia.rot_inertia[(2, 2)];
+            k.armature[i] = armature;
+        }
+        Some(k)
+    }
+
+    /// [`ChainConstants::new`] for a chain of exactly `n` joints, else `None`.
+    fn of_length(model: &Model, n: usize) -> Option<Self> {
+        Self::new(model).filter(|k| k.len == n)
+    }
+
+    /// The chain's joint count.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// No joints (not a planar chain of at most `M` joints).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// [`bias_and_inertia_chain_near`] for the chain of these constants, which must have
+    /// `N` joints (checked in debug builds) and be the model `data` was made for.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn pass_near<const N: usize>(
+        &self,
+        data: &mut Data,
+        q: &[f64; N],
+        qd: &[f64; N],
+        bias: &mut [f64; N],
+        inertia: &mut [[f64; N]; N],
+        reference: &mut [AngleReference; N],
+        near: bool,
+    ) {
+        // two copies of the pass, each with one kind of trig, so that each loop stays small
+        // enough to unroll
+        if near {
+            chain_pass(self, data, q, qd, bias, inertia, |i, angle| {
+                sin_cos_near(angle, &reference[i].angle_sin_cos)
+            })
+        } else {
+            chain_pass(self, data, q, qd, bias, inertia, |i, angle| {
+                let (sin, cos) = sin_cos(angle);
+                reference[i].angle_sin_cos = [angle, sin, cos];
+                (sin, cos)
+            })
+        }
+    }
+
+    /// [`body_point`] after [`ChainConstants::pass_near`] (the same bits).
+    #[inline(always)]
+    pub fn body_point(&self, data: &Data, body: usize, local: &Vector3<f64>) -> Vector3<f64> {
+        let b = &data.pass[body];
+        let o = Vector3::new(b.p[0], b.p[1], self.height[body]);
+        Vector3::new(
+            o.x + (b.c * local.x - b.s * local.y),
+            o.y + (b.s * local.x + b.c * local.y),
+            o.z + local.z,
+        )
+    }
+
+    /// [`chain_point_velocity`] after [`ChainConstants::pass_near`] on a chain of `N`
+    /// joints (the same bits).
+    #[inline(always)]
+    pub fn point_velocity<const N: usize>(
+        &self,
+        data: &Data,
+        qd: &[f64; N],
+        body: usize,
+        point: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        const { assert!(N <= M) };
+        let pass = &data.pass[..N];
+        let (mut vx, mut vy) = (0.0, 0.0);
+        for j in (0..N).rev() {
+            if j <= body {
+                let p = &pass[j].p;
+                let w = self.sign[j] * qd[j];
+                vx -= w * (point.y - p[1]);
+                vy += w * (point.x - p[0]);
+            }
+        }
+        Vector3::new(vx, vy, 0.0)
+    }
+
+    /// [`chain_point_jacobian_transpose_times`] after [`ChainConstants::pass_near`] on a
+    /// chain of `N` joints (the same bits).
+    #[inline(always)]
+    pub fn point_jacobian_transpose_times<const N: usize>(
+        &self,
+        data: &Data,
+        body: usize,
+        point: &Vector3<f64>,
+        torque: &Vector3<f64>,
+        force: &Vector3<f64>,
+        out: &mut [f64; N],
+    ) {
+        const { assert!(N <= M) };
+        let pass = &data.pass[..N];
+        for j in 0..N {
+            out[j] = if j <= body {
+                let p = &pass[j].p;
+                let (dx, dy) = (point.x - p[0], point.y - p[1]);
+                self.sign[j] * (torque.z + (dx * force.y - dy * force.x))
+            } else {
+                0.0
+            };
+        }
+    }
 }
 
 #[inline(always)]
@@ -745,7 +915,49 @@ mod tests {
                 point_jacobian_transpose_times(&model, &dr, body, &point, &torque, &force, &mut or);
                 assert_eq!(bits(&oc), bits(&or), "Jᵀw, body {body}, N = {N}");
             }
+            // the copied constants, in arrays longer than the chain as the plant keeps them
+            let k = ChainConstants::<7>::new(&model).expect("a planar chain of ≤ 7 joints");
+            assert_eq!((k.len(), k.is_empty()), (N, false));
+            let mut dk = Data::new(&model);
+            let (mut bias_k, mut inertia_k) = ([f64::NAN; N], [[f64::NAN; N]; N]);
+            let mut reference = [AngleReference::default(); N];
+            k.pass_near(
+                &mut dk,
+                &qa,
+                &qda,
+                &mut bias_k,
+                &mut inertia_k,
+                &mut reference,
+                false,
+            );
+            assert_eq!(bits(&bias_k), bits(&bias), "constants: bias, N = {N}");
+            assert_eq!(
+                bits(inertia_k.as_flattened()),
+                bits(inertia.as_flattened()),
+                "constants: D, N = {N}"
+            );
+            let local = Vector3::new(0.3, -0.2, 0.05);
+            for body in 0..N {
+                let (pk, pr) = (
+                    k.body_point(&dk, body, &local),
+                    body_point(&model, &dr, body, &local),
+                );
+                assert_eq!(bits(pk.as_slice()), bits(pr.as_slice()), "point, N = {N}");
+                let vk = k.point_velocity::<N>(&dk, &qda, body, &point);
+                let vr = point_velocity(&model, &dr, &qd, body, &point);
+                assert_eq!(
+                    bits(vk.as_slice()),
+                    bits(vr.as_slice()),
+                    "constants: v, N = {N}"
+                );
+                let (mut ok, mut or) = ([f64::NAN; N], vec![f64::NAN; N]);
+                k.point_jacobian_transpose_times::<N>(&dk, body, &point, &torque, &force, &mut ok);
+                point_jacobian_transpose_times(&model, &dr, body, &point, &torque, &force, &mut or);
+                assert_eq!(bits(&ok), bits(&or), "constants: Jᵀw, body {body}, N = {N}");
+            }
         }
+        // no constants for a chain longer than their arrays
+        assert!(ChainConstants::<0>::new(&model).is_none());
         // not a chain of N: nothing written, the point functions are the general ones
         let mut bias = [7.0; N];
         let mut inertia = [[7.0; N]; N];
@@ -757,6 +969,7 @@ mod tests {
                 continue;
             }
             assert!(!is_planar_chain(&tree));
+            assert!(ChainConstants::<7>::new(&tree).is_none());
             let mut data = Data::new(&tree);
             assert!(!bias_and_inertia_chain(
                 &tree,

@@ -100,7 +100,7 @@ impl Default for PlantOptions {
 }
 
 /// Per-joint constants of eq. (3) and the link side of eq. (7), precomputed.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct DriveTerms {
     pub inv_inductance: f64,
     pub resistance: f64,
@@ -237,6 +237,14 @@ pub struct Plant {
     /// n for a planar chain of 1 to [`MAX_CHAIN`] joints, whose derivative takes
     /// [`Plant::mechanics_chain`] with n a constant; 0 for every other model.
     chain_len: usize,
+    /// For such a chain, its constants and the first n of `terms` in arrays of constant
+    /// length, so that [`Plant::mechanics_chain`] reads them without the length and `None`
+    /// checks of the model's slices (zeros for every other model).
+    chain: planar_pass::ChainConstants<MAX_CHAIN>,
+    chain_terms: [DriveTerms; MAX_CHAIN],
+    /// Some joint has Coulomb friction (`friction > 0`), so the chain's torque needs the
+    /// per-joint friction term; without, its loop skips the test.
+    chain_friction: bool,
 }
 
 /// The longest planar chain with a derivative of constant size ([`Plant::mechanics_chain`]).
@@ -394,14 +402,14 @@ impl Plant {
         let terms = drive_terms(&model, &options);
         let tool_body = model.frame(tool_frame).body;
         let tool_translation = model.frame(tool_frame).placement.trans;
-        let chain_len = if planar_pass::is_planar_chain(&model) && n <= MAX_CHAIN {
-            n
-        } else {
-            0
-        };
+        let chain = planar_pass::ChainConstants::new(&model).unwrap_or_default();
+        let (chain_terms, chain_friction) = chain_terms(&terms);
         Ok(Self {
             planes,
-            chain_len,
+            chain_len: chain.len(),
+            chain,
+            chain_terms,
+            chain_friction,
             tool_body,
             tool_translation,
             model,
@@ -441,6 +449,7 @@ impl Plant {
             )));
         }
         self.terms = drive_terms(&self.model, &options);
+        (self.chain_terms, self.chain_friction) = chain_terms(&self.terms);
         self.options = options;
         Ok(self)
     }
@@ -691,7 +700,10 @@ impl Plant {
         let data = &ws.data;
         let (origin, center) = if self.point_at_origin {
             let o = match self.tool_body {
-                Some(b) => planar_pass::body_point(model, data, b, &self.tool_translation),
+                Some(b) if N == 0 => {
+                    planar_pass::body_point(model, data, b, &self.tool_translation)
+                }
+                Some(b) => self.chain.body_point(data, b, &self.tool_translation),
                 None => self.tool_translation,
             };
             (o, o)
@@ -709,7 +721,8 @@ impl Plant {
                 if N == 0 {
                     planar_pass::point_velocity(model, data, qd, b, &center)
                 } else {
-                    planar_pass::chain_point_velocity::<N>(model, data, qd, b, &center)
+                    let qd = qd.first_chunk::<N>().expect("N joints");
+                    self.chain.point_velocity::<N>(data, qd, b, &center)
                 }
             }
             _ => Vector3::zeros(),
@@ -737,14 +750,9 @@ impl Plant {
                         &mut ws.tau_contact,
                     );
                 } else {
-                    planar_pass::chain_point_jacobian_transpose_times::<N>(
-                        model,
-                        data,
-                        b,
-                        &origin,
-                        &w.torque,
-                        &w.force,
-                        &mut ws.tau_contact,
+                    let out = ws.tau_contact.first_chunk_mut::<N>().expect("N joints");
+                    self.chain.point_jacobian_transpose_times::<N>(
+                        data, b, &origin, &w.torque, &w.force, out,
                     );
                 }
                 ws.tau_contact_zero = false;
@@ -866,7 +874,8 @@ impl Plant {
     }
 
     /// [`Plant::mechanics`] for a planar chain of exactly `N` joints: the pass
-    /// [`planar_pass::bias_and_inertia_chain`], the torque and the Cholesky solve on arrays of
+    /// [`planar_pass::bias_and_inertia_chain`] (as [`planar_pass::ChainConstants::pass_near`]
+    /// on the constants copied at construction), the torque and the Cholesky solve on arrays of
     /// constant length (unrolled, no index checks, bias and D never stored in `data`), the
     /// contact as on the run-time-length path. The same arithmetic in the same order as
     /// [`Plant::mechanics_any`], so the same bits (tested).
@@ -900,37 +909,33 @@ impl Plant {
             .chain_angles
             .first_chunk_mut::<N>()
             .expect("N ≤ MAX_CHAIN");
-        let model = &self.model;
-        if !planar_pass::bias_and_inertia_chain_near(
-            model,
-            &mut ws.data,
-            q,
-            qd,
-            bias,
-            d,
-            angles,
-            near,
-        ) {
-            // not reached: `chain_len` is set only for a planar chain of N joints
-            return self.mechanics_any(ws, z, full);
-        }
+        // `chain_len == N`, so `chain` holds the constants of this chain of N joints
+        self.chain
+            .pass_near(&mut ws.data, q, qd, bias, d, angles, near);
         self.planar_contact::<N>(ws, qd, full)?;
         if !self.links.is_empty() {
             // link contacts read the general kinematics fields
             planar_pass::write_world_placements(&self.model, &mut ws.data);
         }
         let v_eps = self.options.friction_velocity;
-        let terms = &self.terms[..N];
+        let terms = &self.chain_terms;
         let contact = &ws.tau_contact[..N];
         let bias = ws.tau.first_chunk::<N>().expect("n entries");
         let mut tau = [0.0; N];
         for i in 0..N {
             let d = &terms[i];
-            let mut t = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
-            if d.friction > 0.0 {
-                t -= d.friction * (qd[i] / v_eps).tanh();
+            tau[i] = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
+        }
+        // The friction term apart, and only when some joint has friction: the same
+        // operations in the same order per joint, without a test per joint and evaluation
+        // on the usual arm without friction.
+        if self.chain_friction {
+            for i in 0..N {
+                let d = &terms[i];
+                if d.friction > 0.0 {
+                    tau[i] -= d.friction * (qd[i] / v_eps).tanh();
+                }
             }
-            tau[i] = t;
         }
         // Contact on other links (crate::link_contact): τ += Σ J_pᵀ F; nothing without shapes.
         self.links.add_torques(
@@ -1195,6 +1200,16 @@ fn point_velocity(j: &Matrix6xX<f64>, qd: &[f64], arm: &Vector3<f64>) -> Vector3
     v + w.cross(arm)
 }
 
+/// The first [`MAX_CHAIN`] of `terms` (zeros after), for [`Plant::mechanics_chain`], and
+/// whether some joint has friction.
+fn chain_terms(terms: &[DriveTerms]) -> ([DriveTerms; MAX_CHAIN], bool) {
+    let mut out = [DriveTerms::default(); MAX_CHAIN];
+    for (o, t) in out.iter_mut().zip(terms) {
+        *o = *t;
+    }
+    (out, terms.iter().any(|t| t.friction > 0.0))
+}
+
 fn drive_terms(model: &Model, options: &PlantOptions) -> Vec<DriveTerms> {
     model
         .drives()
@@ -1352,8 +1367,11 @@ mod tests {
                     t.friction = 0.4;
                     t.damping += 0.3;
                 }
+                // the chain's copy, as `with_options` refreshes it
+                (plant.chain_terms, plant.chain_friction) = chain_terms(&plant.terms);
             }
             assert_eq!(plant.chain_len, N);
+            assert_eq!(plant.chain_friction, trial % 2 == 1);
             let z: Vec<f64> = [q, qd, current.clone()].concat();
             let v: Vec<f64> = current.iter().map(|i| 2.0 * i).collect();
             let (mut wc, mut wr) = (plant.workspace(), plant.workspace());
