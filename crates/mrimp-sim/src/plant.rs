@@ -256,11 +256,10 @@ const MAX_CHAIN: usize = 7;
 struct Plane {
     point: Vector3<f64>,
     normal: Vector3<f64>,
-    /// `n r` and `n (−r)`: the offsets of the ball's deepest point in the distance and in the
-    /// contact point. They depend only on the plane and the tool, so they are the same
-    /// products computed once instead of at every evaluation.
+    /// `n r`: the offset of the ball's deepest point from its centre, in the distance and (as
+    /// `c − n r`, which is `c + n (−r)` to the bit) the contact point. It depends only on the
+    /// plane and the tool, so it is computed once instead of at every evaluation.
     deepest_offset: Vector3<f64>,
-    point_offset: Vector3<f64>,
     law: ContactLaw,
 }
 
@@ -278,7 +277,6 @@ impl Plane {
             point: pose.translation.vector,
             normal,
             deepest_offset: normal * radius,
-            point_offset: normal * -radius,
             law: *law,
         })
     }
@@ -313,7 +311,7 @@ fn plane_wrench(
         if depth <= 0.0 {
             continue;
         }
-        let point = center + plane.point_offset;
+        let point = center - plane.deepest_offset;
         let normal_velocity = velocity.dot(n);
         // one test for all four: the sum is finite only if each term is (or, rarely, a
         // finite sum overflows, which only sends the case to the general query)
@@ -1420,8 +1418,9 @@ mod tests {
             chain_path_matches::<6>(805),
             chain_path_matches::<7>(806),
         ];
-        // the two shaped environments of every three trials touch the tool
-        assert!(contacts.iter().all(|&c| c >= 12), "{contacts:?}");
+        // two trials in every three have a shaped environment, built around the tool so that
+        // it touches: 16 of the 24
+        assert!(contacts.iter().all(|&c| c == 16), "{contacts:?}");
         // a tree, a non-planar chain and a chain longer than MAX_CHAIN take the other path
         use mrimp_dynamics::random::{random_model, random_planar_model, RandomModelSpec};
         let tree = (0..40)

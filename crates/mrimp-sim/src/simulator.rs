@@ -392,7 +392,7 @@ impl Simulator {
     #[inline(never)]
     fn set_period(&mut self, controller: &dyn Controller, period: f64) -> Result<f64, SimError> {
         match self.period {
-            Some(p) if p == period => Ok(p),
+            // an unchanged period never gets here: `ensure_period` returns it itself
             Some(p) => Err(SimError::setup(format!(
                 "controller period changed from {p} s to {period} s"
             ))),
