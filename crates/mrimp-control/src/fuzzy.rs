@@ -66,7 +66,8 @@ impl FuzzySets {
         if !(self.product_form && exponent <= PRODUCT_FORM_MAX_EXPONENT) {
             return log_space_memberships(x, self.k);
         }
-        let u = (-exponent).exp();
+        // −exponent ∈ [−345, 0]: the inline exp (within 1 ulp of libm) in place of a libm call
+        let u = crate::exp::exp(-exponent);
         // (far, middle, near) relative to the largest, for x ≥ 0 (near = P)
         let (far, mid, near) = if ax >= 0.5 {
             (u * u, self.exp_k * u, 1.0)

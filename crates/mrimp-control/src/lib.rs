@@ -8,6 +8,7 @@
 mod adapted;
 pub mod baselines;
 pub mod estimates;
+mod exp;
 pub mod fuzzy;
 pub mod impedance;
 pub mod linalg;
