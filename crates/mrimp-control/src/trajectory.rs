@@ -1,5 +1,6 @@
 //! Desired task-space trajectories x_d(t): a small typed vocabulary instead of code.
 
+use mrimp_dynamics::trig::sin_cos;
 use std::f64::consts::PI;
 
 /// One coordinate of x_d(t) with its first two derivatives.
@@ -72,10 +73,12 @@ impl AxisTrajectory {
                 let w = PI / duration;
                 let half = 0.5 * (to - from);
                 let phase = w * (t - start);
+                // the dynamics' sin_cos (within 2 ulp of libm) instead of libm's sincos
+                let (sin, cos) = sin_cos(phase);
                 (
-                    from + half * (1.0 - phase.cos()),
-                    half * w * phase.sin(),
-                    half * w * w * phase.cos(),
+                    from + half * (1.0 - cos),
+                    half * w * sin,
+                    half * w * w * cos,
                 )
             }
             AxisTrajectory::Linear { knots } => {
@@ -103,10 +106,11 @@ impl AxisTrajectory {
             } => {
                 let w = 2.0 * PI * frequency_hz;
                 let arg = w * t + phase;
+                let (sin, cos) = sin_cos(arg);
                 (
-                    offset + amplitude * arg.sin(),
-                    amplitude * w * arg.cos(),
-                    -amplitude * w * w * arg.sin(),
+                    offset + amplitude * sin,
+                    amplitude * w * cos,
+                    -amplitude * w * w * sin,
                 )
             }
         }

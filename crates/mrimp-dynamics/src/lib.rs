@@ -20,7 +20,7 @@
 //! CRBA and ABA work in world coordinates (each body inertia moved to the world once, children
 //! added to parents without transforms); ABA keeps articulated inertias as 21 numbers.
 //!
-//! Joint angles go through a branch-free `sin_cos` (`trig.rs`, within 1 ulp of libm).
+//! Joint angles go through a branch-free `sin_cos` ([`trig`], within 2 ulp of libm).
 //! Unit tests compare each fast path with the general code on random models.
 
 pub mod aba;
@@ -41,7 +41,7 @@ pub mod regressor;
 pub mod rnea;
 pub mod spatial;
 mod structure;
-mod trig;
+pub mod trig;
 
 pub mod random;
 

@@ -5,7 +5,8 @@
 //! This version reduces by π/2 in two exact-ish steps (Cody-Waite, valid for |x| < 2²⁰·π/2) and
 //! evaluates the fdlibm kernels `__kernel_sin`/`__kernel_cos` (same coefficients, < 1 ulp on
 //! [−π/4, π/4]); outside that range, or for non-finite input, it defers to the standard library.
-//! Agreement with `f64::sin_cos` is checked to 2 ulp of 1 below.
+//! Agreement with `f64::sin_cos` is checked to 2 ulp of 1 below. [`sin_cos`] is public (the
+//! controller's trajectories use it); the near-reference variant stays internal.
 
 /// π/2 = PIO2_HI + PIO2_LO; PIO2_HI has 33 significant bits, so `k·PIO2_HI` is exact for
 /// |k| < 2²⁰ and `x − k·PIO2_HI` is exact by Sterbenz's lemma (fdlibm's `pio2_1`, `pio2_1t`).
@@ -32,9 +33,12 @@ const C4: f64 = -2.755_731_435_139_066_3e-7;
 const C5: f64 = 2.087_572_321_298_175e-9;
 const C6: f64 = -1.135_964_755_778_819_5e-11;
 
-/// `(sin x, cos x)`.
+/// `(sin x, cos x)`, within 2 ulp of `f64::sin_cos` for |x| < 1.5·10⁶ (ulp of the larger of
+/// the value and ½, i.e. absolute near zero; tested), the same bits as `f64::sin_cos` beyond
+/// it and for non-finite x. Public for the controller's trajectories (eq. 77's blend and
+/// sines), which evaluate it every tick.
 #[inline]
-pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+pub fn sin_cos(x: f64) -> (f64, f64) {
     // one comparison for both cases: it is false for NaN as well as for |x| ≥ LIMIT (±∞
     // included), which saves a separate NaN test on every call
     if x.abs() < LIMIT {
