@@ -474,8 +474,9 @@ impl<const M: usize> ChainConstants<M> {
         )
     }
 
-    /// [`chain_point_velocity`] after [`ChainConstants::pass_near`] on a chain of `N`
-    /// joints (the same bits).
+    /// [`point_velocity`] after [`ChainConstants::pass_near`] on a chain of `N` joints: the
+    /// ancestors of `body` are `body, body − 1, …, 0`, so the same terms in the same order
+    /// (the same bits), unrolled, with one comparison per joint instead of the ancestor walk.
     #[inline(always)]
     pub fn point_velocity<const N: usize>(
         &self,
@@ -498,8 +499,8 @@ impl<const M: usize> ChainConstants<M> {
         Vector3::new(vx, vy, 0.0)
     }
 
-    /// [`chain_point_jacobian_transpose_times`] after [`ChainConstants::pass_near`] on a
-    /// chain of `N` joints (the same bits).
+    /// [`point_jacobian_transpose_times`] after [`ChainConstants::pass_near`] on a chain of
+    /// `N` joints: joint j is an ancestor of `body` exactly when `j ≤ body` (the same bits).
     #[inline(always)]
     pub fn point_jacobian_transpose_times<const N: usize>(
         &self,
@@ -664,71 +665,6 @@ pub fn point_jacobian_transpose_times(
     }
 }
 
-/// [`point_velocity`] after [`bias_and_inertia_chain`]: on a planar chain of `N` joints the
-/// ancestors of `body` are `body, body − 1, …, 0`, so the sum is the same terms in the same
-/// order (the same bits), unrolled over a constant `N` with one comparison per joint instead
-/// of a walk over the ancestor list with index checks. Any other model (or `N`) takes
-/// [`point_velocity`].
-#[inline(always)]
-pub fn chain_point_velocity<const N: usize>(
-    model: &Model,
-    data: &Data,
-    qd: &[f64],
-    body: usize,
-    point: &Vector3<f64>,
-) -> Vector3<f64> {
-    let Some(joints) = model.planar_joints() else {
-        return Vector3::zeros();
-    };
-    if model.nv() != N || !model.is_chain() {
-        return point_velocity(model, data, qd, body, point);
-    }
-    let (joints, pass, qd) = (&joints[..N], &data.pass[..N], &qd[..N]);
-    let (mut vx, mut vy) = (0.0, 0.0);
-    for j in (0..N).rev() {
-        if j <= body {
-            let p = &pass[j].p;
-            let w = joints[j].sign * qd[j];
-            vx -= w * (point.y - p[1]);
-            vy += w * (point.x - p[0]);
-        }
-    }
-    Vector3::new(vx, vy, 0.0)
-}
-
-/// [`point_jacobian_transpose_times`] after [`bias_and_inertia_chain`]: on a planar chain of
-/// `N` joints joint j is an ancestor of `body` exactly when `j ≤ body`, so every entry is the
-/// same product (the same bits), unrolled over a constant `N`. Any other model (or `N`)
-/// takes [`point_jacobian_transpose_times`].
-#[inline(always)]
-pub fn chain_point_jacobian_transpose_times<const N: usize>(
-    model: &Model,
-    data: &Data,
-    body: usize,
-    point: &Vector3<f64>,
-    torque: &Vector3<f64>,
-    force: &Vector3<f64>,
-    out: &mut [f64],
-) {
-    let Some(joints) = model.planar_joints() else {
-        return;
-    };
-    if model.nv() != N || !model.is_chain() {
-        point_jacobian_transpose_times(model, data, body, point, torque, force, out);
-        return;
-    }
-    let (joints, pass, out) = (&joints[..N], &data.pass[..N], &mut out[..N]);
-    for j in 0..N {
-        out[j] = if j <= body {
-            let p = &pass[j].p;
-            let (dx, dy) = (point.x - p[0], point.y - p[1]);
-            joints[j].sign * (torque.z + (dx * force.y - dy * force.x))
-        } else {
-            0.0
-        };
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -852,8 +788,8 @@ mod tests {
 
     /// The pass, point velocity and Jᵀ w of constant length `N` on one random planar chain
     /// against the run-time-length ones, bit for bit (the same arithmetic in the same order),
-    /// every body as the tool body; on a branched tree of `N` joints and for a wrong `N` the
-    /// chain pass writes nothing and the chain point functions fall back to the general ones.
+    /// every body as the tool body (the copied constants' point functions too); on a branched
+    /// tree of `N` joints and for a wrong `N` the chain pass writes nothing.
     /// Returns whether a tree was found to test (none has fewer than three joints).
     fn chain_matches_run_time_length<const N: usize>(seed: u64) -> bool {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -904,17 +840,6 @@ mod tests {
                 r.random_range(-50.0..50.0),
                 r.random_range(-50.0..50.0),
             );
-            for body in 0..N {
-                let vc = chain_point_velocity::<N>(&model, &dc, &qd, body, &point);
-                let vr = point_velocity(&model, &dr, &qd, body, &point);
-                assert_eq!(bits(vc.as_slice()), bits(vr.as_slice()), "v, N = {N}");
-                let (mut oc, mut or) = (vec![f64::NAN; N], vec![f64::NAN; N]);
-                chain_point_jacobian_transpose_times::<N>(
-                    &model, &dc, body, &point, &torque, &force, &mut oc,
-                );
-                point_jacobian_transpose_times(&model, &dr, body, &point, &torque, &force, &mut or);
-                assert_eq!(bits(&oc), bits(&or), "Jᵀw, body {body}, N = {N}");
-            }
             // the copied constants, in arrays longer than the chain as the plant keeps them
             let k = ChainConstants::<7>::new(&model).expect("a planar chain of ≤ 7 joints");
             assert_eq!((k.len(), k.is_empty()), (N, false));
@@ -958,7 +883,7 @@ mod tests {
         }
         // no constants for a chain longer than their arrays
         assert!(ChainConstants::<0>::new(&model).is_none());
-        // not a chain of N: nothing written, the point functions are the general ones
+        // not a chain of N: nothing written
         let mut bias = [7.0; N];
         let mut inertia = [[7.0; N]; N];
         let (q, qd) = ([0.1; N], [0.2; N]);
@@ -980,20 +905,6 @@ mod tests {
                 &mut inertia
             ));
             assert!(bias_and_inertia(&tree, &mut data, &q, &qd));
-            let point = Vector3::new(0.2, -0.4, 0.1);
-            let (torque, force) = (Vector3::new(0.0, 0.0, 1.5), Vector3::new(3.0, -2.0, 1.0));
-            for body in 0..N {
-                let v = chain_point_velocity::<N>(&tree, &data, &qd, body, &point);
-                assert_eq!(v, point_velocity(&tree, &data, &qd, body, &point));
-                let (mut oc, mut or) = (vec![f64::NAN; N], vec![f64::NAN; N]);
-                chain_point_jacobian_transpose_times::<N>(
-                    &tree, &data, body, &point, &torque, &force, &mut oc,
-                );
-                point_jacobian_transpose_times(
-                    &tree, &data, body, &point, &torque, &force, &mut or,
-                );
-                assert_eq!(bits(&oc), bits(&or));
-            }
             tree_tested = true;
             break;
         }
