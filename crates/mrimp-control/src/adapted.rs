@@ -8,6 +8,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::linalg::mat_vec_n;
+use crate::sizes::by_size;
 use mrimp_dynamics::regressor::{VoltageLayout, PLANAR_PARAMETERS};
 use mrimp_dynamics::spatial::PARAMS_PER_BODY;
 
@@ -45,26 +46,6 @@ pub(crate) struct AdaptedColumns {
     /// Entries that no list above names (other groups' rows, a planar model's invisible body
     /// columns) are zero from construction on.
     y_b: Vec<f64>,
-}
-
-/// `$f::<N>(args)` with the constant N = n for n = 1…7 joints (the arms this crate drives:
-/// the loops over a column of Y_b unroll and lose their bounds checks, which at these sizes
-/// cost more than the products), `$f::<0>` (n taken at run time) otherwise. Every size runs
-/// the same source, so the same numbers; the gather and products are checked against the
-/// reduced dense Y_v for n = 1…7 (`tests::adapted_columns_match_the_reduced_voltage_regressor`).
-macro_rules! by_joints {
-    ($n:expr, $f:ident($($arg:expr),* $(,)?)) => {
-        match $n {
-            1 => $f::<1>($($arg),*),
-            2 => $f::<2>($($arg),*),
-            3 => $f::<3>($($arg),*),
-            4 => $f::<4>($($arg),*),
-            5 => $f::<5>($($arg),*),
-            6 => $f::<6>($($arg),*),
-            7 => $f::<7>($($arg),*),
-            _ => $f::<0>($($arg),*),
-        }
-    };
 }
 
 impl AdaptedColumns {
@@ -138,7 +119,7 @@ impl AdaptedColumns {
     pub(crate) fn load_n<const N: usize>(&mut self, y_sl: &[f64], qd_r: &[f64], qdd_r: &[f64]) {
         let (n, body, scale) = (self.n, &self.body, &self.row_scale);
         if N == 0 {
-            by_joints!(n, load_body_sized(n, body, scale, y_sl, &mut self.y_b));
+            by_size!(n, load_body_sized(n, body, scale, y_sl, &mut self.y_b));
         } else {
             debug_assert_eq!(n, N);
             load_body_sized::<N>(N, body, scale, y_sl, &mut self.y_b);

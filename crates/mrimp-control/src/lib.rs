@@ -15,6 +15,7 @@ pub mod linalg;
 pub mod noise;
 pub mod reference_model;
 pub mod signals;
+mod sizes;
 pub mod so3;
 pub mod trajectory;
 

@@ -4,6 +4,7 @@
 // the controller's sizes they compile to less than iterator chains.
 #![allow(clippy::needless_range_loop)]
 
+use crate::sizes::by_size;
 use nalgebra::{DMatrix, DVector};
 
 /// Solves `A x = b` in place for symmetric positive definite `A` (m×m) by Cholesky; `A` is
@@ -108,25 +109,6 @@ pub fn manipulability(j: &DMatrix<f64>, jjt: &mut DMatrix<f64>) -> f64 {
         }
     }
     w
-}
-
-/// `$f::<M>(args)` with the constant M = m for m = 1…6 (the task sizes of an arm: the
-/// compiler unrolls every loop over m and drops the bounds checks, which at these sizes cost
-/// more than the arithmetic), `$f::<0>` (m taken at run time) otherwise. Every size runs the
-/// same arithmetic in the same order (where a fixed size has its own loop, it keeps each
-/// sum's order), so the results are the same numbers (`tests::fixed_sizes_are_the_general_path`).
-macro_rules! by_size {
-    ($m:expr, $f:ident($($arg:expr),* $(,)?)) => {
-        match $m {
-            1 => $f::<1>($($arg),*),
-            2 => $f::<2>($($arg),*),
-            3 => $f::<3>($($arg),*),
-            4 => $f::<4>($($arg),*),
-            5 => $f::<5>($($arg),*),
-            6 => $f::<6>($($arg),*),
-            _ => $f::<0>($($arg),*),
-        }
-    };
 }
 
 /// Lower triangle of `J Jᵀ` for J (m×n, column-major slice), into `out` (m×m): entry (r, c)
@@ -303,29 +285,11 @@ fn solve_factor_sized<const M: usize>(a: &[f64], m: usize, rhs: &[f64], y: &mut 
     }
 }
 
-/// `$f::<R>(args)` with the constant R = rows for 1…7 rows (task sizes m ≤ 6 and arms of up
-/// to seven joints), `$f::<0>` (rows taken at run time) otherwise; like [`by_size`], every
-/// size runs the same arithmetic in the same order.
-macro_rules! by_rows {
-    ($rows:expr, $f:ident($($arg:expr),* $(,)?)) => {
-        match $rows {
-            1 => $f::<1>($($arg),*),
-            2 => $f::<2>($($arg),*),
-            3 => $f::<3>($($arg),*),
-            4 => $f::<4>($($arg),*),
-            5 => $f::<5>($($arg),*),
-            6 => $f::<6>($($arg),*),
-            7 => $f::<7>($($arg),*),
-            _ => $f::<0>($($arg),*),
-        }
-    };
-}
-
 /// `out = A x` for A (`rows` × x.len(), column-major slice `a`); out has `rows` entries, each
 /// the sum over the columns in order, from 0.
 #[inline]
 pub fn mat_vec(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
-    by_rows!(rows, mat_vec_sized(a, rows, x, out))
+    by_size!(rows, mat_vec_sized(a, rows, x, out))
 }
 
 /// [`mat_vec`] at a size the caller fixed once per tick: for R > 0 the fixed-size loop, inlined
@@ -415,7 +379,7 @@ fn mat_vec_sized<const R: usize>(a: &[f64], rows: usize, x: &[f64], out: &mut [f
 /// is column c's dot product with x, summed over the rows in order, from 0.
 #[inline]
 pub fn mat_tr_vec(a: &[f64], rows: usize, x: &[f64], out: &mut [f64]) {
-    by_rows!(rows, mat_tr_vec_sized(a, rows, x, out))
+    by_size!(rows, mat_tr_vec_sized(a, rows, x, out))
 }
 
 /// [`mat_tr_vec`] for rows = R (R > 0) or the run-time rows (R = 0).
