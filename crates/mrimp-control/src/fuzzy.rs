@@ -250,13 +250,7 @@ mod tests {
     /// sides are subnormal or zero) are compared absolutely to 1e-300.
     #[test]
     fn one_exponential_basis_matches_the_27_rule_softmax() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::sizes::tests::uniform(0x9e37_79b9_7f4a_7c15u64);
         let mut y = [0.0; RULES];
         let mut worst: f64 = 0.0;
         let mut fallback = 0;
@@ -337,13 +331,7 @@ mod tests {
     /// bit, on random inputs (both membership forms) and centres.
     #[test]
     fn basis_and_estimate_is_basis_then_the_sum() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::sizes::tests::uniform(0x2545_f491_4f6c_dd1du64);
         for sigma_f in [0.55, 0.3, 0.03] {
             let sets = FuzzySets::new(sigma_f);
             for _ in 0..500 {

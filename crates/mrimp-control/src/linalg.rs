@@ -530,13 +530,7 @@ mod tests {
     /// for every size the dispatch fixes and one beyond.
     #[test]
     fn fixed_sizes_are_the_general_path() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::sizes::tests::uniform(0x9e37_79b9_7f4a_7c15u64);
         for rows in 1..=8 {
             for cols in 1..=9 {
                 let a: Vec<f64> = (0..rows * cols).map(|_| next()).collect();
@@ -567,13 +561,7 @@ mod tests {
     /// bit for bit, for every size the tick fixes (1–7).
     #[test]
     fn square_products_are_the_general_path() {
-        let mut seed = 0x0123_4567_89ab_cdefu64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::sizes::tests::uniform(0x0123_4567_89ab_cdefu64);
         fn check<const N: usize>(next: &mut impl FnMut() -> f64) {
             for trial in 0..20 {
                 let a: Vec<f64> = (0..N * N).map(|_| next()).collect();
@@ -660,13 +648,7 @@ mod tests {
     /// damping, m ≤ n.
     #[test]
     fn gram_factor_matches_the_per_call_inverse_and_manipulability() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::sizes::tests::uniform(0x2545_f491_4f6c_dd1du64);
         for trial in 0..200 {
             let n = 1 + trial % 7;
             let m = 1 + (trial / 7) % n;

@@ -36,3 +36,18 @@ macro_rules! by_size {
 }
 
 pub(crate) use by_size;
+
+#[cfg(test)]
+pub(crate) mod tests {
+    /// Uniform numbers in [−1, 1) from Marsaglia's xorshift64 started at `seed` (nonzero): the
+    /// unit tests' cheap, reproducible inputs.
+    pub(crate) fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        assert_ne!(seed, 0, "xorshift needs a nonzero seed");
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        }
+    }
+}
