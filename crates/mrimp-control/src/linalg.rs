@@ -557,6 +557,76 @@ mod tests {
         }
     }
 
+    /// The products, the Gram sums and the damped right inverse against nalgebra's own
+    /// (an independent implementation; the bit-for-bit tests above compare sizes of ours
+    /// only): every entry within 8 ulp of the sum of its terms' magnitudes, and the inverse
+    /// through the residual (J Jᵀ + λ²) y = rhs with y = (J Jᵀ + λ²)⁻¹ rhs read from
+    /// nalgebra's Cholesky.
+    #[test]
+    fn products_and_inverse_match_nalgebra() {
+        let mut next = crate::sizes::tests::uniform(0x5bd1_e995_1234_5678u64);
+        let close = |a: f64, b: f64, scale: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 8.0 * f64::EPSILON * scale,
+                "{what}: {a} vs {b} (scale {scale})"
+            );
+        };
+        for rows in 1..=8 {
+            for cols in rows..=9 {
+                let a = DMatrix::from_fn(rows, cols, |_, _| next());
+                let x = DVector::from_fn(cols, |_, _| next());
+                let y = DVector::from_fn(rows, |_, _| next());
+                let abs = a.abs();
+                let mut out = vec![0.0; rows];
+                mat_vec(a.as_slice(), rows, x.as_slice(), &mut out);
+                let (reference, scale) = (&a * &x, &abs * x.abs());
+                for r in 0..rows {
+                    close(out[r], reference[r], scale[r], "A x");
+                }
+                let mut out = vec![0.0; cols];
+                mat_tr_vec(a.as_slice(), rows, y.as_slice(), &mut out);
+                let (reference, scale) = (a.tr_mul(&y), abs.tr_mul(&y.abs()));
+                for c in 0..cols {
+                    close(out[c], reference[c], scale[c], "Aᵀ y");
+                }
+                let mut gram = vec![0.0; rows * rows];
+                gram_lower(a.as_slice(), rows, &mut gram);
+                let (reference, scale) = (&a * a.transpose(), &abs * abs.transpose());
+                for c in 0..rows {
+                    for r in c..rows {
+                        close(gram[r + c * rows], reference[(r, c)], scale[(r, c)], "J Jᵀ");
+                    }
+                }
+                let lambda = 0.1 + 0.05 * next();
+                let damped = &reference + DMatrix::identity(rows, rows) * (lambda * lambda);
+                let Some(cholesky) = damped.clone().cholesky() else {
+                    panic!("J Jᵀ + λ² is positive definite");
+                };
+                let rhs = DVector::from_fn(rows, |_, _| next());
+                let mut factor = GramFactor::new(rows);
+                factor.factor_plain(&a);
+                assert!(factor.set_damping(lambda));
+                let mut out = vec![0.0; cols];
+                factor.apply(&a, rhs.as_slice(), &mut out);
+                // out = Jᵀ y: y from nalgebra, compared through Jᵀ with the condition number
+                // of the damped matrix as the error's scale
+                let y_ref = cholesky.solve(&rhs);
+                let reference = a.tr_mul(&y_ref);
+                let eigen = damped.symmetric_eigenvalues();
+                let condition = eigen.max() / eigen.min();
+                let scale = abs.tr_mul(&y_ref.abs());
+                for c in 0..cols {
+                    close(
+                        out[c],
+                        reference[c],
+                        condition * scale[c].max(1e-300) * 16.0,
+                        "J⁺ rhs",
+                    );
+                }
+            }
+        }
+    }
+
     /// The square fixed-size products and the square inverse give the run-time sizes' numbers
     /// bit for bit, for every size the tick fixes (1–7).
     #[test]
