@@ -198,27 +198,15 @@ mod tests {
             raw.iter().any(|x| x.is_nan()),
             "the raw form underflows to 0/0 here"
         );
-        let mut logs = [0.0; RULES];
-        for a in 0..3 {
-            for b in 0..3 {
-                for c in 0..3 {
-                    let sq = (i - CENTRES[a]).powi(2)
-                        + (v - CENTRES[b]).powi(2)
-                        + (u - CENTRES[c]).powi(2);
-                    logs[rule_index(a, b, c)] = -sq / (2.0 * s * s);
-                }
-            }
-        }
-        let max = logs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let sum: f64 = logs.iter().map(|l| (l - max).exp()).sum();
+        let expected = log_space_27(i, v, u, s);
         let mut y = [0.0; RULES];
         basis(i, v, u, s, &mut y);
         for l in 0..RULES {
-            let expected = (logs[l] - max).exp() / sum;
             assert!(
-                (y[l] - expected).abs() < 1e-14,
-                "rule {l}: {} vs {expected}",
-                y[l]
+                (y[l] - expected[l]).abs() < 1e-14,
+                "rule {l}: {} vs {}",
+                y[l],
+                expected[l]
             );
         }
         let total: f64 = y.iter().sum();

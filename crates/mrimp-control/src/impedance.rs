@@ -317,7 +317,8 @@ pub struct ImpedanceController {
     null_tmp: Vec<f64>,
 }
 
-fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
+/// `Ok` for a finite x > 0, else an error naming the setting.
+pub(crate) fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
     if x.is_finite() && x > 0.0 {
         Ok(())
     } else {
@@ -327,7 +328,8 @@ fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
     }
 }
 
-fn non_negative(name: &str, x: f64) -> Result<(), ConfigError> {
+/// `Ok` for a finite x ≥ 0, else an error naming the setting.
+pub(crate) fn non_negative(name: &str, x: f64) -> Result<(), ConfigError> {
     if x.is_finite() && x >= 0.0 {
         Ok(())
     } else {

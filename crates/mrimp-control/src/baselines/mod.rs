@@ -17,27 +17,8 @@ pub use current_loop::CurrentLoop;
 pub use pd::{PdGravityConfig, PdGravityController};
 pub use slotine_li::{SlotineLiConfig, SlotineLiController};
 
+pub(crate) use crate::impedance::{non_negative, positive};
 use crate::ConfigError;
-
-fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
-    if x.is_finite() && x > 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError(format!(
-            "{name} must be positive and finite, got {x}"
-        )))
-    }
-}
-
-fn non_negative(name: &str, x: f64) -> Result<(), ConfigError> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError(format!(
-            "{name} must be ≥ 0 and finite, got {x}"
-        )))
-    }
-}
 
 fn per_axis(name: &str, v: &[f64], m: usize) -> Result<(), ConfigError> {
     if v.len() != m {
