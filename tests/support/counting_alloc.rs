@@ -1,5 +1,6 @@
 //! A global allocator that counts allocations made by the measuring thread, shared by the
-//! no-allocation tests (`#[path]`-included, so each test binary gets its own counter).
+//! no-allocation tests of the root package and of the crates (`#[path]`-included, so each
+//! test binary gets its own counter).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

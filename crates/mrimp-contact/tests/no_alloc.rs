@@ -1,12 +1,9 @@
 //! The hot path does not allocate.
 //!
-//! A counting global allocator (per thread, so the test harness's own
-//! threads do not interfere) checks that [`Environment::query_into`],
-//! [`Environment::wrench`] and [`contact`] perform zero heap allocations,
-//! for every shape kind, both tool kinds, in and out of contact.
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+//! The workspace's counting global allocator (`tests/support/counting_alloc.rs`: it counts
+//! the measuring thread only, so the test harness's own threads do not interfere) checks
+//! that [`Environment::query_into`], [`Environment::wrench`] and [`contact`] perform zero
+//! heap allocations, for every shape kind, both tool kinds, in and out of contact.
 
 use mrimp_contact::{
     contact, link_contact, paper, ContactError, ContactLaw, EnvShape, Environment, LinkGeometry,
@@ -14,39 +11,9 @@ use mrimp_contact::{
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to `System`; the counter is a const-initialised
-// thread-local `Cell`, which does not allocate.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::count;
 
 #[test]
 fn queries_do_not_allocate() {
@@ -76,30 +43,28 @@ fn queries_do_not_allocate() {
     let mut buf = vec![ShapeContact::default(); env.len()];
     let v = Vector3::new(0.1, -0.2, 0.05);
 
-    let before = allocations();
     let mut contacts = 0;
-    for tool in &tools {
-        for k in 0..200 {
-            let s = k as f64 / 200.0;
-            let pose = Isometry3::translation(0.8 + 0.6 * s, 0.3 + 0.4 * s, 0.2 + 0.2 * s);
-            let summary = env.query_into(tool, &pose, &v, &mut buf).expect("query");
-            contacts += summary.count;
-            let again = env.wrench(tool, &pose, &v).expect("query");
-            assert_eq!(again, summary);
-            for id in 0..env.len() {
-                let Some((shape, _)) = env.get(id) else {
-                    continue;
-                };
-                let _ = contact(shape, tool, &pose, &v).expect("query");
+    let allocations = count(|| {
+        for tool in &tools {
+            for k in 0..200 {
+                let s = k as f64 / 200.0;
+                let pose = Isometry3::translation(0.8 + 0.6 * s, 0.3 + 0.4 * s, 0.2 + 0.2 * s);
+                let summary = env.query_into(tool, &pose, &v, &mut buf).expect("query");
+                contacts += summary.count;
+                let again = env.wrench(tool, &pose, &v).expect("query");
+                assert_eq!(again, summary);
+                for id in 0..env.len() {
+                    let Some((shape, _)) = env.get(id) else {
+                        continue;
+                    };
+                    let _ = contact(shape, tool, &pose, &v).expect("query");
+                }
             }
         }
-    }
-    let after = allocations();
-    assert_eq!(after - before, 0, "the hot path allocated");
+    });
+    assert_eq!(allocations, 0, "the hot path allocated");
     // Self-check: the counter does see an allocation on this thread.
-    let boxed = std::hint::black_box(Box::new(1u64));
-    assert!(allocations() > after, "counting allocator is not counting");
-    drop(boxed);
+    assert!(count(|| drop(std::hint::black_box(Box::new(1u64)))) > 0);
     // The sweep really did exercise contacts.
     assert!(contacts > 100, "only {contacts} contacts");
 }
@@ -133,27 +98,27 @@ fn link_queries_do_not_allocate() {
         },
     ]
     .map(|g| LinkShape::new(g, Isometry3::identity()).expect("valid"));
-    let before = allocations();
     let mut contacts = 0;
-    for env in &envs {
-        for shape in &shapes {
-            for k in 0..100 {
-                let s = k as f64 / 100.0;
-                let q = UnitQuaternion::from_euler_angles(3.0 * s, 1.0 - s, 2.0 * s);
-                let pose = Isometry3::from_parts(
-                    Translation3::new(0.3 * s - 0.15, 0.12 - 0.1 * s, 0.1 - 0.15 * s),
-                    q,
-                );
-                match link_contact(env, shape, &pose) {
-                    Ok(Some(_)) => contacts += 1,
-                    Ok(None) | Err(ContactError::CoresOverlap) => {}
-                    Err(e) => panic!("{e}"),
+    let allocations = count(|| {
+        for env in &envs {
+            for shape in &shapes {
+                for k in 0..100 {
+                    let s = k as f64 / 100.0;
+                    let q = UnitQuaternion::from_euler_angles(3.0 * s, 1.0 - s, 2.0 * s);
+                    let pose = Isometry3::from_parts(
+                        Translation3::new(0.3 * s - 0.15, 0.12 - 0.1 * s, 0.1 - 0.15 * s),
+                        q,
+                    );
+                    match link_contact(env, shape, &pose) {
+                        Ok(Some(_)) => contacts += 1,
+                        Ok(None) | Err(ContactError::CoresOverlap) => {}
+                        Err(e) => panic!("{e}"),
+                    }
                 }
             }
         }
-    }
-    let after = allocations();
-    assert_eq!(after - before, 0, "a link query allocated");
+    });
+    assert_eq!(allocations, 0, "a link query allocated");
     assert!(contacts > 200, "only {contacts} contacts");
 }
 
@@ -190,25 +155,22 @@ fn box_cylinder_queries_allocate_only_while_the_buffers_grow() {
         cases.push((env, shape, Isometry3::from_parts(centre.into(), rotation)));
     }
     let mut contacts = 0;
-    let before = allocations();
-    for (env, shape, pose) in &cases {
-        if let Ok(Some(_)) = link_contact(env, shape, pose) {
-            contacts += 1;
+    let first_pass = count(|| {
+        for (env, shape, pose) in &cases {
+            if let Ok(Some(_)) = link_contact(env, shape, pose) {
+                contacts += 1;
+            }
         }
-    }
-    let first_pass = allocations() - before;
+    });
     assert!(
         first_pass <= 8,
         "{first_pass} allocations on the first pass"
     );
-    let before = allocations();
-    for (env, shape, pose) in &cases {
-        let _ = link_contact(env, shape, pose);
-    }
-    assert_eq!(
-        allocations() - before,
-        0,
-        "a repeated box-cylinder query allocated"
-    );
+    let repeated = count(|| {
+        for (env, shape, pose) in &cases {
+            let _ = link_contact(env, shape, pose);
+        }
+    });
+    assert_eq!(repeated, 0, "a repeated box-cylinder query allocated");
     assert!(contacts > 1000, "only {contacts} contacts");
 }

@@ -1,55 +1,21 @@
 //! A control tick does not allocate.
 //!
-//! A counting global allocator (per thread, so the test harness's own threads do not
-//! interfere) checks that 10 000 calls of `Simulator::step_tick` (and of `step_tick_with` with a
+//! The workspace's counting global allocator (`tests/support/counting_alloc.rs`: it counts
+//! the measuring thread only, so the test harness's own threads do not interfere) checks that 10 000 calls of `Simulator::step_tick` (and of `step_tick_with` with a
 //! recording callback) perform zero heap allocations, in and out of contact with the paper's
 //! wall, for a point tool and for an offset ball tool (which takes the rotation path), with a
 //! step and a sine disturbance active.
 
+#[path = "../../../tests/support/counting_alloc.rs"]
+mod counting_alloc;
 mod support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use counting_alloc::count;
 use mrimp_contact::{ContactLaw, ToolShape};
 use mrimp_control::Measurement;
 use mrimp_sim::{Disturbance, Plant, PlantState, Simulator};
 use nalgebra::Isometry3;
 use support::*;
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to `System`; the counter is a const-initialised thread-local `Cell`, which
-// does not allocate.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
 
 #[test]
 fn step_tick_does_not_allocate() {
@@ -89,22 +55,20 @@ fn step_tick_does_not_allocate() {
                 }
             });
         let mut forces = vec![0.0; 10_000];
-        let before = allocations();
-        for _ in 0..10_000 {
-            sim.step_tick(&mut controller).unwrap();
-        }
-        for _ in 0..10_000 {
-            sim.step_tick_with(&mut controller, |r| {
-                forces[r.tick as usize - 10_000] = r.contact_force[0];
-            })
-            .unwrap();
-        }
-        let after = allocations();
-        assert_eq!(after - before, 0, "a tick allocated");
+        let allocations = count(|| {
+            for _ in 0..10_000 {
+                sim.step_tick(&mut controller).unwrap();
+            }
+            for _ in 0..10_000 {
+                sim.step_tick_with(&mut controller, |r| {
+                    forces[r.tick as usize - 10_000] = r.contact_force[0];
+                })
+                .unwrap();
+            }
+        });
+        assert_eq!(allocations, 0, "a tick allocated");
         // Self-check: the counter does see an allocation on this thread.
-        let boxed = std::hint::black_box(Box::new(1u64));
-        assert!(allocations() > after, "counting allocator is not counting");
-        drop(boxed);
+        assert!(count(|| drop(std::hint::black_box(Box::new(1u64)))) > 0);
         // The run really did touch the wall.
         assert!(!sim.events().is_empty(), "no contact event");
         assert!(forces.iter().any(|&f| f > 10.0), "no contact force");
