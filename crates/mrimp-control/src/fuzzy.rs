@@ -135,6 +135,50 @@ impl FuzzySets {
     }
 }
 
+impl FuzzySets {
+    /// One tick of joint i's estimator in one pass over the rules: the estimate
+    /// `μ̂_i = Y_im ψ̂_i` of eq. (18) with this tick's centres, returned, and the centres then
+    /// stepped by eq. (64), `ψ̂_i ← ψ̂_i − rate (w Y_im + σ_f ψ̂_i)` (`rate` = γ_f T, `w` the
+    /// error weight of joint i, `leak` = σ_f). The numbers of [`FuzzySets::basis_and_estimate`]
+    /// followed by the explicit Euler step of eq. (64) rule by rule, bit for bit, without storing Y_im and reading it back.
+    #[inline(always)]
+    pub fn estimate_and_step(
+        &self,
+        (current, velocity, delayed_voltage): (f64, f64, f64),
+        psi: &mut [f64; RULES],
+        w: f64,
+        rate: f64,
+        leak: f64,
+    ) -> f64 {
+        let a = self.memberships(current);
+        let b = self.memberships(velocity);
+        let c = self.memberships(delayed_voltage);
+        let mut mu = 0.0;
+        // the leak's branch outside the loop (one loop body per case)
+        macro_rules! pass {
+            ($step:expr) => {
+                for (ia, wa) in a.iter().enumerate() {
+                    for (ib, wb) in b.iter().enumerate() {
+                        let wab = wa * wb;
+                        for (ic, wc) in c.iter().enumerate() {
+                            let l = rule_index(ia, ib, ic);
+                            let yl = wab * wc;
+                            mu += yl * psi[l];
+                            psi[l] = $step(psi[l], yl);
+                        }
+                    }
+                }
+            };
+        }
+        if leak == 0.0 {
+            pass!(|p: f64, yl: f64| p - rate * (w * yl));
+        } else {
+            pass!(|p: f64, yl: f64| p - rate * (w * yl + leak * p));
+        }
+        mu
+    }
+}
+
 /// Normalised memberships of one input to N, Z, P as a softmax of the log-memberships
 /// −k(x − c)² (the general form of [`FuzzySets::memberships`]).
 #[inline]
@@ -313,6 +357,75 @@ mod tests {
             sets.memberships(104.0),
             log_space_memberships(104.0, sets.k)
         );
+    }
+
+    /// One explicit Euler step of eq. (64) for joint i, with its leakage:
+    /// `ψ̂_i ← ψ̂_i − rate (w Y_im + σ_f ψ̂_i)` for the basis `y` = Y_im, `rate` = γ_f T, `w` the
+    /// error weight (Ξ_i in the paper variant, Λ_ii s_i in the consistent one), `leak` = σ_f. With
+    /// a zero leak the term is left out (not added as 0·ψ̂, which an infinite ψ̂ would turn into
+    /// NaN). The tests' reference for [`FuzzySets::estimate_and_step`].
+    fn adaptation_step(psi: &mut [f64; RULES], y: &[f64; RULES], w: f64, rate: f64, leak: f64) {
+        for (p, &yl) in psi.iter_mut().zip(y) {
+            *p = if leak == 0.0 {
+                *p - rate * (w * yl)
+            } else {
+                *p - rate * (w * yl + leak * *p)
+            };
+        }
+    }
+
+    /// The fused estimate and step against `basis_and_estimate` followed by
+    /// `adaptation_step`, bit for bit, with and without leakage, over the ranges of the wall
+    /// run and beyond (the log-space memberships of narrow sets included).
+    #[test]
+    fn estimate_and_step_is_the_estimate_then_the_step() {
+        let mut next = crate::sizes::tests::uniform(0x6a09_e667_f3bc_c908u64);
+        let mut steps = 0;
+        for sigma_f in [0.55, 0.3, 0.03] {
+            let sets = FuzzySets::new(sigma_f);
+            for k in 0..600 {
+                let inputs = (12.0 * next(), 3.0 * next(), 40.0 * next());
+                let psi0: [f64; RULES] = std::array::from_fn(|_| 5.0 * next());
+                let (w, rate) = (2.0 * next(), 1e-4 * (1.5 + next()));
+                let leak = if k % 2 == 0 {
+                    0.0
+                } else {
+                    0.3 * (1.0 + next())
+                };
+                let mut y = [0.0; RULES];
+                let mut psi_ref = psi0;
+                let mu_ref = sets.basis_and_estimate(inputs.0, inputs.1, inputs.2, &mut y, &psi0);
+                adaptation_step(&mut psi_ref, &y, w, rate, leak);
+                let mut psi = psi0;
+                let mu = sets.estimate_and_step(inputs, &mut psi, w, rate, leak);
+                assert_eq!(mu.to_bits(), mu_ref.to_bits(), "μ̂ at {inputs:?}");
+                assert_eq!(
+                    psi.map(f64::to_bits),
+                    psi_ref.map(f64::to_bits),
+                    "ψ̂ at {inputs:?}"
+                );
+                assert_ne!(psi, psi0, "the step moved ψ̂");
+                steps += 1;
+            }
+        }
+        assert_eq!(steps, 1800);
+    }
+
+    /// `adaptation_step` is eq. (64)'s explicit Euler step written out.
+    #[test]
+    fn adaptation_step_is_eq_64() {
+        let mut next = crate::sizes::tests::uniform(0xbb67_ae85_84ca_a73bu64);
+        for leak in [0.0, 0.25] {
+            let psi0: [f64; RULES] = std::array::from_fn(|_| next());
+            let y: [f64; RULES] = std::array::from_fn(|_| 0.5 * (1.0 + next()));
+            let (w, rate) = (0.7, 0.08);
+            let mut psi = psi0;
+            adaptation_step(&mut psi, &y, w, rate, leak);
+            for l in 0..RULES {
+                let expected = psi0[l] - rate * (w * y[l] + leak * psi0[l]);
+                assert!((psi[l] - expected).abs() <= 1e-16, "rule {l}");
+            }
+        }
     }
 
     /// The fused basis and estimate against `basis` followed by the sum over the rules, bit for

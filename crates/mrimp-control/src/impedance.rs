@@ -294,8 +294,6 @@ pub struct ImpedanceController {
     decay: Decay,
     /// ẍ_m per position/joint task row at this tick's t (the reference model's first stage).
     xm_ddot: Vec<f64>,
-    /// Fuzzy basis Y_im (n × 27), row-major like `psi`.
-    y_fuzzy: Vec<f64>,
     /// The adapted columns of Y_v, read from the Slotine-Li regressor.
     adapted: AdaptedColumns,
     mu_hat: Vec<f64>,
@@ -570,7 +568,6 @@ impl ImpedanceController {
             fuzzy_sets: FuzzySets::new(cfg.sigma_f),
             decay: Decay::new(cfg.delta, cfg.sigma, cfg.period),
             xm_ddot: vec![0.0; m],
-            y_fuzzy: vec![0.0; n * RULES],
             adapted,
             mu_hat: vec![0.0; n],
             v1: vec![0.0; n],
@@ -1168,27 +1165,6 @@ fn parameter_update(
     }
 }
 
-/// One explicit Euler step of eq. (64) for joint i, with its leakage:
-/// `ψ̂_i ← ψ̂_i − rate (w Y_im + σ_f ψ̂_i)`, `rate` = γ_f T, `w` = Ξ_i (paper) or Λ_ii s_i.
-/// On arrays of the 27 rules, passed apart, so that the compiler knows ψ̂ and Y_im do not
-/// overlap and packs two rules per instruction; not inlined, since inlined into the update
-/// the loop stayed one rule per instruction (the call costs a handful, the packing saves
-/// about 80 per joint).
-#[inline(never)]
-fn fuzzy_step(psi: &mut [f64; RULES], y: &[f64; RULES], w: f64, rate: f64, leak: f64) {
-    if leak == 0.0 {
-        // the same values as with a zero leak term, w y + 0·ψ̂
-        for (p, yl) in psi.iter_mut().zip(y) {
-            *p -= rate * (w * yl);
-        }
-    } else {
-        for (p, yl) in psi.iter_mut().zip(y) {
-            let leak = leak * *p;
-            *p -= rate * (w * yl + leak);
-        }
-    }
-}
-
 /// Euclidean norm.
 #[inline]
 fn norm(x: &[f64]) -> f64 {
@@ -1269,24 +1245,34 @@ impl ImpedanceController {
         };
         self.adapted.load_n::<N>(y_sl.as_slice(), qd_r, qdd_r);
 
-        // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε)
+        // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε) and, when adapting, the step of
+        // eq. (64) in the same pass: its error weight is known already (Ξ_i in the paper
+        // variant, Λ_ii s_i in the consistent one), so Y_im is not stored and read back
         let slot = self.ticks % self.delay_ticks;
         if self.cfg.fuzzy_enabled {
             let delayed = &self.history[n * slot..n * (slot + 1)];
-            let psi_all = &self.signals.values()[self.idx.psi..self.idx.psi + RULES * n];
-            let (y_fuzzy, mu_hat) = (&mut self.y_fuzzy[..RULES * n], &mut self.mu_hat[..n]);
+            let psi_all = &mut self.signals.values_mut()[self.idx.psi..self.idx.psi + RULES * n];
+            let mu_hat = &mut self.mu_hat[..n];
             let (current, qd) = (&m.current[..n], &m.qd[..n]);
+            let (rate, leak) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
             for i in 0..n {
-                // as arrays of the 27 rules: Y_im and its sum with ψ̂_i at their fixed length
-                let row: &mut [f64; RULES] = (&mut y_fuzzy[RULES * i..RULES * (i + 1)])
+                // ψ̂_i as an array of the 27 rules: the sums at their fixed length
+                let psi: &mut [f64; RULES] = (&mut psi_all[RULES * i..RULES * (i + 1)])
                     .try_into()
                     .expect("27 rules");
-                let psi: &[f64; RULES] = psi_all[RULES * i..RULES * (i + 1)]
-                    .try_into()
-                    .expect("27 rules");
-                mu_hat[i] = self
-                    .fuzzy_sets
-                    .basis_and_estimate(current[i], qd[i], delayed[i], row, psi);
+                let inputs = (current[i], qd[i], delayed[i]);
+                mu_hat[i] = if self.cfg.adaptation_enabled {
+                    let w = match self.cfg.variant {
+                        Variant::Paper => self.xi[i],
+                        Variant::Consistent => self.lambda[i] * self.s[i],
+                    };
+                    self.fuzzy_sets
+                        .estimate_and_step(inputs, psi, w, rate, leak)
+                } else {
+                    let mut y = [0.0; RULES];
+                    self.fuzzy_sets
+                        .basis_and_estimate(inputs.0, inputs.1, inputs.2, &mut y, psi)
+                };
             }
         } else {
             self.mu_hat.fill(0.0);
@@ -1414,23 +1400,13 @@ impl ImpedanceController {
                     (p_lower, p_upper),
                 );
             }
-            if self.cfg.fuzzy_enabled {
-                let (rate, leak_f) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
+            if self.cfg.fuzzy_enabled && self.signals_wanted {
+                // ψ̂ took its step in step 6; ‖ψ̂_i‖ for the signals, in two interleaved
+                // partial sums (two lanes)
                 let values = self.signals.values_mut();
                 for i in 0..n {
-                    let w = self.joint_tmp2[i];
                     let first = self.idx.psi + RULES * i;
-                    let psi: &mut [f64; RULES] = (&mut values[first..first + RULES])
-                        .try_into()
-                        .expect("27 rules");
-                    let y = self.y_fuzzy[RULES * i..RULES * (i + 1)]
-                        .try_into()
-                        .expect("27 rules");
-                    fuzzy_step(psi, y, w, rate, leak_f);
-                    if !self.signals_wanted {
-                        continue;
-                    }
-                    // ‖ψ̂_i‖ for the signals, in two interleaved partial sums (two lanes)
+                    let psi = &values[first..first + RULES];
                     let (mut even, mut odd) = (0.0, 0.0);
                     for pair in psi.chunks_exact(2) {
                         even += pair[0] * pair[0];
