@@ -261,7 +261,7 @@ pub fn bias_and_inertia_chain_near<const N: usize>(
 }
 
 /// The body of [`bias_and_inertia_chain`] with the sine and cosine of body i's world angle
-/// from `trig(i, angle)`.
+/// from `trig(i, angle)`, writing the placements into `data`'s pass state.
 #[inline(always)]
 fn chain_pass<const N: usize, const M: usize>(
     chain: &ChainConstants<M>,
@@ -270,13 +270,32 @@ fn chain_pass<const N: usize, const M: usize>(
     qd: &[f64; N],
     bias: &mut [f64; N],
     inertia: &mut [[f64; N]; N],
+    trig: impl FnMut(usize, f64) -> (f64, f64),
+) {
+    let pass = &mut data.pass[..N];
+    chain_pass_into(chain, q, qd, bias, inertia, trig, |i, c, s, p| {
+        let b = &mut pass[i];
+        (b.c, b.s, b.p) = (c, s, p);
+    });
+}
+
+/// [`chain_pass`] with body i's placement (cos, sin, in-plane origin) handed to
+/// `store(i, c, s, p)` instead of written into [`Data`]: the same arithmetic in the same
+/// order, so the same bits, whichever store.
+#[inline(always)]
+fn chain_pass_into<const N: usize, const M: usize>(
+    chain: &ChainConstants<M>,
+    q: &[f64; N],
+    qd: &[f64; N],
+    bias: &mut [f64; N],
+    inertia: &mut [[f64; N]; N],
     mut trig: impl FnMut(usize, f64) -> (f64, f64),
+    mut store: impl FnMut(usize, f64, f64, [f64; 2]),
 ) {
     const { assert!(N <= M) };
     debug_assert_eq!(chain.len, N, "constants of a chain of N joints");
     // the constants in arrays of constant length M ≥ N, so no index below needs a check
     let k = chain;
-    let pass = &mut data.pass[..N];
     // Forward: the parent's state (body i − 1, or the base for i = 0) carried in locals, the
     // backward sweep's inputs in arrays of constant length.
     let (mut angle_p, mut cp, mut sp, mut pp, mut wp, mut ap) =
@@ -309,8 +328,7 @@ fn chain_pass<const N: usize, const M: usize>(
         h[i] = hi;
         // I_zz about the body origin does not change under rotations about z
         j_zz[i] = k.j_zz[i];
-        let b = &mut pass[i];
-        (b.c, b.s, b.p) = (c, s, pi);
+        store(i, c, s, pi);
         (angle_p, cp, sp, pp, wp, ap) = (angle, c, s, pi, w, a);
     }
     // Backward: when body i is reached its descendants i + 1 … N − 1 have been added into it.
@@ -462,14 +480,73 @@ impl<const M: usize> ChainConstants<M> {
         }
     }
 
+    /// [`ChainConstants::pass_near`] with `near = true` for a caller that keeps the
+    /// placements itself: the same bits in `bias`, `inertia` and the returned placements
+    /// as `pass_near` leaves in `bias`, `inertia` and `data`, with nothing written to a
+    /// [`Data`]. For the RK4 stages after the first, whose placements only their own
+    /// contact and `Jᵀ w_tool` read ([`ChainConstants::body_point_in`] and the other `_in`
+    /// methods): the stores into and reloads from `data` (with their length checks) go away.
+    #[inline(always)]
+    pub fn pass_near_local<const N: usize>(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        bias: &mut [f64; N],
+        inertia: &mut [[f64; N]; N],
+        reference: &[AngleReference; N],
+    ) -> ChainPlacements<N> {
+        let mut out = ChainPlacements {
+            c: [0.0; N],
+            s: [0.0; N],
+            p: [[0.0; 2]; N],
+        };
+        chain_pass_into(
+            self,
+            q,
+            qd,
+            bias,
+            inertia,
+            |i, angle| sin_cos_near(angle, &reference[i].angle_sin_cos),
+            |i, c, s, p| {
+                (out.c[i], out.s[i], out.p[i]) = (c, s, p);
+            },
+        );
+        out
+    }
+
     /// [`body_point`] after [`ChainConstants::pass_near`] (the same bits).
     #[inline(always)]
     pub fn body_point(&self, data: &Data, body: usize, local: &Vector3<f64>) -> Vector3<f64> {
         let b = &data.pass[body];
-        let o = Vector3::new(b.p[0], b.p[1], self.height[body]);
+        self.body_point_from(b.c, b.s, &b.p, body, local)
+    }
+
+    /// [`ChainConstants::body_point`] on the placements of
+    /// [`ChainConstants::pass_near_local`] (the same bits).
+    #[inline(always)]
+    pub fn body_point_in<const N: usize>(
+        &self,
+        placements: &ChainPlacements<N>,
+        body: usize,
+        local: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let (c, s, p) = (placements.c[body], placements.s[body], &placements.p[body]);
+        self.body_point_from(c, s, p, body, local)
+    }
+
+    #[inline(always)]
+    fn body_point_from(
+        &self,
+        c: f64,
+        s: f64,
+        p: &[f64; 2],
+        body: usize,
+        local: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let o = Vector3::new(p[0], p[1], self.height[body]);
         Vector3::new(
-            o.x + (b.c * local.x - b.s * local.y),
-            o.y + (b.s * local.x + b.c * local.y),
+            o.x + (c * local.x - s * local.y),
+            o.y + (s * local.x + c * local.y),
             o.z + local.z,
         )
     }
@@ -485,12 +562,37 @@ impl<const M: usize> ChainConstants<M> {
         body: usize,
         point: &Vector3<f64>,
     ) -> Vector3<f64> {
-        const { assert!(N <= M) };
         let pass = &data.pass[..N];
+        self.point_velocity_from::<N>(|j| pass[j].p, qd, body, point)
+    }
+
+    /// [`ChainConstants::point_velocity`] on the placements of
+    /// [`ChainConstants::pass_near_local`] (the same bits).
+    #[inline(always)]
+    pub fn point_velocity_in<const N: usize>(
+        &self,
+        placements: &ChainPlacements<N>,
+        qd: &[f64; N],
+        body: usize,
+        point: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        self.point_velocity_from::<N>(|j| placements.p[j], qd, body, point)
+    }
+
+    /// The sum of [`ChainConstants::point_velocity`] with joint j's origin from `origin(j)`.
+    #[inline(always)]
+    fn point_velocity_from<const N: usize>(
+        &self,
+        origin: impl Fn(usize) -> [f64; 2],
+        qd: &[f64; N],
+        body: usize,
+        point: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        const { assert!(N <= M) };
         let (mut vx, mut vy) = (0.0, 0.0);
         for j in (0..N).rev() {
             if j <= body {
-                let p = &pass[j].p;
+                let p = origin(j);
                 let w = self.sign[j] * qd[j];
                 vx -= w * (point.y - p[1]);
                 vy += w * (point.x - p[0]);
@@ -511,11 +613,42 @@ impl<const M: usize> ChainConstants<M> {
         force: &Vector3<f64>,
         out: &mut [f64; N],
     ) {
-        const { assert!(N <= M) };
         let pass = &data.pass[..N];
+        self.jacobian_transpose_from::<N>(|j| pass[j].p, body, point, torque, force, out);
+    }
+
+    /// [`ChainConstants::point_jacobian_transpose_times`] on the placements of
+    /// [`ChainConstants::pass_near_local`] (the same bits).
+    #[inline(always)]
+    pub fn point_jacobian_transpose_times_in<const N: usize>(
+        &self,
+        placements: &ChainPlacements<N>,
+        body: usize,
+        point: &Vector3<f64>,
+        torque: &Vector3<f64>,
+        force: &Vector3<f64>,
+        out: &mut [f64; N],
+    ) {
+        let origin = |j: usize| placements.p[j];
+        self.jacobian_transpose_from::<N>(origin, body, point, torque, force, out);
+    }
+
+    /// [`ChainConstants::point_jacobian_transpose_times`] with joint j's origin from
+    /// `origin(j)`.
+    #[inline(always)]
+    fn jacobian_transpose_from<const N: usize>(
+        &self,
+        origin: impl Fn(usize) -> [f64; 2],
+        body: usize,
+        point: &Vector3<f64>,
+        torque: &Vector3<f64>,
+        force: &Vector3<f64>,
+        out: &mut [f64; N],
+    ) {
+        const { assert!(N <= M) };
         for j in 0..N {
             out[j] = if j <= body {
-                let p = &pass[j].p;
+                let p = origin(j);
                 let (dx, dy) = (point.x - p[0], point.y - p[1]);
                 self.sign[j] * (torque.z + (dx * force.y - dy * force.x))
             } else {
@@ -523,6 +656,16 @@ impl<const M: usize> ChainConstants<M> {
             };
         }
     }
+}
+
+/// The world placements of the bodies of a planar chain of `N` joints from
+/// [`ChainConstants::pass_near_local`], held by the caller: per body the cosine and sine of
+/// its world angle and its in-plane world origin, as the pass keeps them in [`Data`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChainPlacements<const N: usize> {
+    c: [f64; N],
+    s: [f64; N],
+    p: [[f64; 2]; N],
 }
 
 #[inline(always)]

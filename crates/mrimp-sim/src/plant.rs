@@ -1108,6 +1108,115 @@ impl Plant {
         }
     }
 
+    /// One RK4 stage after the first of a substep for a planar chain of `N` joints (state
+    /// length `M = 3N`) with the armature drive held over the substep: `dz = (q̇, q̈, İ_a)`
+    /// as [`Plant::mechanics_n`] with `near` followed by [`Plant::electrical_driven`] give it
+    /// (eqs. (1)–(3) with (7); the same operations in the same order, so the same bits), but
+    /// with the pass's placements, the contact, `Jᵀ w_tool`, the torque and q̈ in locals
+    /// instead of the workspace: nothing of a stage 1–3 evaluation is read after it but q̈,
+    /// so the stores, the reloads and their length checks are saved (the workspace keeps
+    /// the last exact evaluation's contact).
+    ///
+    /// Only for a tool point at the tool frame's origin against half-spaces (closed form),
+    /// without link contacts; false (with `dz` untouched) for any other plant, and when the
+    /// closed form may not be finite, so that the caller takes the general evaluation, which
+    /// repeats this one and reports any error.
+    #[inline(always)]
+    pub(crate) fn near_stage_chain<const N: usize, const M: usize>(
+        &self,
+        ws: &Workspace,
+        z: &[f64; M],
+        drive: &[f64; N],
+        dz: &mut [f64; M],
+    ) -> bool {
+        const { assert!(M == 3 * N) };
+        let Some(planes) = self.planes.as_deref() else {
+            return false;
+        };
+        if N == 0 || self.chain_len != N || !self.point_at_origin || !self.links.is_empty() {
+            return false;
+        }
+        let (q, rest) = z.split_first_chunk::<N>().expect("3n entries");
+        let (qd, rest) = rest.split_first_chunk::<N>().expect("3n entries");
+        let current = rest.first_chunk::<N>().expect("3n entries");
+        let angles = ws.chain_angles.first_chunk::<N>().expect("N ≤ MAX_CHAIN");
+        let mut bias = [0.0; N];
+        let mut d = [[0.0; N]; N];
+        let placements = self
+            .chain
+            .pass_near_local(q, qd, &mut bias, &mut d, angles);
+        // the contact of `planar_contact` for a point tool at the frame's origin
+        let origin = match self.tool_body {
+            Some(b) => self
+                .chain
+                .body_point_in(&placements, b, &self.tool_translation),
+            None => self.tool_translation,
+        };
+        let velocity = match self.tool_body {
+            Some(b) if self.needs_velocity => {
+                self.chain.point_velocity_in(&placements, qd, b, &origin)
+            }
+            _ => Vector3::zeros(),
+        };
+        // built in place rather than by `Wrench::zero` (another crate's call, which would
+        // make the local escape): `plane_wrench` overwrites every field
+        let mut summary = ContactSummary {
+            wrench: Wrench {
+                force: Vector3::zeros(),
+                torque: Vector3::zeros(),
+                reference: Point3::origin(),
+            },
+            count: 0,
+            max_depth: 0.0,
+        };
+        if !plane_wrench(planes, &origin, &origin, &velocity, &mut summary) {
+            return false;
+        }
+        let mut contact = [0.0; N];
+        if let Some(b) = self.tool_body {
+            if summary.count > 0 {
+                let w = &summary.wrench;
+                self.chain.point_jacobian_transpose_times_in(
+                    &placements,
+                    b,
+                    &origin,
+                    &w.torque,
+                    &w.force,
+                    &mut contact,
+                );
+            }
+        }
+        // the torque and solve of `mechanics_chain`
+        let v_eps = self.options.friction_velocity;
+        let terms = &self.chain_terms;
+        let mut tau = [0.0; N];
+        for i in 0..N {
+            let d = &terms[i];
+            tau[i] = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
+        }
+        if self.chain_friction {
+            for i in 0..N {
+                let d = &terms[i];
+                if d.friction > 0.0 {
+                    tau[i] -= d.friction * (qd[i] / v_eps).tanh();
+                }
+            }
+        }
+        cholesky_solve_fixed(&mut d, &mut tau);
+        // eq. (3) as `electrical_driven` (`chain_terms` are the first N of `terms`)
+        let (dq, rest) = dz.split_first_chunk_mut::<N>().expect("3n entries");
+        let (dqd, rest) = rest.split_first_chunk_mut::<N>().expect("3n entries");
+        let dcurrent = rest.first_chunk_mut::<N>().expect("3n entries");
+        for i in 0..N {
+            dq[i] = qd[i];
+            dqd[i] = tau[i];
+            let d = &terms[i];
+            dcurrent[i] =
+                (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i]) * d.inv_inductance;
+        }
+        true
+    }
+
     /// The contact sample left in the workspace by the last [`Plant::mechanics`] with `full`.
     pub(crate) fn sample_from_workspace(&self, ws: &Workspace) -> ContactSample {
         ContactSample {

@@ -691,6 +691,18 @@ fn stage_derivative<const N: usize, const M: usize>(
         dz.fill(f64::NAN);
         return Ok(());
     }
+    // Stages 1–3 of a planar chain with the drive held: the whole derivative in locals
+    // (the same bits), unless that plant or state needs the general evaluation below.
+    if let (true, Some(drive), Some(z), Some(dz)) = (
+        stage > 0 && N != 0,
+        held,
+        z.first_chunk::<M>(),
+        dz.first_chunk_mut::<M>(),
+    ) {
+        if plant.near_stage_chain::<N, M>(ws, z, drive, dz) {
+            return Ok(());
+        }
+    }
     if !reuse {
         plant
             .mechanics_n::<N>(ws, z, false, stage > 0)
