@@ -309,17 +309,23 @@ fn chain_pass_into<const N: usize, const M: usize>(
     let mut j_zz = [0.0; N];
     for i in 0..N {
         let sign = k.sign[i];
-        let angle = angle_p + k.angle[i] + sign * q[i];
+        // Body 0 hangs from the fixed base: its joint offset, origin and acceleration are
+        // the constants `ChainConstants::new` computed with these operations on the base's
+        // state (the same bits), so only its joint angle and rate are evaluated here.
+        let (angle, ri, a, pi) = if i == 0 {
+            (k.base.angle + sign * q[i], k.base.r, k.base.a, k.base.p)
+        } else {
+            let angle = angle_p + k.angle[i] + sign * q[i];
+            let ri = rotate(cp, sp, &k.trans[i]);
+            let wp2 = wp * wp;
+            let a = [ap[0] - wp2 * ri[0], ap[1] - wp2 * ri[1]];
+            (angle, ri, a, [pp[0] + ri[0], pp[1] + ri[1]])
+        };
         let (s, c) = trig(i, angle);
-        let t = &k.trans[i];
-        let ri = [cp * t[0] - sp * t[1], sp * t[0] + cp * t[1]];
         let w = wp + sign * qd[i];
-        let wp2 = wp * wp;
-        let a = [ap[0] - wp2 * ri[0], ap[1] - wp2 * ri[1]];
         let (mi, hb) = (k.mass[i], &k.first_moment[i]);
         let hi = [c * hb[0] - s * hb[1], s * hb[0] + c * hb[1]];
         let w2 = w * w;
-        let pi = [pp[0] + ri[0], pp[1] + ri[1]];
         p[i] = pi;
         r[i] = ri;
         f[i] = [mi * a[0] - w2 * hi[0], mi * a[1] - w2 * hi[1]];
@@ -362,6 +368,41 @@ fn chain_pass_into<const N: usize, const M: usize>(
     }
 }
 
+/// `[c t_x − s t_y, s t_x + c t_y]`: `t` rotated by the angle of cosine c and sine s about z.
+#[inline(always)]
+fn rotate(c: f64, s: f64, t: &[f64; 2]) -> [f64; 2] {
+    [c * t[0] - s * t[1], s * t[0] + c * t[1]]
+}
+
+/// The chain pass's values for body 0 that depend only on constants: the base's state
+/// (angle 0, cos 1, sin 0, origin 0, rate 0, acceleration −g) taken through the forward
+/// sweep's operations for joint 0 at construction, so that a pass gets the same bits
+/// without them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct BaseBody {
+    /// `0 + θ_0` (the placement's angle; the joint angle is added per pass).
+    angle: f64,
+    /// Joint 0's offset, origin and acceleration (minus gravity) in world axes.
+    r: [f64; 2],
+    p: [f64; 2],
+    a: [f64; 2],
+}
+
+impl BaseBody {
+    /// From the placement angle and translation of joint 0 and `minus_gravity`.
+    fn new(angle: f64, trans: &[f64; 2], minus_gravity: [f64; 2]) -> Self {
+        let (angle_p, cp, sp, pp, wp, ap) = (0.0, 1.0, 0.0, [0.0; 2], 0.0, minus_gravity);
+        let r = rotate(cp, sp, trans);
+        let wp2: f64 = wp * wp;
+        Self {
+            angle: angle_p + angle,
+            r,
+            p: [pp[0] + r[0], pp[1] + r[1]],
+            a: [ap[0] - wp2 * r[0], ap[1] - wp2 * r[1]],
+        }
+    }
+}
+
 /// The constants of a planar chain ([`is_planar_chain`]) of up to `M` joints that the chain
 /// pass and the tool kinematics after it read, copied once into arrays of constant length:
 /// the model keeps them in slices of run-time length behind an `Option` (and the inertias as
@@ -375,6 +416,8 @@ pub struct ChainConstants<const M: usize> {
     len: usize,
     /// `[−g_x, −g_y]`: the base's acceleration in the pass, gravity folded in.
     minus_gravity: [f64; 2],
+    /// Body 0's constant part of the forward sweep.
+    base: BaseBody,
     /// Per joint: the placement's angle about z, the axis sign σ, the placement's in-plane
     /// translation and the body origin's constant world z.
     angle: [f64; M],
@@ -395,6 +438,7 @@ impl<const M: usize> Default for ChainConstants<M> {
         Self {
             len: 0,
             minus_gravity: [0.0; 2],
+            base: BaseBody::default(),
             angle: [0.0; M],
             sign: [0.0; M],
             trans: [[0.0; 2]; M],
@@ -432,6 +476,9 @@ impl<const M: usize> ChainConstants<M> {
             k.first_moment[i] = [inertia.first_moment.x, inertia.first_moment.y];
             k.j_zz[i] = inertia.rot_inertia[(2, 2)];
             k.armature[i] = armature;
+        }
+        if n > 0 {
+            k.base = BaseBody::new(k.angle[0], &k.trans[0], k.minus_gravity);
         }
         Some(k)
     }
