@@ -561,6 +561,42 @@ impl<const M: usize> ChainConstants<M> {
         out
     }
 
+    /// [`ChainConstants::pass_near`] with `near = false` for a caller that keeps the
+    /// placements itself, as [`ChainConstants::pass_near_local`]: the same bits in `bias`,
+    /// `inertia`, `reference` and the returned placements (which
+    /// [`ChainPlacements::write_into`] can store where `pass_near` puts them).
+    #[inline(always)]
+    pub fn pass_exact_local<const N: usize>(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        bias: &mut [f64; N],
+        inertia: &mut [[f64; N]; N],
+        reference: &mut [AngleReference; N],
+    ) -> ChainPlacements<N> {
+        let mut out = ChainPlacements {
+            c: [0.0; N],
+            s: [0.0; N],
+            p: [[0.0; 2]; N],
+        };
+        chain_pass_into(
+            self,
+            q,
+            qd,
+            bias,
+            inertia,
+            |i, angle| {
+                let (sin, cos) = sin_cos(angle);
+                reference[i].angle_sin_cos = [angle, sin, cos];
+                (sin, cos)
+            },
+            |i, c, s, p| {
+                (out.c[i], out.s[i], out.p[i]) = (c, s, p);
+            },
+        );
+        out
+    }
+
     /// [`body_point`] after [`ChainConstants::pass_near`] (the same bits).
     #[inline(always)]
     pub fn body_point(&self, data: &Data, body: usize, local: &Vector3<f64>) -> Vector3<f64> {
@@ -713,6 +749,18 @@ pub struct ChainPlacements<const N: usize> {
     c: [f64; N],
     s: [f64; N],
     p: [[f64; 2]; N],
+}
+
+impl<const N: usize> ChainPlacements<N> {
+    /// Stores the placements into `data`'s pass state, as [`ChainConstants::pass_near`]
+    /// leaves them, for the readers of [`Data`] after a pass ([`frame_placement`],
+    /// [`write_world_placements`], …). `data` is for the chain's model (N bodies).
+    #[inline(always)]
+    pub fn write_into(&self, data: &mut Data) {
+        for (i, b) in data.pass[..N].iter_mut().enumerate() {
+            (b.c, b.s, b.p) = (self.c[i], self.s[i], self.p[i]);
+        }
+    }
 }
 
 #[inline(always)]

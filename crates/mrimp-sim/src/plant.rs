@@ -247,6 +247,17 @@ pub struct Plant {
     chain_friction: bool,
 }
 
+/// What [`Plant::local_chain_rest`] computes: the tool point (the tool frame's origin) and
+/// its velocity, the contact summary, `Jᵀ w_tool` and q̈.
+#[derive(Clone, Copy, Debug)]
+struct LocalChain<const N: usize> {
+    origin: Vector3<f64>,
+    velocity: Vector3<f64>,
+    summary: ContactSummary,
+    contact: [f64; N],
+    qdd: [f64; N],
+}
+
 /// The longest planar chain with a derivative of constant size ([`Plant::mechanics_chain`]).
 const MAX_CHAIN: usize = 7;
 
@@ -892,6 +903,13 @@ impl Plant {
         let (q, rest) = z.split_first_chunk::<N>().expect("z has 3n entries");
         let (qd, rest) = rest.split_first_chunk::<N>().expect("z has 3n entries");
         let current = rest.first_chunk::<N>().expect("z has 3n entries");
+        if !near {
+            if let Some(planes) = self.local_chain_planes::<N>() {
+                if self.exact_chain_local::<N>(ws, planes, (q, qd, current), full) {
+                    return Ok(());
+                }
+            }
+        }
         // C q̇ + G into `ws.tau` (overwritten by q̈ below) and D + J_m/r² into the workspace,
         // not into locals: stores into the workspace cannot be sunk past the contact's error
         // return, so the backward sweep runs here and the ~20 per-body values of the forward
@@ -1117,10 +1135,9 @@ impl Plant {
     /// so the stores, the reloads and their length checks are saved (the workspace keeps
     /// the last exact evaluation's contact).
     ///
-    /// Only for a tool point at the tool frame's origin against half-spaces (closed form),
-    /// without link contacts; false (with `dz` untouched) for any other plant, and when the
-    /// closed form may not be finite, so that the caller takes the general evaluation, which
-    /// repeats this one and reports any error.
+    /// Only where [`Plant::local_chain_planes`] applies; false (with `dz` untouched) for any
+    /// other plant, and when the closed form may not be finite, so that the caller takes the
+    /// general evaluation, which repeats this one and reports any error.
     #[inline(always)]
     pub(crate) fn near_stage_chain<const N: usize, const M: usize>(
         &self,
@@ -1130,12 +1147,9 @@ impl Plant {
         dz: &mut [f64; M],
     ) -> bool {
         const { assert!(M == 3 * N) };
-        let Some(planes) = self.planes.as_deref() else {
+        let Some(planes) = self.local_chain_planes::<N>() else {
             return false;
         };
-        if N == 0 || self.chain_len != N || !self.point_at_origin || !self.links.is_empty() {
-            return false;
-        }
         let (q, rest) = z.split_first_chunk::<N>().expect("3n entries");
         let (qd, rest) = rest.split_first_chunk::<N>().expect("3n entries");
         let current = rest.first_chunk::<N>().expect("3n entries");
@@ -1145,16 +1159,106 @@ impl Plant {
         let placements = self
             .chain
             .pass_near_local(q, qd, &mut bias, &mut d, angles);
+        let Some(local) = self.local_chain_rest(planes, &placements, qd, current, bias, d, false)
+        else {
+            return false;
+        };
+        // eq. (3) as `electrical_driven` (`chain_terms` are the first N of `terms`)
+        let terms = &self.chain_terms;
+        let (dq, rest) = dz.split_first_chunk_mut::<N>().expect("3n entries");
+        let (dqd, rest) = rest.split_first_chunk_mut::<N>().expect("3n entries");
+        let dcurrent = rest.first_chunk_mut::<N>().expect("3n entries");
+        for i in 0..N {
+            dq[i] = qd[i];
+            dqd[i] = local.qdd[i];
+            let d = &terms[i];
+            dcurrent[i] =
+                (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i]) * d.inv_inductance;
+        }
+        true
+    }
+
+    /// The half-spaces of a plant whose planar chain of `N` joints takes the evaluations in
+    /// locals ([`Plant::near_stage_chain`], [`Plant::exact_chain_local`]): a chain of `N ≥ 1`
+    /// joints, a tool point at the tool frame's origin, an environment of half-spaces only
+    /// (closed form), no link contacts. None for every other plant.
+    #[inline(always)]
+    fn local_chain_planes<const N: usize>(&self) -> Option<&[Plane]> {
+        let planes = self.planes.as_deref()?;
+        let applies =
+            N != 0 && self.chain_len == N && self.point_at_origin && self.links.is_empty();
+        applies.then_some(planes)
+    }
+
+    /// [`Plant::mechanics_chain`] (not `near`) in locals where [`Plant::local_chain_planes`]
+    /// applies: the same bits, written to the workspace once at the end (q̈, the contact, the
+    /// tool point and velocity, `Jᵀ w_tool`, the placements and the angle references) rather
+    /// than stored and reloaded with length checks along the way. False when the closed form
+    /// may not be finite, for the general evaluation to repeat it (and report the error).
+    #[inline(always)]
+    fn exact_chain_local<const N: usize>(
+        &self,
+        ws: &mut Workspace,
+        planes: &[Plane],
+        (q, qd, current): (&[f64; N], &[f64; N], &[f64; N]),
+        full: bool,
+    ) -> bool {
+        let angles = ws
+            .chain_angles
+            .first_chunk_mut::<N>()
+            .expect("N ≤ MAX_CHAIN");
+        let mut bias = [0.0; N];
+        let mut d = [[0.0; N]; N];
+        let placements = self
+            .chain
+            .pass_exact_local(q, qd, &mut bias, &mut d, angles);
+        let Some(local) = self.local_chain_rest(planes, &placements, qd, current, bias, d, full)
+        else {
+            return false;
+        };
+        placements.write_into(&mut ws.data);
+        ws.tool_point = Point3::from(local.origin);
+        ws.jacobian_valid = false;
+        ws.tool_velocity = local.velocity;
+        ws.summary = local.summary;
+        if local.summary.count > 0 && self.tool_body.is_some() {
+            ws.tau_contact[..N].copy_from_slice(&local.contact);
+            ws.tau_contact_zero = false;
+        } else if !ws.tau_contact_zero {
+            ws.tau_contact.fill(0.0);
+            ws.tau_contact_zero = true;
+        }
+        ws.tau[..N].copy_from_slice(&local.qdd);
+        true
+    }
+
+    /// The part of [`Plant::mechanics_chain`] after the pass, for a plant where
+    /// [`Plant::local_chain_planes`] gave `planes`, in locals: the contact of
+    /// [`Plant::planar_contact`] at the tool point (the velocity when `full` or a law needs
+    /// it), `Jᵀ w_tool`, the torque and the solve for q̈, with the same operations in the
+    /// same order. None when the closed form may not be finite.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn local_chain_rest<const N: usize>(
+        &self,
+        planes: &[Plane],
+        placements: &planar_pass::ChainPlacements<N>,
+        qd: &[f64; N],
+        current: &[f64; N],
+        bias: [f64; N],
+        mut d: [[f64; N]; N],
+        full: bool,
+    ) -> Option<LocalChain<N>> {
         // the contact of `planar_contact` for a point tool at the frame's origin
         let origin = match self.tool_body {
             Some(b) => self
                 .chain
-                .body_point_in(&placements, b, &self.tool_translation),
+                .body_point_in(placements, b, &self.tool_translation),
             None => self.tool_translation,
         };
         let velocity = match self.tool_body {
-            Some(b) if self.needs_velocity => {
-                self.chain.point_velocity_in(&placements, qd, b, &origin)
+            Some(b) if full || self.needs_velocity => {
+                self.chain.point_velocity_in(placements, qd, b, &origin)
             }
             _ => Vector3::zeros(),
         };
@@ -1170,14 +1274,14 @@ impl Plant {
             max_depth: 0.0,
         };
         if !plane_wrench(planes, &origin, &origin, &velocity, &mut summary) {
-            return false;
+            return None;
         }
         let mut contact = [0.0; N];
         if let Some(b) = self.tool_body {
             if summary.count > 0 {
                 let w = &summary.wrench;
                 self.chain.point_jacobian_transpose_times_in(
-                    &placements,
+                    placements,
                     b,
                     &origin,
                     &w.torque,
@@ -1203,18 +1307,13 @@ impl Plant {
             }
         }
         cholesky_solve_fixed(&mut d, &mut tau);
-        // eq. (3) as `electrical_driven` (`chain_terms` are the first N of `terms`)
-        let (dq, rest) = dz.split_first_chunk_mut::<N>().expect("3n entries");
-        let (dqd, rest) = rest.split_first_chunk_mut::<N>().expect("3n entries");
-        let dcurrent = rest.first_chunk_mut::<N>().expect("3n entries");
-        for i in 0..N {
-            dq[i] = qd[i];
-            dqd[i] = tau[i];
-            let d = &terms[i];
-            dcurrent[i] =
-                (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i]) * d.inv_inductance;
-        }
-        true
+        Some(LocalChain {
+            origin,
+            velocity,
+            summary,
+            contact,
+            qdd: tau,
+        })
     }
 
     /// The contact sample left in the workspace by the last [`Plant::mechanics`] with `full`.
