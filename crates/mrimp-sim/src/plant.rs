@@ -226,6 +226,8 @@ pub struct Plant {
     needs_velocity: bool,
     /// The tool point is the tool frame's origin, so the frame rotation is irrelevant.
     point_at_origin: bool,
+    /// Moreover the tool is a point (radius 0), for [`point_plane_wrench`].
+    point_tool: bool,
     /// Conservative world-frame bounds of the shapes, to skip the contact query when the tool
     /// is certainly clear of every shape.
     bounds: Vec<ShapeBound>,
@@ -355,6 +357,55 @@ fn plane_wrench(
     true
 }
 
+/// [`plane_wrench`] for a point tool at the tool frame's origin (`center` is also the
+/// moment's reference), with the same results to the bit: the planes were made for radius
+/// 0, so each `deepest_offset` is `n·0`, whose components are zeros. Subtracting a zero
+/// changes at most the sign of a zero difference, which changes neither a non-zero
+/// distance (nor its test when it is zero), nor the finiteness test, and the moment arm
+/// `(c − n·0) − c` is a zero vector, so the torque stays exactly zero: the offset, the
+/// contact point and the moment are left out.
+#[inline(always)]
+fn point_plane_wrench(
+    planes: &[Plane],
+    center: &Vector3<f64>,
+    velocity: &Vector3<f64>,
+    out: &mut ContactSummary,
+) -> bool {
+    let mut force = Vector3::zeros();
+    let mut count = 0;
+    let mut max_depth = 0.0f64;
+    for plane in planes {
+        let n = &plane.normal;
+        let depth = -n.dot(&(center - plane.point));
+        if !depth.is_finite() {
+            return false;
+        }
+        if depth <= 0.0 {
+            continue;
+        }
+        let normal_velocity = velocity.dot(n);
+        if !(normal_velocity + center.x + center.y + center.z).is_finite() {
+            return false;
+        }
+        let magnitude = plane.law.normal_force(depth, -normal_velocity);
+        force += n * magnitude;
+        if depth > max_depth {
+            max_depth = depth;
+        }
+        count += 1;
+    }
+    *out = ContactSummary {
+        wrench: Wrench {
+            force,
+            torque: Vector3::zeros(),
+            reference: Point3::from(*center),
+        },
+        count,
+        max_depth,
+    };
+    true
+}
+
 impl Plant {
     /// A plant from a model **with drives** (one per joint), an environment, the index of the
     /// tool frame in `model.frames()`, the tool shape on it, and one disturbance per joint
@@ -407,6 +458,7 @@ impl Plant {
         let planes = (0..environment.len())
             .map(|id| Plane::of(&environment, id, tool.radius()))
             .collect::<Option<Vec<_>>>();
+        let point_tool = point_at_origin && tool.radius() == 0.0;
         let options = PlantOptions::default();
         let terms = drive_terms(&model, &options);
         let tool_body = model.frame(tool_frame).body;
@@ -430,6 +482,7 @@ impl Plant {
             terms,
             needs_velocity,
             point_at_origin,
+            point_tool,
             bounds,
             links: LinkContacts::none(),
         })
@@ -1237,6 +1290,10 @@ impl Plant {
     /// [`Plant::planar_contact`] at the tool point (the velocity when `full` or a law needs
     /// it), `Jᵀ w_tool`, the torque and the solve for q̈, with the same operations in the
     /// same order. None when the closed form may not be finite.
+    ///
+    /// The tool is almost always on the chain's last body: then its index is a constant in
+    /// the inlined body (the placements stay in registers, the ancestor tests fold); a tool
+    /// on another body takes the same code out of line.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn local_chain_rest<const N: usize>(
@@ -1246,17 +1303,60 @@ impl Plant {
         qd: &[f64; N],
         current: &[f64; N],
         bias: [f64; N],
-        mut d: [[f64; N]; N],
+        d: [[f64; N]; N],
         full: bool,
     ) -> Option<LocalChain<N>> {
+        let args = (planes, placements, qd, current, bias, d, full);
+        if N > 0 && self.tool_body == Some(N - 1) {
+            self.local_chain_rest_at(Some(N - 1), args)
+        } else {
+            self.local_chain_rest_other(args)
+        }
+    }
+
+    /// [`Plant::local_chain_rest`] for a tool not on the chain's last body.
+    #[cold]
+    #[inline(never)]
+    #[allow(clippy::type_complexity)]
+    fn local_chain_rest_other<const N: usize>(
+        &self,
+        args: (
+            &[Plane],
+            &planar_pass::ChainPlacements<N>,
+            &[f64; N],
+            &[f64; N],
+            [f64; N],
+            [[f64; N]; N],
+            bool,
+        ),
+    ) -> Option<LocalChain<N>> {
+        self.local_chain_rest_at(self.tool_body, args)
+    }
+
+    /// [`Plant::local_chain_rest`] with the tool on body `tool_body` (`self.tool_body`).
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn local_chain_rest_at<const N: usize>(
+        &self,
+        tool_body: Option<usize>,
+        (planes, placements, qd, current, bias, mut d, full): (
+            &[Plane],
+            &planar_pass::ChainPlacements<N>,
+            &[f64; N],
+            &[f64; N],
+            [f64; N],
+            [[f64; N]; N],
+            bool,
+        ),
+    ) -> Option<LocalChain<N>> {
         // the contact of `planar_contact` for a point tool at the frame's origin
-        let origin = match self.tool_body {
+        let origin = match tool_body {
             Some(b) => self
                 .chain
                 .body_point_in(placements, b, &self.tool_translation),
             None => self.tool_translation,
         };
-        let velocity = match self.tool_body {
+        let velocity = match tool_body {
             Some(b) if full || self.needs_velocity => {
                 self.chain.point_velocity_in(placements, qd, b, &origin)
             }
@@ -1273,11 +1373,16 @@ impl Plant {
             count: 0,
             max_depth: 0.0,
         };
-        if !plane_wrench(planes, &origin, &origin, &velocity, &mut summary) {
+        let finite = if self.point_tool {
+            point_plane_wrench(planes, &origin, &velocity, &mut summary)
+        } else {
+            plane_wrench(planes, &origin, &origin, &velocity, &mut summary)
+        };
+        if !finite {
             return None;
         }
         let mut contact = [0.0; N];
-        if let Some(b) = self.tool_body {
+        if let Some(b) = tool_body {
             if summary.count > 0 {
                 let w = &summary.wrench;
                 self.chain.point_jacobian_transpose_times_in(
