@@ -266,7 +266,7 @@ const MAX_CHAIN: usize = 7;
 /// A half-space of the environment in world coordinates with its law, for
 /// [`plane_wrench`] with a tool ball of a given radius r.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Plane {
+pub(crate) struct Plane {
     point: Vector3<f64>,
     normal: Vector3<f64>,
     /// `n r`: the offset of the ball's deepest point from its centre, in the distance and (as
@@ -1188,21 +1188,19 @@ impl Plant {
     /// so the stores, the reloads and their length checks are saved (the workspace keeps
     /// the last exact evaluation's contact).
     ///
-    /// Only where [`Plant::local_chain_planes`] applies; false (with `dz` untouched) for any
-    /// other plant, and when the closed form may not be finite, so that the caller takes the
-    /// general evaluation, which repeats this one and reports any error.
+    /// Only for `planes` from [`Plant::local_chain_planes`] (the caller asks once per
+    /// substep); false (with `dz` untouched) when the closed form may not be finite, so that
+    /// the caller takes the general evaluation, which repeats this one and reports any error.
     #[inline(always)]
     pub(crate) fn near_stage_chain<const N: usize, const M: usize>(
         &self,
         ws: &Workspace,
+        planes: &[Plane],
         z: &[f64; M],
         drive: &[f64; N],
         dz: &mut [f64; M],
     ) -> bool {
         const { assert!(M == 3 * N) };
-        let Some(planes) = self.local_chain_planes::<N>() else {
-            return false;
-        };
         let (q, rest) = z.split_first_chunk::<N>().expect("3n entries");
         let (qd, rest) = rest.split_first_chunk::<N>().expect("3n entries");
         let current = rest.first_chunk::<N>().expect("3n entries");
@@ -1236,7 +1234,7 @@ impl Plant {
     /// joints, a tool point at the tool frame's origin, an environment of half-spaces only
     /// (closed form), no link contacts. None for every other plant.
     #[inline(always)]
-    fn local_chain_planes<const N: usize>(&self) -> Option<&[Plane]> {
+    pub(crate) fn local_chain_planes<const N: usize>(&self) -> Option<&[Plane]> {
         let planes = self.planes.as_deref()?;
         let applies =
             N != 0 && self.chain_len == N && self.point_at_origin && self.links.is_empty();

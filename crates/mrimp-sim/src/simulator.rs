@@ -20,7 +20,7 @@ use mrimp_dynamics::Model;
 
 use crate::error::{Quantity, SimError};
 use crate::integrator::{all_finite_len, step_array, Rk4};
-use crate::plant::{ContactSample, Plant, Workspace};
+use crate::plant::{ContactSample, Plane, Plant, Workspace};
 use crate::record::{ContactEvent, ContactEventKind, TickRecord};
 use crate::stability::{check_substep, StepWarning};
 use crate::state::PlantState;
@@ -563,6 +563,11 @@ impl Simulator {
         // v − φ once for the four stages when φ is constant over the substep (almost always)
         let held = held_drive::<N>(plant, applied, t_s, t_end);
         let held = held.as_ref();
+        // stages 1–3 in locals (`Plant::near_stage_chain`): decided once for the substep
+        let near_local = match held {
+            Some(drive) if N != 0 => plant.local_chain_planes::<N>().map(|p| (p, drive)),
+            _ => None,
+        };
         let mut start_contact = None;
         // Inlined into each of the four stages, so that `stage` is a constant there (no reuse
         // test, φ's limit and the finiteness test decided at compile time) and a stage costs
@@ -573,7 +578,7 @@ impl Simulator {
                 #[inline(always)]
                 |stage, t, z, dz| {
                     let reuse = reuse_contact && stage == 0;
-                    let inputs = (applied.as_slice(), held);
+                    let inputs = (applied.as_slice(), held, near_local);
                     stage_derivative::<N, M>(plant, ws, stage, reuse, t, t_s, z, inputs, dz)?;
                     if !reuse && stage == 0 {
                         let s = ws.contact_summary();
@@ -683,7 +688,7 @@ fn stage_derivative<const N: usize, const M: usize>(
     t: f64,
     t_s: f64,
     z: &[f64],
-    (applied, held): (&[f64], Option<&[f64; N]>),
+    (applied, held, near_local): (&[f64], Option<&[f64; N]>, NearLocal<'_, N>),
     dz: &mut [f64],
 ) -> Result<(), SimError> {
     // Stage 0 evaluates the state that passed the last check (or the initial one).
@@ -692,14 +697,14 @@ fn stage_derivative<const N: usize, const M: usize>(
         return Ok(());
     }
     // Stages 1–3 of a planar chain with the drive held: the whole derivative in locals
-    // (the same bits), unless that plant or state needs the general evaluation below.
-    if let (true, Some(drive), Some(z), Some(dz)) = (
-        stage > 0 && N != 0,
-        held,
+    // (the same bits), unless the state needs the general evaluation below.
+    if let (true, Some((planes, drive)), Some(z), Some(dz)) = (
+        stage > 0,
+        near_local,
         z.first_chunk::<M>(),
         dz.first_chunk_mut::<M>(),
     ) {
-        if plant.near_stage_chain::<N, M>(ws, z, drive, dz) {
+        if plant.near_stage_chain::<N, M>(ws, planes, z, drive, dz) {
             return Ok(());
         }
     }
@@ -718,6 +723,10 @@ fn stage_derivative<const N: usize, const M: usize>(
     }
     Ok(())
 }
+
+/// The half-spaces and the held drive when a substep's stages 1–3 take
+/// [`Plant::near_stage_chain`] ([`Plant::local_chain_planes`] and [`held_drive`]), else None.
+type NearLocal<'a, const N: usize> = Option<(&'a [Plane], &'a [f64; N])>;
 
 /// `v_applied − φ` per joint for an arm of `N ≥ 1` joints when every φ is constant over the
 /// substep `[t_s, t_end]` ([`crate::disturbance::Disturbance::constant_over`]), for
