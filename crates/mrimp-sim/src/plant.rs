@@ -260,6 +260,17 @@ struct LocalChain<const N: usize> {
     qdd: [f64; N],
 }
 
+/// The inputs of [`Plant::local_chain_rest`].
+type LocalChainArgs<'a, const N: usize> = (
+    &'a [Plane],
+    &'a planar_pass::ChainPlacements<N>,
+    &'a [f64; N],
+    &'a [f64; N],
+    [f64; N],
+    [[f64; N]; N],
+    bool,
+);
+
 /// The longest planar chain with a derivative of constant size ([`Plant::mechanics_chain`]).
 const MAX_CHAIN: usize = 7;
 
@@ -1207,26 +1218,27 @@ impl Plant {
         let angles = ws.chain_angles.first_chunk::<N>().expect("N ≤ MAX_CHAIN");
         let mut bias = [0.0; N];
         let mut d = [[0.0; N]; N];
-        let placements = self
-            .chain
-            .pass_near_local(q, qd, &mut bias, &mut d, angles);
-        let Some(local) = self.local_chain_rest(planes, &placements, qd, current, bias, d, false)
-        else {
-            return false;
-        };
-        // eq. (3) as `electrical_driven` (`chain_terms` are the first N of `terms`)
-        let terms = &self.chain_terms;
-        let (dq, rest) = dz.split_first_chunk_mut::<N>().expect("3n entries");
-        let (dqd, rest) = rest.split_first_chunk_mut::<N>().expect("3n entries");
-        let dcurrent = rest.first_chunk_mut::<N>().expect("3n entries");
-        for i in 0..N {
-            dq[i] = qd[i];
-            dqd[i] = local.qdd[i];
-            let d = &terms[i];
-            dcurrent[i] =
-                (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i]) * d.inv_inductance;
-        }
-        true
+        let placements = self.chain.pass_near_local(q, qd, &mut bias, &mut d, angles);
+        let args = (planes, &placements, qd, current, bias, d, false);
+        let done = self.local_chain_rest(
+            args,
+            #[inline(always)]
+            |local: &LocalChain<N>| {
+                // eq. (3) as `electrical_driven` (`chain_terms` are the first N of `terms`)
+                let terms = &self.chain_terms;
+                let (dq, rest) = dz.split_first_chunk_mut::<N>().expect("3n entries");
+                let (dqd, rest) = rest.split_first_chunk_mut::<N>().expect("3n entries");
+                let dcurrent = rest.first_chunk_mut::<N>().expect("3n entries");
+                for i in 0..N {
+                    dq[i] = qd[i];
+                    dqd[i] = local.qdd[i];
+                    let d = &terms[i];
+                    dcurrent[i] = (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i])
+                        * d.inv_inductance;
+                }
+            },
+        );
+        done.is_some()
     }
 
     /// The half-spaces of a plant whose planar chain of `N` joints takes the evaluations in
@@ -1263,89 +1275,71 @@ impl Plant {
         let placements = self
             .chain
             .pass_exact_local(q, qd, &mut bias, &mut d, angles);
-        let Some(local) = self.local_chain_rest(planes, &placements, qd, current, bias, d, full)
-        else {
-            return false;
-        };
-        placements.write_into(&mut ws.data);
-        ws.tool_point = Point3::from(local.origin);
-        ws.jacobian_valid = false;
-        ws.tool_velocity = local.velocity;
-        ws.summary = local.summary;
-        if local.summary.count > 0 && self.tool_body.is_some() {
-            ws.tau_contact[..N].copy_from_slice(&local.contact);
-            ws.tau_contact_zero = false;
-        } else if !ws.tau_contact_zero {
-            ws.tau_contact.fill(0.0);
-            ws.tau_contact_zero = true;
-        }
-        ws.tau[..N].copy_from_slice(&local.qdd);
-        true
+        let args = (planes, &placements, qd, current, bias, d, full);
+        let done = self.local_chain_rest(
+            args,
+            #[inline(always)]
+            |local: &LocalChain<N>| {
+                placements.write_into(&mut ws.data);
+                ws.tool_point = Point3::from(local.origin);
+                ws.jacobian_valid = false;
+                ws.tool_velocity = local.velocity;
+                ws.summary = local.summary;
+                if local.summary.count > 0 && self.tool_body.is_some() {
+                    ws.tau_contact[..N].copy_from_slice(&local.contact);
+                    ws.tau_contact_zero = false;
+                } else if !ws.tau_contact_zero {
+                    ws.tau_contact.fill(0.0);
+                    ws.tau_contact_zero = true;
+                }
+                ws.tau[..N].copy_from_slice(&local.qdd);
+            },
+        );
+        done.is_some()
     }
 
     /// The part of [`Plant::mechanics_chain`] after the pass, for a plant where
     /// [`Plant::local_chain_planes`] gave `planes`, in locals: the contact of
     /// [`Plant::planar_contact`] at the tool point (the velocity when `full` or a law needs
     /// it), `Jᵀ w_tool`, the torque and the solve for q̈, with the same operations in the
-    /// same order. None when the closed form may not be finite.
+    /// same order, handed to `finish`. None (without calling `finish`) when the closed form
+    /// may not be finite. `args` are the half-spaces, the pass's placements, q̇, I_a, the
+    /// bias, D + diag(J_m/r²) and `full`.
     ///
     /// The tool is almost always on the chain's last body: then its index is a constant in
     /// the inlined body (the placements stay in registers, the ancestor tests fold); a tool
-    /// on another body takes the same code out of line.
+    /// on another body takes the same code out of line. `finish` is applied on each branch
+    /// rather than to a merged result, so that the result is not copied through memory.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn local_chain_rest<const N: usize>(
+    fn local_chain_rest<const N: usize, R>(
         &self,
-        planes: &[Plane],
-        placements: &planar_pass::ChainPlacements<N>,
-        qd: &[f64; N],
-        current: &[f64; N],
-        bias: [f64; N],
-        d: [[f64; N]; N],
-        full: bool,
-    ) -> Option<LocalChain<N>> {
-        let args = (planes, placements, qd, current, bias, d, full);
+        args: LocalChainArgs<'_, N>,
+        finish: impl FnOnce(&LocalChain<N>) -> R,
+    ) -> Option<R> {
         if N > 0 && self.tool_body == Some(N - 1) {
             self.local_chain_rest_at(Some(N - 1), args)
+                .map(|l| finish(&l))
         } else {
-            self.local_chain_rest_other(args)
+            self.local_chain_rest_other(args).map(|l| finish(&l))
         }
     }
 
     /// [`Plant::local_chain_rest`] for a tool not on the chain's last body.
     #[cold]
     #[inline(never)]
-    #[allow(clippy::type_complexity)]
     fn local_chain_rest_other<const N: usize>(
         &self,
-        args: (
-            &[Plane],
-            &planar_pass::ChainPlacements<N>,
-            &[f64; N],
-            &[f64; N],
-            [f64; N],
-            [[f64; N]; N],
-            bool,
-        ),
+        args: LocalChainArgs<'_, N>,
     ) -> Option<LocalChain<N>> {
         self.local_chain_rest_at(self.tool_body, args)
     }
 
     /// [`Plant::local_chain_rest`] with the tool on body `tool_body` (`self.tool_body`).
     #[inline(always)]
-    #[allow(clippy::type_complexity)]
     fn local_chain_rest_at<const N: usize>(
         &self,
         tool_body: Option<usize>,
-        (planes, placements, qd, current, bias, mut d, full): (
-            &[Plane],
-            &planar_pass::ChainPlacements<N>,
-            &[f64; N],
-            &[f64; N],
-            [f64; N],
-            [[f64; N]; N],
-            bool,
-        ),
+        (planes, placements, qd, current, bias, mut d, full): LocalChainArgs<'_, N>,
     ) -> Option<LocalChain<N>> {
         // the contact of `planar_contact` for a point tool at the frame's origin
         let origin = match tool_body {
