@@ -263,7 +263,7 @@ struct LocalChain<const N: usize> {
 /// The inputs of [`Plant::local_chain_rest`].
 type LocalChainArgs<'a, const N: usize> = (
     &'a [Plane],
-    &'a planar_pass::ChainPlacements<N>,
+    planar_pass::ChainPlacements<N>,
     &'a [f64; N],
     &'a [f64; N],
     [f64; N],
@@ -1219,7 +1219,7 @@ impl Plant {
         let mut bias = [0.0; N];
         let mut d = [[0.0; N]; N];
         let placements = self.chain.pass_near_local(q, qd, &mut bias, &mut d, angles);
-        let args = (planes, &placements, qd, current, bias, d, false);
+        let args = (planes, placements, qd, current, bias, d, false);
         let done = self.local_chain_rest(
             args,
             #[inline(always)]
@@ -1275,7 +1275,7 @@ impl Plant {
         let placements = self
             .chain
             .pass_exact_local(q, qd, &mut bias, &mut d, angles);
-        let args = (planes, &placements, qd, current, bias, d, full);
+        let args = (planes, placements, qd, current, bias, d, full);
         let done = self.local_chain_rest(
             args,
             #[inline(always)]
@@ -1341,6 +1341,8 @@ impl Plant {
         tool_body: Option<usize>,
         (planes, placements, qd, current, bias, mut d, full): LocalChainArgs<'_, N>,
     ) -> Option<LocalChain<N>> {
+        // by value in the arguments, so that only the out-of-line call stores them
+        let placements = &placements;
         // the contact of `planar_contact` for a point tool at the frame's origin
         let origin = match tool_body {
             Some(b) => self
