@@ -98,6 +98,21 @@ impl Disturbance {
         }
     }
 
+    /// [`Disturbance::constant_over`] as three numbers `[from, value, zero_until]`: φ is
+    /// `value` over `[t0, t1]` when `from ≤ t0`, else 0 when `zero_until ≥ t1`, else not
+    /// constant (always for `t1 ≤ t0`). The same answers as `constant_over`, from
+    /// comparisons on numbers instead of a match on the variant, for a caller that holds
+    /// them per joint in an array ([`crate::plant::Plant`]'s held drive).
+    pub(crate) fn held_thresholds(&self) -> [f64; 3] {
+        match *self {
+            // `−∞ ≤ t0` for every t0 below some t1
+            Disturbance::None => [f64::NEG_INFINITY, 0.0, f64::NEG_INFINITY],
+            Disturbance::Step { amplitude, start } => [start, amplitude, start],
+            // never constant once started: `+∞ ≤ t0` fails for every t0 below some t1
+            Disturbance::Sine { start, .. } => [f64::INFINITY, 0.0, start],
+        }
+    }
+
     /// Checks that every parameter is finite and the frequency is `≥ 0`; on failure names it.
     pub fn validate(&self) -> Result<(), String> {
         let fields: &[(&str, f64)] = match self {

@@ -247,6 +247,9 @@ pub struct Plant {
     /// Some joint has Coulomb friction (`friction > 0`), so the chain's torque needs the
     /// per-joint friction term; without, its loop skips the test.
     chain_friction: bool,
+    /// [`Disturbance::held_thresholds`] of the first [`MAX_CHAIN`] joints, for
+    /// [`Plant::held_drive`] (any model).
+    held: [[f64; 3]; MAX_CHAIN],
 }
 
 /// What [`Plant::local_chain_rest`] computes: the tool point (the tool frame's origin) and
@@ -476,7 +479,12 @@ impl Plant {
         let tool_translation = model.frame(tool_frame).placement.trans;
         let chain = planar_pass::ChainConstants::new(&model).unwrap_or_default();
         let (chain_terms, chain_friction) = chain_terms(&terms);
+        let mut held = [Disturbance::None.held_thresholds(); MAX_CHAIN];
+        for (h, d) in held.iter_mut().zip(&disturbances) {
+            *h = d.held_thresholds();
+        }
         Ok(Self {
+            held,
             planes,
             chain_len: chain.len(),
             chain,
@@ -1165,6 +1173,37 @@ impl Plant {
         }
     }
 
+    /// `v_applied − φ` per joint for an arm of `N ≥ 1` joints (`N ≤ MAX_CHAIN`) when every φ
+    /// is constant over the substep `[t0, t1]` ([`Disturbance::constant_over`], the same
+    /// values), for [`Plant::electrical_driven`]; None otherwise, and for `N = 0` (any
+    /// length), when each stage evaluates φ at its own time.
+    #[inline(always)]
+    pub(crate) fn held_drive<const N: usize>(
+        &self,
+        applied: &[f64],
+        t0: f64,
+        t1: f64,
+    ) -> Option<[f64; N]> {
+        let (held, applied) = (self.held.first_chunk::<N>()?, applied.first_chunk::<N>()?);
+        // also false when either time is NaN
+        if N == 0 || !(t1 > t0) {
+            return None;
+        }
+        let mut drive = [0.0; N];
+        for i in 0..N {
+            let [from, value, zero_until] = held[i];
+            let phi = if from <= t0 {
+                value
+            } else if zero_until >= t1 {
+                0.0
+            } else {
+                return None;
+            };
+            drive[i] = applied[i] - phi;
+        }
+        Some(drive)
+    }
+
     /// [`Plant::electrical_n`] for an arm of `N ≥ 1` joints with the armature drive
     /// `drive_i = v_applied,i − φ_i` held over the substep (see
     /// [`Disturbance::constant_over`]): eq. (3) as `((drive − R I_a) − K_b r⁻¹ q̇) / L`, the
@@ -1791,6 +1830,225 @@ mod tests {
         check::<3>(902);
         check::<5>(903);
         check::<7>(904);
+    }
+
+    /// The evaluations of a planar chain in locals against the workspace path they replace,
+    /// bit for bit, on a chain of `N` joints (`M = 3N`) with a point tool at a frame origin
+    /// on the last body or (N > 1) on body 0 (the out-of-line case), against one or two
+    /// half-spaces placed to touch it, with and without contact damping (the tool velocity)
+    /// and Coulomb friction:
+    ///
+    /// * [`Plant::mechanics`] (which takes [`Plant::exact_chain_local`]) against
+    ///   [`Plant::mechanics_any`] (the run-time-length pass, the same bits as the chain's
+    ///   workspace path by `chain_path_is_the_run_time_length_path_bit_for_bit`): q̈,
+    ///   `Jᵀ w_tool`, the summary, the tool point and velocity, and the placements;
+    /// * [`Plant::near_stage_chain`] at a nearby stage point against
+    ///   [`Plant::mechanics_n`] with `near` and [`Plant::electrical_driven`].
+    ///
+    /// Returns the number of evaluations in contact.
+    fn local_chain_matches<const N: usize, const M: usize>(seed: u64) -> usize {
+        use mrimp_dynamics::model::Frame;
+        use mrimp_dynamics::random::{
+            random_planar_joints, random_planar_model, random_state, rng,
+        };
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let reference = random_planar_model(N, 0.0, seed);
+        let mut builder = random_planar_joints(N, 0.0, &mut rng(seed));
+        for (name, body, at) in [
+            ("tool", N - 1, [0.3, -0.1, 0.05]),
+            ("mid", 0, [0.1, 0.2, 0.0]),
+        ] {
+            builder.add_frame(Frame {
+                name: name.into(),
+                body: Some(body),
+                placement: Transform::from_xyz_rpy(at, [0.2, -0.4, 0.9]),
+            });
+        }
+        let model = builder
+            .build()
+            .and_then(|m| m.with_drives(reference.drives().to_vec()))
+            .unwrap();
+        let mut r = rng(seed + 1);
+        let mut st = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        let mut in_contact = 0;
+        for trial in 0..24 {
+            let frame = if N > 1 && trial % 3 == 2 {
+                "mid"
+            } else {
+                "tool"
+            };
+            let tool_frame = model.frame_index(frame).unwrap();
+            let (q, qd, current) = random_state(&model, &mut r);
+            let free = Plant::new(
+                model.clone(),
+                Environment::new(),
+                tool_frame,
+                ToolShape::point(),
+                vec![],
+            )
+            .unwrap();
+            let mut ws = free.workspace();
+            let at = free
+                .evaluate_contact(&mut ws, &q, &qd)
+                .unwrap()
+                .tool_position;
+            let damping = if trial % 2 == 0 { 0.0 } else { 40.0 };
+            let law = ContactLaw::new(2e4, damping).unwrap();
+            let mut env = Environment::new();
+            for k in 0..1 + trial % 2 {
+                let n = Vector3::new(uniform(&mut st), uniform(&mut st), uniform(&mut st));
+                let n = n / n.norm().max(1e-3);
+                // the first plane 1 cm deep into the tool, the second 5 cm clear of it
+                let p = Point3::from(at + n * if k == 0 { 0.01 } else { -0.05 });
+                env.push(EnvShape::half_space(p, n).unwrap(), law);
+            }
+            let mut plant =
+                Plant::new(model.clone(), env, tool_frame, ToolShape::point(), vec![]).unwrap();
+            if trial % 4 == 1 {
+                for t in &mut plant.terms {
+                    t.friction = 0.4;
+                }
+                (plant.chain_terms, plant.chain_friction) = chain_terms(&plant.terms);
+            }
+            let planes = plant
+                .local_chain_planes::<N>()
+                .expect("a local chain plant");
+            let z0: Vec<f64> = [q, qd, current].concat();
+            let z0: [f64; M] = z0.try_into().unwrap();
+            for full in [false, true] {
+                let (mut wl, mut wa) = (plant.workspace(), plant.workspace());
+                plant.mechanics(&mut wl, &z0, full).unwrap();
+                plant.mechanics_any(&mut wa, &z0, full).unwrap();
+                let what = format!("N = {N}, trial {trial}, full {full}");
+                assert_eq!(bits(&wl.tau), bits(&wa.tau), "q̈, {what}");
+                assert_eq!(bits(&wl.tau_contact), bits(&wa.tau_contact), "Jᵀw, {what}");
+                let (sl, sa) = (&wl.summary, &wa.summary);
+                assert_eq!(sl.count, sa.count, "{what}");
+                assert_eq!(sl.max_depth.to_bits(), sa.max_depth.to_bits(), "{what}");
+                assert_eq!(
+                    bits(sl.wrench.force.as_slice()),
+                    bits(sa.wrench.force.as_slice())
+                );
+                assert_eq!(
+                    bits(sl.wrench.torque.as_slice()),
+                    bits(sa.wrench.torque.as_slice())
+                );
+                assert_eq!(sl.wrench.reference, sa.wrench.reference, "{what}");
+                assert_eq!(wl.tool_point, wa.tool_point, "{what}");
+                assert_eq!(
+                    bits(wl.tool_velocity.as_slice()),
+                    bits(wa.tool_velocity.as_slice())
+                );
+                for b in 0..N {
+                    let (xl, xa) = (
+                        planar_pass::body_placement(&model, &wl.data, b),
+                        planar_pass::body_placement(&model, &wa.data, b),
+                    );
+                    assert_eq!(xl, xa, "placement {b}, {what}");
+                }
+                in_contact += usize::from(sa.count > 0);
+                // a stage point near z0, from z0's angle references
+                let mut z1 = z0;
+                for i in 0..N {
+                    z1[i] += 1e-4 * z0[N + i];
+                    z1[N + i] += 1e-3;
+                }
+                let drive: [f64; N] = std::array::from_fn(|i| 2.0 - i as f64);
+                let (mut dl, mut dg) = ([0.0; M], [0.0; M]);
+                assert!(plant.near_stage_chain::<N, M>(&wl, planes, &z1, &drive, &mut dl));
+                plant.mechanics_n::<N>(&mut wl, &z1, false, true).unwrap();
+                plant.electrical_driven::<N>(&wl, &z1, &drive, &mut dg);
+                assert_eq!(bits(&dl), bits(&dg), "near stage, {what}");
+            }
+        }
+        in_contact
+    }
+
+    #[test]
+    fn local_chain_evaluations_are_the_workspace_path_bit_for_bit() {
+        let contacts = [
+            local_chain_matches::<1, 3>(810),
+            local_chain_matches::<2, 6>(811),
+            local_chain_matches::<3, 9>(812),
+            local_chain_matches::<7, 21>(813),
+        ];
+        // the first plane is always 1 cm deep into the tool: every evaluation is in contact
+        assert!(contacts.iter().all(|&c| c == 48), "{contacts:?}");
+    }
+
+    /// [`Plant::held_drive`] against `v − φ` with φ from [`Disturbance::constant_over`] per
+    /// joint, bit for bit (None exactly when some joint's φ is not constant): every variant,
+    /// onsets before, at, inside and after the substep, empty and NaN substeps.
+    #[test]
+    fn held_drive_is_v_minus_constant_over() {
+        use mrimp_dynamics::random::random_planar_model;
+        let (t0, h) = (1.5, 1e-4);
+        let t1 = t0 + h;
+        let starts = [1.0, t0, t0 + 0.5 * h, t1, 2.0];
+        let variants = |start: f64| {
+            [
+                Disturbance::None,
+                Disturbance::Step {
+                    amplitude: -4.0,
+                    start,
+                },
+                Disturbance::Sine {
+                    amplitude: 2.0,
+                    frequency_hz: 3.0,
+                    phase: 0.5,
+                    start,
+                },
+            ]
+        };
+        let model = random_planar_model(2, 0.0, 7);
+        let tool = model.frames().len() - 1;
+        let applied = [3.25, -1.5];
+        let (mut constant, mut total) = (0, 0);
+        for &s0 in &starts {
+            for &s1 in &starts {
+                for d0 in variants(s0) {
+                    for d1 in variants(s1) {
+                        let plant = Plant::new(
+                            model.clone(),
+                            Environment::new(),
+                            tool,
+                            ToolShape::point(),
+                            vec![d0, d1],
+                        )
+                        .unwrap();
+                        for (a, b) in [(t0, t1), (t1, t0), (t0, t0), (f64::NAN, t1)] {
+                            let expected = [d0, d1]
+                                .iter()
+                                .zip(&applied)
+                                .map(|(d, v)| d.constant_over(a, b).map(|phi| v - phi))
+                                .collect::<Option<Vec<f64>>>();
+                            let held = plant.held_drive::<2>(&applied, a, b);
+                            let bits =
+                                |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                            assert_eq!(
+                                held.map(|v| bits(&v)),
+                                expected.map(|v| bits(&v)),
+                                "{d0:?}, {d1:?} over [{a}, {b}]"
+                            );
+                            constant += usize::from(held.is_some());
+                            total += 1;
+                        }
+                    }
+                }
+            }
+        }
+        // only the nonempty, non-NaN substep (a quarter of the cases) can hold φ; of those,
+        // the pairs without a sine started before t1 nor an onset inside the substep
+        assert!(
+            constant > total / 10 && constant < total / 4,
+            "{constant} of {total}"
+        );
+        assert!(
+            Plant::new(model, Environment::new(), tool, ToolShape::point(), vec![])
+                .unwrap()
+                .held_drive::<0>(&applied, t0, t1)
+                .is_none()
+        );
     }
 
     /// The closed-form half-space wrench against the general (parry) query, on random planes,

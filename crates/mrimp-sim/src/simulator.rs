@@ -561,7 +561,7 @@ impl Simulator {
         let applied = &self.applied;
         let t_end = t_s + h;
         // v − φ once for the four stages when φ is constant over the substep (almost always)
-        let held = held_drive::<N>(plant, applied, t_s, t_end);
+        let held = plant.held_drive::<N>(applied, t_s, t_end);
         let held = held.as_ref();
         // stages 1–3 in locals (`Plant::near_stage_chain`): decided once for the substep
         let near_local = match held {
@@ -725,30 +725,6 @@ fn stage_derivative<const N: usize, const M: usize>(
 }
 
 /// The half-spaces and the held drive when a substep's stages 1–3 take
-/// [`Plant::near_stage_chain`] ([`Plant::local_chain_planes`] and [`held_drive`]), else None.
+/// [`Plant::near_stage_chain`] ([`Plant::local_chain_planes`] and [`Plant::held_drive`]),
+/// else None.
 type NearLocal<'a, const N: usize> = Option<(&'a [Plane], &'a [f64; N])>;
-
-/// `v_applied − φ` per joint for an arm of `N ≥ 1` joints when every φ is constant over the
-/// substep `[t_s, t_end]` ([`crate::disturbance::Disturbance::constant_over`]), for
-/// [`Plant::electrical_driven`]; None otherwise (and for `N = 0`, any length), when each stage
-/// evaluates φ at its own time.
-#[inline(always)]
-fn held_drive<const N: usize>(
-    plant: &Plant,
-    applied: &[f64],
-    t_s: f64,
-    t_end: f64,
-) -> Option<[f64; N]> {
-    if N == 0 {
-        return None;
-    }
-    let (disturbances, applied) = (
-        plant.disturbances().first_chunk::<N>()?,
-        applied.first_chunk::<N>()?,
-    );
-    let mut drive = [0.0; N];
-    for i in 0..N {
-        drive[i] = applied[i] - disturbances[i].constant_over(t_s, t_end)?;
-    }
-    Some(drive)
-}
