@@ -532,7 +532,9 @@ impl Simulator {
     ///
     /// An arm of 1 to 7 joints is sent, once per substep, to [`Simulator::substep_n`] with its
     /// joint count a constant, so that the stage kernels, the derivative's dispatch and the
-    /// state checks need no test of the length inside the step.
+    /// state checks need no test of the length inside the step. Inlined into the tick (this
+    /// is only the dispatch), so that a substep costs one call.
+    #[inline]
     fn substep(&mut self, reuse_contact: bool, t_s: f64, h: f64) -> Result<(), SimError> {
         match self.plant.num_joints() {
             1 => self.substep_n::<1, 3>(reuse_contact, t_s, h),
