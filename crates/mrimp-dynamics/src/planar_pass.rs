@@ -729,8 +729,8 @@ impl<const M: usize> ChainConstants<M> {
         out: &mut [f64; N],
     ) {
         const { assert!(N <= M) };
-        for j in 0..N {
-            out[j] = if j <= body {
+        for (j, out) in out.iter_mut().enumerate() {
+            *out = if j <= body {
                 let p = origin(j);
                 let (dx, dy) = (point.x - p[0], point.y - p[1]);
                 self.sign[j] * (torque.z + (dx * force.y - dy * force.x))

@@ -48,6 +48,16 @@
 //! of 945 instructions per evaluation. Eq. (3) (`Plant::electrical`) is likewise inlined
 //! with a constant joint count for every arm of 1–7 joints.
 //!
+//! When that chain carries a point tool at its frame's origin against half-spaces only and
+//! has no link shapes (the paper's arm at the wall), its evaluations run in locals: the
+//! pass hands the placements back instead of storing them in [`Data`], the contact (for a
+//! point tool without the zero ball offset and the zero moment arm), `Jᵀ w_tool`, the
+//! torque and the solve for q̈ of eqs. (1)–(2) with (7) stay in registers, and the
+//! workspace is written once at the end (`Plant::exact_chain_local`, the tick's and each
+//! substep's first evaluation) or not at all (`Plant::near_stage_chain`, RK4 stages 1–3
+//! with the armature drive of eq. (3) held, which give only the stage slope). The same
+//! operations in the same order, so the same bits (tested against the workspace path).
+//!
 //! The contact query ([`Environment::wrench`]) runs only when the tool ball may touch a shape:
 //! each shape has a conservative distance bound precomputed in world coordinates (exact for a
 //! half-space and a capsule, the bounding ball for a box), and when every bound exceeds the
@@ -1186,7 +1196,8 @@ impl Plant {
     ) -> Option<[f64; N]> {
         let (held, applied) = (self.held.first_chunk::<N>()?, applied.first_chunk::<N>()?);
         // also false when either time is NaN
-        if N == 0 || !(t1 > t0) {
+        let nonempty = t1 > t0;
+        if N == 0 || !nonempty {
             return None;
         }
         let mut drive = [0.0; N];
