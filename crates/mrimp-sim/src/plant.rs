@@ -147,11 +147,13 @@ impl ContactSample {
     /// Eq. (1)/(80)'s F_e: the force the tool exerts **on** the environment (N),
     /// `= −wrench_on_tool.force`. This is what [`mrimp_control::Measurement::contact_force`]
     /// carries.
+    #[inline]
     pub fn force_on_environment(&self) -> Vector3<f64> {
         -self.wrench_on_tool.force
     }
 
     /// Whether any shape is penetrated.
+    #[inline]
     pub fn in_contact(&self) -> bool {
         self.count > 0
     }
