@@ -261,7 +261,7 @@ pub fn bias_and_inertia_chain_near<const N: usize>(
 }
 
 /// The body of [`bias_and_inertia_chain`] with the sine and cosine of body i's world angle
-/// from `trig(i, angle)`.
+/// from `trig(i, angle)`, writing the placements into `data`'s pass state.
 #[inline(always)]
 fn chain_pass<const N: usize, const M: usize>(
     chain: &ChainConstants<M>,
@@ -270,13 +270,32 @@ fn chain_pass<const N: usize, const M: usize>(
     qd: &[f64; N],
     bias: &mut [f64; N],
     inertia: &mut [[f64; N]; N],
+    trig: impl FnMut(usize, f64) -> (f64, f64),
+) {
+    let pass = &mut data.pass[..N];
+    chain_pass_into(chain, q, qd, bias, inertia, trig, |i, c, s, p| {
+        let b = &mut pass[i];
+        (b.c, b.s, b.p) = (c, s, p);
+    });
+}
+
+/// [`chain_pass`] with body i's placement (cos, sin, in-plane origin) handed to
+/// `store(i, c, s, p)` instead of written into [`Data`]: the same arithmetic in the same
+/// order, so the same bits, whichever store.
+#[inline(always)]
+fn chain_pass_into<const N: usize, const M: usize>(
+    chain: &ChainConstants<M>,
+    q: &[f64; N],
+    qd: &[f64; N],
+    bias: &mut [f64; N],
+    inertia: &mut [[f64; N]; N],
     mut trig: impl FnMut(usize, f64) -> (f64, f64),
+    mut store: impl FnMut(usize, f64, f64, [f64; 2]),
 ) {
     const { assert!(N <= M) };
     debug_assert_eq!(chain.len, N, "constants of a chain of N joints");
     // the constants in arrays of constant length M ≥ N, so no index below needs a check
     let k = chain;
-    let pass = &mut data.pass[..N];
     // Forward: the parent's state (body i − 1, or the base for i = 0) carried in locals, the
     // backward sweep's inputs in arrays of constant length.
     let (mut angle_p, mut cp, mut sp, mut pp, mut wp, mut ap) =
@@ -290,17 +309,23 @@ fn chain_pass<const N: usize, const M: usize>(
     let mut j_zz = [0.0; N];
     for i in 0..N {
         let sign = k.sign[i];
-        let angle = angle_p + k.angle[i] + sign * q[i];
+        // Body 0 hangs from the fixed base: its joint offset, origin and acceleration are
+        // the constants `ChainConstants::new` computed with these operations on the base's
+        // state (the same bits), so only its joint angle and rate are evaluated here.
+        let (angle, ri, a, pi) = if i == 0 {
+            (k.base.angle + sign * q[i], k.base.r, k.base.a, k.base.p)
+        } else {
+            let angle = angle_p + k.angle[i] + sign * q[i];
+            let ri = rotate(cp, sp, &k.trans[i]);
+            let wp2 = wp * wp;
+            let a = [ap[0] - wp2 * ri[0], ap[1] - wp2 * ri[1]];
+            (angle, ri, a, [pp[0] + ri[0], pp[1] + ri[1]])
+        };
         let (s, c) = trig(i, angle);
-        let t = &k.trans[i];
-        let ri = [cp * t[0] - sp * t[1], sp * t[0] + cp * t[1]];
         let w = wp + sign * qd[i];
-        let wp2 = wp * wp;
-        let a = [ap[0] - wp2 * ri[0], ap[1] - wp2 * ri[1]];
         let (mi, hb) = (k.mass[i], &k.first_moment[i]);
         let hi = [c * hb[0] - s * hb[1], s * hb[0] + c * hb[1]];
         let w2 = w * w;
-        let pi = [pp[0] + ri[0], pp[1] + ri[1]];
         p[i] = pi;
         r[i] = ri;
         f[i] = [mi * a[0] - w2 * hi[0], mi * a[1] - w2 * hi[1]];
@@ -309,8 +334,7 @@ fn chain_pass<const N: usize, const M: usize>(
         h[i] = hi;
         // I_zz about the body origin does not change under rotations about z
         j_zz[i] = k.j_zz[i];
-        let b = &mut pass[i];
-        (b.c, b.s, b.p) = (c, s, pi);
+        store(i, c, s, pi);
         (angle_p, cp, sp, pp, wp, ap) = (angle, c, s, pi, w, a);
     }
     // Backward: when body i is reached its descendants i + 1 … N − 1 have been added into it.
@@ -344,6 +368,41 @@ fn chain_pass<const N: usize, const M: usize>(
     }
 }
 
+/// `[c t_x − s t_y, s t_x + c t_y]`: `t` rotated by the angle of cosine c and sine s about z.
+#[inline(always)]
+fn rotate(c: f64, s: f64, t: &[f64; 2]) -> [f64; 2] {
+    [c * t[0] - s * t[1], s * t[0] + c * t[1]]
+}
+
+/// The chain pass's values for body 0 that depend only on constants: the base's state
+/// (angle 0, cos 1, sin 0, origin 0, rate 0, acceleration −g) taken through the forward
+/// sweep's operations for joint 0 at construction, so that a pass gets the same bits
+/// without them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct BaseBody {
+    /// `0 + θ_0` (the placement's angle; the joint angle is added per pass).
+    angle: f64,
+    /// Joint 0's offset, origin and acceleration (minus gravity) in world axes.
+    r: [f64; 2],
+    p: [f64; 2],
+    a: [f64; 2],
+}
+
+impl BaseBody {
+    /// From the placement angle and translation of joint 0 and `minus_gravity`.
+    fn new(angle: f64, trans: &[f64; 2], minus_gravity: [f64; 2]) -> Self {
+        let (angle_p, cp, sp, pp, wp, ap) = (0.0, 1.0, 0.0, [0.0; 2], 0.0, minus_gravity);
+        let r = rotate(cp, sp, trans);
+        let wp2: f64 = wp * wp;
+        Self {
+            angle: angle_p + angle,
+            r,
+            p: [pp[0] + r[0], pp[1] + r[1]],
+            a: [ap[0] - wp2 * r[0], ap[1] - wp2 * r[1]],
+        }
+    }
+}
+
 /// The constants of a planar chain ([`is_planar_chain`]) of up to `M` joints that the chain
 /// pass and the tool kinematics after it read, copied once into arrays of constant length:
 /// the model keeps them in slices of run-time length behind an `Option` (and the inertias as
@@ -357,6 +416,8 @@ pub struct ChainConstants<const M: usize> {
     len: usize,
     /// `[−g_x, −g_y]`: the base's acceleration in the pass, gravity folded in.
     minus_gravity: [f64; 2],
+    /// Body 0's constant part of the forward sweep.
+    base: BaseBody,
     /// Per joint: the placement's angle about z, the axis sign σ, the placement's in-plane
     /// translation and the body origin's constant world z.
     angle: [f64; M],
@@ -377,6 +438,7 @@ impl<const M: usize> Default for ChainConstants<M> {
         Self {
             len: 0,
             minus_gravity: [0.0; 2],
+            base: BaseBody::default(),
             angle: [0.0; M],
             sign: [0.0; M],
             trans: [[0.0; 2]; M],
@@ -414,6 +476,9 @@ impl<const M: usize> ChainConstants<M> {
             k.first_moment[i] = [inertia.first_moment.x, inertia.first_moment.y];
             k.j_zz[i] = inertia.rot_inertia[(2, 2)];
             k.armature[i] = armature;
+        }
+        if n > 0 {
+            k.base = BaseBody::new(k.angle[0], &k.trans[0], k.minus_gravity);
         }
         Some(k)
     }
@@ -462,14 +527,109 @@ impl<const M: usize> ChainConstants<M> {
         }
     }
 
+    /// [`ChainConstants::pass_near`] with `near = true` for a caller that keeps the
+    /// placements itself: the same bits in `bias`, `inertia` and the returned placements
+    /// as `pass_near` leaves in `bias`, `inertia` and `data`, with nothing written to a
+    /// [`Data`]. For the RK4 stages after the first, whose placements only their own
+    /// contact and `Jᵀ w_tool` read ([`ChainConstants::body_point_in`] and the other `_in`
+    /// methods): the stores into and reloads from `data` (with their length checks) go away.
+    #[inline(always)]
+    pub fn pass_near_local<const N: usize>(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        bias: &mut [f64; N],
+        inertia: &mut [[f64; N]; N],
+        reference: &[AngleReference; N],
+    ) -> ChainPlacements<N> {
+        let mut out = ChainPlacements {
+            c: [0.0; N],
+            s: [0.0; N],
+            p: [[0.0; 2]; N],
+        };
+        chain_pass_into(
+            self,
+            q,
+            qd,
+            bias,
+            inertia,
+            |i, angle| sin_cos_near(angle, &reference[i].angle_sin_cos),
+            |i, c, s, p| {
+                (out.c[i], out.s[i], out.p[i]) = (c, s, p);
+            },
+        );
+        out
+    }
+
+    /// [`ChainConstants::pass_near`] with `near = false` for a caller that keeps the
+    /// placements itself, as [`ChainConstants::pass_near_local`]: the same bits in `bias`,
+    /// `inertia`, `reference` and the returned placements (which
+    /// [`ChainPlacements::write_into`] can store where `pass_near` puts them).
+    #[inline(always)]
+    pub fn pass_exact_local<const N: usize>(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        bias: &mut [f64; N],
+        inertia: &mut [[f64; N]; N],
+        reference: &mut [AngleReference; N],
+    ) -> ChainPlacements<N> {
+        let mut out = ChainPlacements {
+            c: [0.0; N],
+            s: [0.0; N],
+            p: [[0.0; 2]; N],
+        };
+        chain_pass_into(
+            self,
+            q,
+            qd,
+            bias,
+            inertia,
+            |i, angle| {
+                let (sin, cos) = sin_cos(angle);
+                reference[i].angle_sin_cos = [angle, sin, cos];
+                (sin, cos)
+            },
+            |i, c, s, p| {
+                (out.c[i], out.s[i], out.p[i]) = (c, s, p);
+            },
+        );
+        out
+    }
+
     /// [`body_point`] after [`ChainConstants::pass_near`] (the same bits).
     #[inline(always)]
     pub fn body_point(&self, data: &Data, body: usize, local: &Vector3<f64>) -> Vector3<f64> {
         let b = &data.pass[body];
-        let o = Vector3::new(b.p[0], b.p[1], self.height[body]);
+        self.body_point_from(b.c, b.s, &b.p, body, local)
+    }
+
+    /// [`ChainConstants::body_point`] on the placements of
+    /// [`ChainConstants::pass_near_local`] (the same bits).
+    #[inline(always)]
+    pub fn body_point_in<const N: usize>(
+        &self,
+        placements: &ChainPlacements<N>,
+        body: usize,
+        local: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let (c, s, p) = (placements.c[body], placements.s[body], &placements.p[body]);
+        self.body_point_from(c, s, p, body, local)
+    }
+
+    #[inline(always)]
+    fn body_point_from(
+        &self,
+        c: f64,
+        s: f64,
+        p: &[f64; 2],
+        body: usize,
+        local: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let o = Vector3::new(p[0], p[1], self.height[body]);
         Vector3::new(
-            o.x + (b.c * local.x - b.s * local.y),
-            o.y + (b.s * local.x + b.c * local.y),
+            o.x + (c * local.x - s * local.y),
+            o.y + (s * local.x + c * local.y),
             o.z + local.z,
         )
     }
@@ -485,12 +645,37 @@ impl<const M: usize> ChainConstants<M> {
         body: usize,
         point: &Vector3<f64>,
     ) -> Vector3<f64> {
-        const { assert!(N <= M) };
         let pass = &data.pass[..N];
+        self.point_velocity_from::<N>(|j| pass[j].p, qd, body, point)
+    }
+
+    /// [`ChainConstants::point_velocity`] on the placements of
+    /// [`ChainConstants::pass_near_local`] (the same bits).
+    #[inline(always)]
+    pub fn point_velocity_in<const N: usize>(
+        &self,
+        placements: &ChainPlacements<N>,
+        qd: &[f64; N],
+        body: usize,
+        point: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        self.point_velocity_from::<N>(|j| placements.p[j], qd, body, point)
+    }
+
+    /// The sum of [`ChainConstants::point_velocity`] with joint j's origin from `origin(j)`.
+    #[inline(always)]
+    fn point_velocity_from<const N: usize>(
+        &self,
+        origin: impl Fn(usize) -> [f64; 2],
+        qd: &[f64; N],
+        body: usize,
+        point: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        const { assert!(N <= M) };
         let (mut vx, mut vy) = (0.0, 0.0);
         for j in (0..N).rev() {
             if j <= body {
-                let p = &pass[j].p;
+                let p = origin(j);
                 let w = self.sign[j] * qd[j];
                 vx -= w * (point.y - p[1]);
                 vy += w * (point.x - p[0]);
@@ -511,16 +696,69 @@ impl<const M: usize> ChainConstants<M> {
         force: &Vector3<f64>,
         out: &mut [f64; N],
     ) {
-        const { assert!(N <= M) };
         let pass = &data.pass[..N];
-        for j in 0..N {
-            out[j] = if j <= body {
-                let p = &pass[j].p;
+        self.jacobian_transpose_from::<N>(|j| pass[j].p, body, point, torque, force, out);
+    }
+
+    /// [`ChainConstants::point_jacobian_transpose_times`] on the placements of
+    /// [`ChainConstants::pass_near_local`] (the same bits).
+    #[inline(always)]
+    pub fn point_jacobian_transpose_times_in<const N: usize>(
+        &self,
+        placements: &ChainPlacements<N>,
+        body: usize,
+        point: &Vector3<f64>,
+        torque: &Vector3<f64>,
+        force: &Vector3<f64>,
+        out: &mut [f64; N],
+    ) {
+        let origin = |j: usize| placements.p[j];
+        self.jacobian_transpose_from::<N>(origin, body, point, torque, force, out);
+    }
+
+    /// [`ChainConstants::point_jacobian_transpose_times`] with joint j's origin from
+    /// `origin(j)`.
+    #[inline(always)]
+    fn jacobian_transpose_from<const N: usize>(
+        &self,
+        origin: impl Fn(usize) -> [f64; 2],
+        body: usize,
+        point: &Vector3<f64>,
+        torque: &Vector3<f64>,
+        force: &Vector3<f64>,
+        out: &mut [f64; N],
+    ) {
+        const { assert!(N <= M) };
+        for (j, out) in out.iter_mut().enumerate() {
+            *out = if j <= body {
+                let p = origin(j);
                 let (dx, dy) = (point.x - p[0], point.y - p[1]);
                 self.sign[j] * (torque.z + (dx * force.y - dy * force.x))
             } else {
                 0.0
             };
+        }
+    }
+}
+
+/// The world placements of the bodies of a planar chain of `N` joints from
+/// [`ChainConstants::pass_near_local`], held by the caller: per body the cosine and sine of
+/// its world angle and its in-plane world origin, as the pass keeps them in [`Data`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChainPlacements<const N: usize> {
+    c: [f64; N],
+    s: [f64; N],
+    p: [[f64; 2]; N],
+}
+
+impl<const N: usize> ChainPlacements<N> {
+    /// Stores the placements into `data`'s pass state, as [`ChainConstants::pass_near`]
+    /// leaves them, for the readers of [`Data`] after a pass ([`frame_placement`],
+    /// [`write_world_placements`], …). `data` is for the chain's model (N bodies).
+    #[inline(always)]
+    pub fn write_into(&self, data: &mut Data) {
+        for (i, b) in data.pass[..N].iter_mut().enumerate() {
+            (b.c, b.s, b.p) = (self.c[i], self.s[i], self.p[i]);
         }
     }
 }

@@ -48,6 +48,16 @@
 //! of 945 instructions per evaluation. Eq. (3) (`Plant::electrical`) is likewise inlined
 //! with a constant joint count for every arm of 1–7 joints.
 //!
+//! When that chain carries a point tool at its frame's origin against half-spaces only and
+//! has no link shapes (the paper's arm at the wall), its evaluations run in locals: the
+//! pass hands the placements back instead of storing them in [`Data`], the contact (for a
+//! point tool without the zero ball offset and the zero moment arm), `Jᵀ w_tool`, the
+//! torque and the solve for q̈ of eqs. (1)–(2) with (7) stay in registers, and the
+//! workspace is written once at the end (`Plant::exact_chain_local`, the tick's and each
+//! substep's first evaluation) or not at all (`Plant::near_stage_chain`, RK4 stages 1–3
+//! with the armature drive of eq. (3) held, which give only the stage slope). The same
+//! operations in the same order, so the same bits (tested against the workspace path).
+//!
 //! The contact query ([`Environment::wrench`]) runs only when the tool ball may touch a shape:
 //! each shape has a conservative distance bound precomputed in world coordinates (exact for a
 //! half-space and a capsule, the bounding ball for a box), and when every bound exceeds the
@@ -137,11 +147,13 @@ impl ContactSample {
     /// Eq. (1)/(80)'s F_e: the force the tool exerts **on** the environment (N),
     /// `= −wrench_on_tool.force`. This is what [`mrimp_control::Measurement::contact_force`]
     /// carries.
+    #[inline]
     pub fn force_on_environment(&self) -> Vector3<f64> {
         -self.wrench_on_tool.force
     }
 
     /// Whether any shape is penetrated.
+    #[inline]
     pub fn in_contact(&self) -> bool {
         self.count > 0
     }
@@ -226,6 +238,8 @@ pub struct Plant {
     needs_velocity: bool,
     /// The tool point is the tool frame's origin, so the frame rotation is irrelevant.
     point_at_origin: bool,
+    /// Moreover the tool is a point (radius 0), for [`point_plane_wrench`].
+    point_tool: bool,
     /// Conservative world-frame bounds of the shapes, to skip the contact query when the tool
     /// is certainly clear of every shape.
     bounds: Vec<ShapeBound>,
@@ -245,7 +259,32 @@ pub struct Plant {
     /// Some joint has Coulomb friction (`friction > 0`), so the chain's torque needs the
     /// per-joint friction term; without, its loop skips the test.
     chain_friction: bool,
+    /// [`Disturbance::held_thresholds`] of the first [`MAX_CHAIN`] joints, for
+    /// [`Plant::held_drive`] (any model).
+    held: [[f64; 3]; MAX_CHAIN],
 }
+
+/// What [`Plant::local_chain_rest`] computes: the tool point (the tool frame's origin) and
+/// its velocity, the contact summary, `Jᵀ w_tool` and q̈.
+#[derive(Clone, Copy, Debug)]
+struct LocalChain<const N: usize> {
+    origin: Vector3<f64>,
+    velocity: Vector3<f64>,
+    summary: ContactSummary,
+    contact: [f64; N],
+    qdd: [f64; N],
+}
+
+/// The inputs of [`Plant::local_chain_rest`].
+type LocalChainArgs<'a, const N: usize> = (
+    &'a [Plane],
+    planar_pass::ChainPlacements<N>,
+    &'a [f64; N],
+    &'a [f64; N],
+    [f64; N],
+    [[f64; N]; N],
+    bool,
+);
 
 /// The longest planar chain with a derivative of constant size ([`Plant::mechanics_chain`]).
 const MAX_CHAIN: usize = 7;
@@ -253,7 +292,7 @@ const MAX_CHAIN: usize = 7;
 /// A half-space of the environment in world coordinates with its law, for
 /// [`plane_wrench`] with a tool ball of a given radius r.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Plane {
+pub(crate) struct Plane {
     point: Vector3<f64>,
     normal: Vector3<f64>,
     /// `n r`: the offset of the ball's deepest point from its centre, in the distance and (as
@@ -344,6 +383,55 @@ fn plane_wrench(
     true
 }
 
+/// [`plane_wrench`] for a point tool at the tool frame's origin (`center` is also the
+/// moment's reference), with the same results to the bit: the planes were made for radius
+/// 0, so each `deepest_offset` is `n·0`, whose components are zeros. Subtracting a zero
+/// changes at most the sign of a zero difference, which changes neither a non-zero
+/// distance (nor its test when it is zero), nor the finiteness test, and the moment arm
+/// `(c − n·0) − c` is a zero vector, so the torque stays exactly zero: the offset, the
+/// contact point and the moment are left out.
+#[inline(always)]
+fn point_plane_wrench(
+    planes: &[Plane],
+    center: &Vector3<f64>,
+    velocity: &Vector3<f64>,
+    out: &mut ContactSummary,
+) -> bool {
+    let mut force = Vector3::zeros();
+    let mut count = 0;
+    let mut max_depth = 0.0f64;
+    for plane in planes {
+        let n = &plane.normal;
+        let depth = -n.dot(&(center - plane.point));
+        if !depth.is_finite() {
+            return false;
+        }
+        if depth <= 0.0 {
+            continue;
+        }
+        let normal_velocity = velocity.dot(n);
+        if !(normal_velocity + center.x + center.y + center.z).is_finite() {
+            return false;
+        }
+        let magnitude = plane.law.normal_force(depth, -normal_velocity);
+        force += n * magnitude;
+        if depth > max_depth {
+            max_depth = depth;
+        }
+        count += 1;
+    }
+    *out = ContactSummary {
+        wrench: Wrench {
+            force,
+            torque: Vector3::zeros(),
+            reference: Point3::from(*center),
+        },
+        count,
+        max_depth,
+    };
+    true
+}
+
 impl Plant {
     /// A plant from a model **with drives** (one per joint), an environment, the index of the
     /// tool frame in `model.frames()`, the tool shape on it, and one disturbance per joint
@@ -396,13 +484,19 @@ impl Plant {
         let planes = (0..environment.len())
             .map(|id| Plane::of(&environment, id, tool.radius()))
             .collect::<Option<Vec<_>>>();
+        let point_tool = point_at_origin && tool.radius() == 0.0;
         let options = PlantOptions::default();
         let terms = drive_terms(&model, &options);
         let tool_body = model.frame(tool_frame).body;
         let tool_translation = model.frame(tool_frame).placement.trans;
         let chain = planar_pass::ChainConstants::new(&model).unwrap_or_default();
         let (chain_terms, chain_friction) = chain_terms(&terms);
+        let mut held = [Disturbance::None.held_thresholds(); MAX_CHAIN];
+        for (h, d) in held.iter_mut().zip(&disturbances) {
+            *h = d.held_thresholds();
+        }
         Ok(Self {
+            held,
             planes,
             chain_len: chain.len(),
             chain,
@@ -419,6 +513,7 @@ impl Plant {
             terms,
             needs_velocity,
             point_at_origin,
+            point_tool,
             bounds,
             links: LinkContacts::none(),
         })
@@ -892,6 +987,13 @@ impl Plant {
         let (q, rest) = z.split_first_chunk::<N>().expect("z has 3n entries");
         let (qd, rest) = rest.split_first_chunk::<N>().expect("z has 3n entries");
         let current = rest.first_chunk::<N>().expect("z has 3n entries");
+        if !near {
+            if let Some(planes) = self.local_chain_planes::<N>() {
+                if self.exact_chain_local::<N>(ws, planes, (q, qd, current), full) {
+                    return Ok(());
+                }
+            }
+        }
         // C q̇ + G into `ws.tau` (overwritten by q̈ below) and D + J_m/r² into the workspace,
         // not into locals: stores into the workspace cannot be sunk past the contact's error
         // return, so the backward sweep runs here and the ~20 per-body values of the forward
@@ -1083,6 +1185,38 @@ impl Plant {
         }
     }
 
+    /// `v_applied − φ` per joint for an arm of `N ≥ 1` joints (`N ≤ MAX_CHAIN`) when every φ
+    /// is constant over the substep `[t0, t1]` ([`Disturbance::constant_over`], the same
+    /// values), for [`Plant::electrical_driven`]; None otherwise, and for `N = 0` (any
+    /// length), when each stage evaluates φ at its own time.
+    #[inline(always)]
+    pub(crate) fn held_drive<const N: usize>(
+        &self,
+        applied: &[f64],
+        t0: f64,
+        t1: f64,
+    ) -> Option<[f64; N]> {
+        let (held, applied) = (self.held.first_chunk::<N>()?, applied.first_chunk::<N>()?);
+        // also false when either time is NaN
+        let nonempty = t1 > t0;
+        if N == 0 || !nonempty {
+            return None;
+        }
+        let mut drive = [0.0; N];
+        for i in 0..N {
+            let [from, value, zero_until] = held[i];
+            let phi = if from <= t0 {
+                value
+            } else if zero_until >= t1 {
+                0.0
+            } else {
+                return None;
+            };
+            drive[i] = applied[i] - phi;
+        }
+        Some(drive)
+    }
+
     /// [`Plant::electrical_n`] for an arm of `N ≥ 1` joints with the armature drive
     /// `drive_i = v_applied,i − φ_i` held over the substep (see
     /// [`Disturbance::constant_over`]): eq. (3) as `((drive − R I_a) − K_b r⁻¹ q̇) / L`, the
@@ -1106,6 +1240,231 @@ impl Plant {
             dcurrent[i] =
                 (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i]) * d.inv_inductance;
         }
+    }
+
+    /// One RK4 stage after the first of a substep for a planar chain of `N` joints (state
+    /// length `M = 3N`) with the armature drive held over the substep: `dz = (q̇, q̈, İ_a)`
+    /// as [`Plant::mechanics_n`] with `near` followed by [`Plant::electrical_driven`] give it
+    /// (eqs. (1)–(3) with (7); the same operations in the same order, so the same bits), but
+    /// with the pass's placements, the contact, `Jᵀ w_tool`, the torque and q̈ in locals
+    /// instead of the workspace: nothing of a stage 1–3 evaluation is read after it but q̈,
+    /// so the stores, the reloads and their length checks are saved (the workspace keeps
+    /// the last exact evaluation's contact).
+    ///
+    /// Only for `planes` from [`Plant::local_chain_planes`] (the caller asks once per
+    /// substep); false (with `dz` untouched) when the closed form may not be finite, so that
+    /// the caller takes the general evaluation, which repeats this one and reports any error.
+    #[inline(always)]
+    pub(crate) fn near_stage_chain<const N: usize, const M: usize>(
+        &self,
+        ws: &Workspace,
+        planes: &[Plane],
+        z: &[f64; M],
+        drive: &[f64; N],
+        dz: &mut [f64; M],
+    ) -> bool {
+        const { assert!(M == 3 * N) };
+        let (q, rest) = z.split_first_chunk::<N>().expect("3n entries");
+        let (qd, rest) = rest.split_first_chunk::<N>().expect("3n entries");
+        let current = rest.first_chunk::<N>().expect("3n entries");
+        let angles = ws.chain_angles.first_chunk::<N>().expect("N ≤ MAX_CHAIN");
+        let mut bias = [0.0; N];
+        let mut d = [[0.0; N]; N];
+        let placements = self.chain.pass_near_local(q, qd, &mut bias, &mut d, angles);
+        let args = (planes, placements, qd, current, bias, d, false);
+        let done = self.local_chain_rest(
+            args,
+            #[inline(always)]
+            |local: &LocalChain<N>| {
+                // eq. (3) as `electrical_driven` (`chain_terms` are the first N of `terms`)
+                let terms = &self.chain_terms;
+                let (dq, rest) = dz.split_first_chunk_mut::<N>().expect("3n entries");
+                let (dqd, rest) = rest.split_first_chunk_mut::<N>().expect("3n entries");
+                let dcurrent = rest.first_chunk_mut::<N>().expect("3n entries");
+                for i in 0..N {
+                    dq[i] = qd[i];
+                    dqd[i] = local.qdd[i];
+                    let d = &terms[i];
+                    dcurrent[i] = (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i])
+                        * d.inv_inductance;
+                }
+            },
+        );
+        done.is_some()
+    }
+
+    /// The half-spaces of a plant whose planar chain of `N` joints takes the evaluations in
+    /// locals ([`Plant::near_stage_chain`], [`Plant::exact_chain_local`]): a chain of `N ≥ 1`
+    /// joints, a tool point at the tool frame's origin, an environment of half-spaces only
+    /// (closed form), no link contacts. None for every other plant.
+    #[inline(always)]
+    pub(crate) fn local_chain_planes<const N: usize>(&self) -> Option<&[Plane]> {
+        let planes = self.planes.as_deref()?;
+        let applies =
+            N != 0 && self.chain_len == N && self.point_at_origin && self.links.is_empty();
+        applies.then_some(planes)
+    }
+
+    /// [`Plant::mechanics_chain`] (not `near`) in locals where [`Plant::local_chain_planes`]
+    /// applies: the same bits, written to the workspace once at the end (q̈, the contact, the
+    /// tool point and velocity, `Jᵀ w_tool`, the placements and the angle references) rather
+    /// than stored and reloaded with length checks along the way. False when the closed form
+    /// may not be finite, for the general evaluation to repeat it (and report the error).
+    #[inline(always)]
+    fn exact_chain_local<const N: usize>(
+        &self,
+        ws: &mut Workspace,
+        planes: &[Plane],
+        (q, qd, current): (&[f64; N], &[f64; N], &[f64; N]),
+        full: bool,
+    ) -> bool {
+        let angles = ws
+            .chain_angles
+            .first_chunk_mut::<N>()
+            .expect("N ≤ MAX_CHAIN");
+        let mut bias = [0.0; N];
+        let mut d = [[0.0; N]; N];
+        let placements = self
+            .chain
+            .pass_exact_local(q, qd, &mut bias, &mut d, angles);
+        let args = (planes, placements, qd, current, bias, d, full);
+        let done = self.local_chain_rest(
+            args,
+            #[inline(always)]
+            |local: &LocalChain<N>| {
+                placements.write_into(&mut ws.data);
+                ws.tool_point = Point3::from(local.origin);
+                ws.jacobian_valid = false;
+                ws.tool_velocity = local.velocity;
+                ws.summary = local.summary;
+                if local.summary.count > 0 && self.tool_body.is_some() {
+                    ws.tau_contact[..N].copy_from_slice(&local.contact);
+                    ws.tau_contact_zero = false;
+                } else if !ws.tau_contact_zero {
+                    ws.tau_contact.fill(0.0);
+                    ws.tau_contact_zero = true;
+                }
+                ws.tau[..N].copy_from_slice(&local.qdd);
+            },
+        );
+        done.is_some()
+    }
+
+    /// The part of [`Plant::mechanics_chain`] after the pass, for a plant where
+    /// [`Plant::local_chain_planes`] gave `planes`, in locals: the contact of
+    /// [`Plant::planar_contact`] at the tool point (the velocity when `full` or a law needs
+    /// it), `Jᵀ w_tool`, the torque and the solve for q̈, with the same operations in the
+    /// same order, handed to `finish`. None (without calling `finish`) when the closed form
+    /// may not be finite. `args` are the half-spaces, the pass's placements, q̇, I_a, the
+    /// bias, D + diag(J_m/r²) and `full`.
+    ///
+    /// The tool is almost always on the chain's last body: then its index is a constant in
+    /// the inlined body (the placements stay in registers, the ancestor tests fold); a tool
+    /// on another body takes the same code out of line. `finish` is applied on each branch
+    /// rather than to a merged result, so that the result is not copied through memory.
+    #[inline(always)]
+    fn local_chain_rest<const N: usize, R>(
+        &self,
+        args: LocalChainArgs<'_, N>,
+        finish: impl FnOnce(&LocalChain<N>) -> R,
+    ) -> Option<R> {
+        if N > 0 && self.tool_body == Some(N - 1) {
+            self.local_chain_rest_at(Some(N - 1), args)
+                .map(|l| finish(&l))
+        } else {
+            self.local_chain_rest_other(args).map(|l| finish(&l))
+        }
+    }
+
+    /// [`Plant::local_chain_rest`] for a tool not on the chain's last body.
+    #[cold]
+    #[inline(never)]
+    fn local_chain_rest_other<const N: usize>(
+        &self,
+        args: LocalChainArgs<'_, N>,
+    ) -> Option<LocalChain<N>> {
+        self.local_chain_rest_at(self.tool_body, args)
+    }
+
+    /// [`Plant::local_chain_rest`] with the tool on body `tool_body` (`self.tool_body`).
+    #[inline(always)]
+    fn local_chain_rest_at<const N: usize>(
+        &self,
+        tool_body: Option<usize>,
+        (planes, placements, qd, current, bias, mut d, full): LocalChainArgs<'_, N>,
+    ) -> Option<LocalChain<N>> {
+        // by value in the arguments, so that only the out-of-line call stores them
+        let placements = &placements;
+        // the contact of `planar_contact` for a point tool at the frame's origin
+        let origin = match tool_body {
+            Some(b) => self
+                .chain
+                .body_point_in(placements, b, &self.tool_translation),
+            None => self.tool_translation,
+        };
+        let velocity = match tool_body {
+            Some(b) if full || self.needs_velocity => {
+                self.chain.point_velocity_in(placements, qd, b, &origin)
+            }
+            _ => Vector3::zeros(),
+        };
+        // built in place rather than by `Wrench::zero` (another crate's call, which would
+        // make the local escape): `plane_wrench` overwrites every field
+        let mut summary = ContactSummary {
+            wrench: Wrench {
+                force: Vector3::zeros(),
+                torque: Vector3::zeros(),
+                reference: Point3::origin(),
+            },
+            count: 0,
+            max_depth: 0.0,
+        };
+        let finite = if self.point_tool {
+            point_plane_wrench(planes, &origin, &velocity, &mut summary)
+        } else {
+            plane_wrench(planes, &origin, &origin, &velocity, &mut summary)
+        };
+        if !finite {
+            return None;
+        }
+        let mut contact = [0.0; N];
+        if let Some(b) = tool_body {
+            if summary.count > 0 {
+                let w = &summary.wrench;
+                self.chain.point_jacobian_transpose_times_in(
+                    placements,
+                    b,
+                    &origin,
+                    &w.torque,
+                    &w.force,
+                    &mut contact,
+                );
+            }
+        }
+        // the torque and solve of `mechanics_chain`
+        let v_eps = self.options.friction_velocity;
+        let terms = &self.chain_terms;
+        let mut tau = [0.0; N];
+        for i in 0..N {
+            let d = &terms[i];
+            tau[i] = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
+        }
+        if self.chain_friction {
+            for i in 0..N {
+                let d = &terms[i];
+                if d.friction > 0.0 {
+                    tau[i] -= d.friction * (qd[i] / v_eps).tanh();
+                }
+            }
+        }
+        cholesky_solve_fixed(&mut d, &mut tau);
+        Some(LocalChain {
+            origin,
+            velocity,
+            summary,
+            contact,
+            qdd: tau,
+        })
     }
 
     /// The contact sample left in the workspace by the last [`Plant::mechanics`] with `full`.
@@ -1484,6 +1843,225 @@ mod tests {
         check::<3>(902);
         check::<5>(903);
         check::<7>(904);
+    }
+
+    /// The evaluations of a planar chain in locals against the workspace path they replace,
+    /// bit for bit, on a chain of `N` joints (`M = 3N`) with a point tool at a frame origin
+    /// on the last body or (N > 1) on body 0 (the out-of-line case), against one or two
+    /// half-spaces placed to touch it, with and without contact damping (the tool velocity)
+    /// and Coulomb friction:
+    ///
+    /// * [`Plant::mechanics`] (which takes [`Plant::exact_chain_local`]) against
+    ///   [`Plant::mechanics_any`] (the run-time-length pass, the same bits as the chain's
+    ///   workspace path by `chain_path_is_the_run_time_length_path_bit_for_bit`): q̈,
+    ///   `Jᵀ w_tool`, the summary, the tool point and velocity, and the placements;
+    /// * [`Plant::near_stage_chain`] at a nearby stage point against
+    ///   [`Plant::mechanics_n`] with `near` and [`Plant::electrical_driven`].
+    ///
+    /// Returns the number of evaluations in contact.
+    fn local_chain_matches<const N: usize, const M: usize>(seed: u64) -> usize {
+        use mrimp_dynamics::model::Frame;
+        use mrimp_dynamics::random::{
+            random_planar_joints, random_planar_model, random_state, rng,
+        };
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let reference = random_planar_model(N, 0.0, seed);
+        let mut builder = random_planar_joints(N, 0.0, &mut rng(seed));
+        for (name, body, at) in [
+            ("tool", N - 1, [0.3, -0.1, 0.05]),
+            ("mid", 0, [0.1, 0.2, 0.0]),
+        ] {
+            builder.add_frame(Frame {
+                name: name.into(),
+                body: Some(body),
+                placement: Transform::from_xyz_rpy(at, [0.2, -0.4, 0.9]),
+            });
+        }
+        let model = builder
+            .build()
+            .and_then(|m| m.with_drives(reference.drives().to_vec()))
+            .unwrap();
+        let mut r = rng(seed + 1);
+        let mut st = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        let mut in_contact = 0;
+        for trial in 0..24 {
+            let frame = if N > 1 && trial % 3 == 2 {
+                "mid"
+            } else {
+                "tool"
+            };
+            let tool_frame = model.frame_index(frame).unwrap();
+            let (q, qd, current) = random_state(&model, &mut r);
+            let free = Plant::new(
+                model.clone(),
+                Environment::new(),
+                tool_frame,
+                ToolShape::point(),
+                vec![],
+            )
+            .unwrap();
+            let mut ws = free.workspace();
+            let at = free
+                .evaluate_contact(&mut ws, &q, &qd)
+                .unwrap()
+                .tool_position;
+            let damping = if trial % 2 == 0 { 0.0 } else { 40.0 };
+            let law = ContactLaw::new(2e4, damping).unwrap();
+            let mut env = Environment::new();
+            for k in 0..1 + trial % 2 {
+                let n = Vector3::new(uniform(&mut st), uniform(&mut st), uniform(&mut st));
+                let n = n / n.norm().max(1e-3);
+                // the first plane 1 cm deep into the tool, the second 5 cm clear of it
+                let p = Point3::from(at + n * if k == 0 { 0.01 } else { -0.05 });
+                env.push(EnvShape::half_space(p, n).unwrap(), law);
+            }
+            let mut plant =
+                Plant::new(model.clone(), env, tool_frame, ToolShape::point(), vec![]).unwrap();
+            if trial % 4 == 1 {
+                for t in &mut plant.terms {
+                    t.friction = 0.4;
+                }
+                (plant.chain_terms, plant.chain_friction) = chain_terms(&plant.terms);
+            }
+            let planes = plant
+                .local_chain_planes::<N>()
+                .expect("a local chain plant");
+            let z0: Vec<f64> = [q, qd, current].concat();
+            let z0: [f64; M] = z0.try_into().unwrap();
+            for full in [false, true] {
+                let (mut wl, mut wa) = (plant.workspace(), plant.workspace());
+                plant.mechanics(&mut wl, &z0, full).unwrap();
+                plant.mechanics_any(&mut wa, &z0, full).unwrap();
+                let what = format!("N = {N}, trial {trial}, full {full}");
+                assert_eq!(bits(&wl.tau), bits(&wa.tau), "q̈, {what}");
+                assert_eq!(bits(&wl.tau_contact), bits(&wa.tau_contact), "Jᵀw, {what}");
+                let (sl, sa) = (&wl.summary, &wa.summary);
+                assert_eq!(sl.count, sa.count, "{what}");
+                assert_eq!(sl.max_depth.to_bits(), sa.max_depth.to_bits(), "{what}");
+                assert_eq!(
+                    bits(sl.wrench.force.as_slice()),
+                    bits(sa.wrench.force.as_slice())
+                );
+                assert_eq!(
+                    bits(sl.wrench.torque.as_slice()),
+                    bits(sa.wrench.torque.as_slice())
+                );
+                assert_eq!(sl.wrench.reference, sa.wrench.reference, "{what}");
+                assert_eq!(wl.tool_point, wa.tool_point, "{what}");
+                assert_eq!(
+                    bits(wl.tool_velocity.as_slice()),
+                    bits(wa.tool_velocity.as_slice())
+                );
+                for b in 0..N {
+                    let (xl, xa) = (
+                        planar_pass::body_placement(&model, &wl.data, b),
+                        planar_pass::body_placement(&model, &wa.data, b),
+                    );
+                    assert_eq!(xl, xa, "placement {b}, {what}");
+                }
+                in_contact += usize::from(sa.count > 0);
+                // a stage point near z0, from z0's angle references
+                let mut z1 = z0;
+                for i in 0..N {
+                    z1[i] += 1e-4 * z0[N + i];
+                    z1[N + i] += 1e-3;
+                }
+                let drive: [f64; N] = std::array::from_fn(|i| 2.0 - i as f64);
+                let (mut dl, mut dg) = ([0.0; M], [0.0; M]);
+                assert!(plant.near_stage_chain::<N, M>(&wl, planes, &z1, &drive, &mut dl));
+                plant.mechanics_n::<N>(&mut wl, &z1, false, true).unwrap();
+                plant.electrical_driven::<N>(&wl, &z1, &drive, &mut dg);
+                assert_eq!(bits(&dl), bits(&dg), "near stage, {what}");
+            }
+        }
+        in_contact
+    }
+
+    #[test]
+    fn local_chain_evaluations_are_the_workspace_path_bit_for_bit() {
+        let contacts = [
+            local_chain_matches::<1, 3>(810),
+            local_chain_matches::<2, 6>(811),
+            local_chain_matches::<3, 9>(812),
+            local_chain_matches::<7, 21>(813),
+        ];
+        // the first plane is always 1 cm deep into the tool: every evaluation is in contact
+        assert!(contacts.iter().all(|&c| c == 48), "{contacts:?}");
+    }
+
+    /// [`Plant::held_drive`] against `v − φ` with φ from [`Disturbance::constant_over`] per
+    /// joint, bit for bit (None exactly when some joint's φ is not constant): every variant,
+    /// onsets before, at, inside and after the substep, empty and NaN substeps.
+    #[test]
+    fn held_drive_is_v_minus_constant_over() {
+        use mrimp_dynamics::random::random_planar_model;
+        let (t0, h) = (1.5, 1e-4);
+        let t1 = t0 + h;
+        let starts = [1.0, t0, t0 + 0.5 * h, t1, 2.0];
+        let variants = |start: f64| {
+            [
+                Disturbance::None,
+                Disturbance::Step {
+                    amplitude: -4.0,
+                    start,
+                },
+                Disturbance::Sine {
+                    amplitude: 2.0,
+                    frequency_hz: 3.0,
+                    phase: 0.5,
+                    start,
+                },
+            ]
+        };
+        let model = random_planar_model(2, 0.0, 7);
+        let tool = model.frames().len() - 1;
+        let applied = [3.25, -1.5];
+        let (mut constant, mut total) = (0, 0);
+        for &s0 in &starts {
+            for &s1 in &starts {
+                for d0 in variants(s0) {
+                    for d1 in variants(s1) {
+                        let plant = Plant::new(
+                            model.clone(),
+                            Environment::new(),
+                            tool,
+                            ToolShape::point(),
+                            vec![d0, d1],
+                        )
+                        .unwrap();
+                        for (a, b) in [(t0, t1), (t1, t0), (t0, t0), (f64::NAN, t1)] {
+                            let expected = [d0, d1]
+                                .iter()
+                                .zip(&applied)
+                                .map(|(d, v)| d.constant_over(a, b).map(|phi| v - phi))
+                                .collect::<Option<Vec<f64>>>();
+                            let held = plant.held_drive::<2>(&applied, a, b);
+                            let bits =
+                                |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                            assert_eq!(
+                                held.map(|v| bits(&v)),
+                                expected.map(|v| bits(&v)),
+                                "{d0:?}, {d1:?} over [{a}, {b}]"
+                            );
+                            constant += usize::from(held.is_some());
+                            total += 1;
+                        }
+                    }
+                }
+            }
+        }
+        // only the nonempty, non-NaN substep (a quarter of the cases) can hold φ; of those,
+        // the pairs without a sine started before t1 nor an onset inside the substep
+        assert!(
+            constant > total / 10 && constant < total / 4,
+            "{constant} of {total}"
+        );
+        assert!(
+            Plant::new(model, Environment::new(), tool, ToolShape::point(), vec![])
+                .unwrap()
+                .held_drive::<0>(&applied, t0, t1)
+                .is_none()
+        );
     }
 
     /// The closed-form half-space wrench against the general (parry) query, on random planes,

@@ -20,7 +20,7 @@ use mrimp_dynamics::Model;
 
 use crate::error::{Quantity, SimError};
 use crate::integrator::{all_finite_len, step_array, Rk4};
-use crate::plant::{ContactSample, Plant, Workspace};
+use crate::plant::{ContactSample, Plane, Plant, Workspace};
 use crate::record::{ContactEvent, ContactEventKind, TickRecord};
 use crate::stability::{check_substep, StepWarning};
 use crate::state::PlantState;
@@ -532,7 +532,9 @@ impl Simulator {
     ///
     /// An arm of 1 to 7 joints is sent, once per substep, to [`Simulator::substep_n`] with its
     /// joint count a constant, so that the stage kernels, the derivative's dispatch and the
-    /// state checks need no test of the length inside the step.
+    /// state checks need no test of the length inside the step. Inlined into the tick (this
+    /// is only the dispatch), so that a substep costs one call.
+    #[inline]
     fn substep(&mut self, reuse_contact: bool, t_s: f64, h: f64) -> Result<(), SimError> {
         match self.plant.num_joints() {
             1 => self.substep_n::<1, 3>(reuse_contact, t_s, h),
@@ -561,8 +563,13 @@ impl Simulator {
         let applied = &self.applied;
         let t_end = t_s + h;
         // v − φ once for the four stages when φ is constant over the substep (almost always)
-        let held = held_drive::<N>(plant, applied, t_s, t_end);
+        let held = plant.held_drive::<N>(applied, t_s, t_end);
         let held = held.as_ref();
+        // stages 1–3 in locals (`Plant::near_stage_chain`): decided once for the substep
+        let near_local = match held {
+            Some(drive) if N != 0 => plant.local_chain_planes::<N>().map(|p| (p, drive)),
+            _ => None,
+        };
         let mut start_contact = None;
         // Inlined into each of the four stages, so that `stage` is a constant there (no reuse
         // test, φ's limit and the finiteness test decided at compile time) and a stage costs
@@ -573,7 +580,7 @@ impl Simulator {
                 #[inline(always)]
                 |stage, t, z, dz| {
                     let reuse = reuse_contact && stage == 0;
-                    let inputs = (applied.as_slice(), held);
+                    let inputs = (applied.as_slice(), held, near_local);
                     stage_derivative::<N, M>(plant, ws, stage, reuse, t, t_s, z, inputs, dz)?;
                     if !reuse && stage == 0 {
                         let s = ws.contact_summary();
@@ -683,13 +690,25 @@ fn stage_derivative<const N: usize, const M: usize>(
     t: f64,
     t_s: f64,
     z: &[f64],
-    (applied, held): (&[f64], Option<&[f64; N]>),
+    (applied, held, near_local): (&[f64], Option<&[f64; N]>, NearLocal<'_, N>),
     dz: &mut [f64],
 ) -> Result<(), SimError> {
     // Stage 0 evaluates the state that passed the last check (or the initial one).
     if stage > 0 && !all_finite_len::<M>(z) {
         dz.fill(f64::NAN);
         return Ok(());
+    }
+    // Stages 1–3 of a planar chain with the drive held: the whole derivative in locals
+    // (the same bits), unless the state needs the general evaluation below.
+    if let (true, Some((planes, drive)), Some(z), Some(dz)) = (
+        stage > 0,
+        near_local,
+        z.first_chunk::<M>(),
+        dz.first_chunk_mut::<M>(),
+    ) {
+        if plant.near_stage_chain::<N, M>(ws, planes, z, drive, dz) {
+            return Ok(());
+        }
     }
     if !reuse {
         plant
@@ -707,27 +726,7 @@ fn stage_derivative<const N: usize, const M: usize>(
     Ok(())
 }
 
-/// `v_applied − φ` per joint for an arm of `N ≥ 1` joints when every φ is constant over the
-/// substep `[t_s, t_end]` ([`crate::disturbance::Disturbance::constant_over`]), for
-/// [`Plant::electrical_driven`]; None otherwise (and for `N = 0`, any length), when each stage
-/// evaluates φ at its own time.
-#[inline(always)]
-fn held_drive<const N: usize>(
-    plant: &Plant,
-    applied: &[f64],
-    t_s: f64,
-    t_end: f64,
-) -> Option<[f64; N]> {
-    if N == 0 {
-        return None;
-    }
-    let (disturbances, applied) = (
-        plant.disturbances().first_chunk::<N>()?,
-        applied.first_chunk::<N>()?,
-    );
-    let mut drive = [0.0; N];
-    for i in 0..N {
-        drive[i] = applied[i] - disturbances[i].constant_over(t_s, t_end)?;
-    }
-    Some(drive)
-}
+/// The half-spaces and the held drive when a substep's stages 1–3 take
+/// [`Plant::near_stage_chain`] ([`Plant::local_chain_planes`] and [`Plant::held_drive`]),
+/// else None.
+type NearLocal<'a, const N: usize> = Option<(&'a [Plane], &'a [f64; N])>;
