@@ -314,7 +314,9 @@ fn write_atomic(
 ) -> Result<(), Error> {
     let tmp = path.with_extension("tmp");
     let file = std::fs::File::create(&tmp).map_err(Error::Output)?;
-    let mut w = BufWriter::new(file);
+    // 256 KiB rather than the default 8 KiB: the wall run's 7.7 MB `timeseries.csv` in 30
+    // writes instead of 940
+    let mut w = BufWriter::with_capacity(256 * 1024, file);
     write(&mut w)
         .and_then(|()| w.flush())
         .map_err(Error::Output)?;
