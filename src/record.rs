@@ -80,17 +80,42 @@ impl Record {
         let w = self.width();
         let mut buf = zmij::Buffer::new();
         // One row is assembled in `line` and handed to `out` in one call: a `write_all` per
-        // number and per comma cost about as much again as the formatting itself.
-        // A fixed-length row with a write position: each number then costs one copy, without
-        // the capacity test and growth path of `Vec::extend_from_slice`.
-        let mut line = vec![0u8; kept.len() * (MAX_NUMBER_LEN + 1) + 1];
+        // number and per comma cost about as much again as the formatting itself. A
+        // fixed-length row with a write position: no capacity test or growth path per number.
+        //
+        // Many values repeat the one above them (a constant axis, a force that is zero out of
+        // contact, a step disturbance): the previous row's text stays in `last` with each
+        // column's span, and a value with the same bits as the one above it is copied from
+        // there instead of formatted again (the same bytes: the text is a function of the bits).
+        let len = kept.len() * (MAX_NUMBER_LEN + 1) + 1;
+        let (mut line, mut last) = (vec![0u8; len], vec![0u8; len]);
+        let (mut spans, mut last_spans) = (vec![(0, 0); kept.len()], vec![(0, 0); kept.len()]);
+        let Some(mut above) = self.data.chunks(w.max(1)).next() else {
+            return Ok(());
+        };
+        // The first row's texts go to `last` beforehand, so that every row, the first
+        // included, has a row above it there (no test for a first row per number).
+        let mut end = 0;
+        for (&c, span) in kept.iter().zip(&mut last_spans) {
+            let text = number_text(&mut buf, above[c]).as_bytes();
+            last[end..end + text.len()].copy_from_slice(text);
+            *span = (end, end + text.len());
+            end += text.len() + 1;
+        }
         for row in self.data.chunks(w.max(1)) {
             let mut end = 0;
-            for &c in &kept {
-                let text = number_text(&mut buf, row[c]).as_bytes();
-                line[end..end + text.len()].copy_from_slice(text);
-                line[end + text.len()] = b',';
-                end += text.len() + 1;
+            for ((&c, span), &(from, to)) in kept.iter().zip(&mut spans).zip(&last_spans) {
+                let v = row[c];
+                let text = if above[c].to_bits() == v.to_bits() {
+                    &last[from..to]
+                } else {
+                    number_text(&mut buf, v).as_bytes()
+                };
+                let stop = end + text.len();
+                line[end..stop].copy_from_slice(text);
+                *span = (end, stop);
+                line[stop] = b',';
+                end = stop + 1;
             }
             // the last comma becomes the line's end (an empty selection writes an empty line)
             if end == 0 {
@@ -98,6 +123,9 @@ impl Record {
             }
             line[end - 1] = b'\n';
             out.write_all(&line[..end])?;
+            std::mem::swap(&mut line, &mut last);
+            std::mem::swap(&mut spans, &mut last_spans);
+            above = row;
         }
         Ok(())
     }
@@ -202,5 +230,81 @@ mod tests {
         assert!(String::from_utf8(all)
             .expect("utf8")
             .starts_with("t [s],psi_0[0] [V],psi_norm[0] [V]\n0.0,1.5,2.5\n"));
+    }
+    /// Every value reads back bit for bit from the CSV, and each line is the values' texts
+    /// formatted afresh: through runs of repeated values (copied from the row above), values
+    /// that differ from the one above only in the sign of zero or in a NaN payload, non-finite
+    /// values, and after a filtered-out column changed.
+    #[test]
+    fn csv_round_trips_every_value_and_repeats_write_the_same_text() {
+        let columns = ["t", "a", "psi_0[0]", "b", "c"];
+        let mut r = Record::new(
+            columns
+                .iter()
+                .map(|c| (c.to_string(), String::new()))
+                .collect(),
+            64,
+        );
+        let quiet_nan = f64::NAN;
+        let other_nan = f64::from_bits(f64::NAN.to_bits() | 1);
+        let specials = [
+            0.0,
+            -0.0,
+            1.3,
+            -40.0,
+            3.564023485582877e-7,
+            7.302804940034768e-5,
+            f64::MAX,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            quiet_nan,
+            other_nan,
+        ];
+        for k in 0..60usize {
+            let t = k as f64 * 1e-3;
+            // a: runs of two equal values; psi: changes on every row (filtered out);
+            // b: the special values in turn, each held for three rows; c: alternating signed zeros
+            let a = (k / 2) as f64 * 0.1 + 1e-17 * (k / 2) as f64;
+            let psi = k as f64 * 0.37;
+            let b = specials[(k / 3) % specials.len()];
+            let c = if k % 2 == 0 { 0.0 } else { -0.0 };
+            r.data.extend_from_slice(&[t, a, psi, b, c]);
+        }
+        let mut out = Vec::new();
+        r.write_csv_where(&mut out, csv_column_filter(false))
+            .expect("write");
+        let text = String::from_utf8(out).expect("utf8");
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("t,a,b,c"));
+        let mut buf = zmij::Buffer::new();
+        let mut rows = 0;
+        for (line, row) in lines.zip(r.data.chunks(5)) {
+            let kept = [row[0], row[1], row[3], row[4]];
+            let expected: Vec<String> = kept
+                .iter()
+                .map(|&v| number_text(&mut buf, v).to_string())
+                .collect();
+            assert_eq!(line, expected.join(","));
+            for (cell, v) in line.split(',').zip(kept) {
+                let back: f64 = cell.parse().expect("number");
+                if v.is_nan() {
+                    assert!(back.is_nan(), "{cell}");
+                } else {
+                    assert_eq!(back.to_bits(), v.to_bits(), "{cell}");
+                }
+            }
+            rows += 1;
+        }
+        assert_eq!(rows, 60);
+    }
+
+    #[test]
+    fn csv_of_an_empty_table_is_its_header() {
+        let r = Record::new(vec![("t".into(), "s".into())], 0);
+        let mut out = Vec::new();
+        r.write_csv(&mut out).expect("write");
+        assert_eq!(out, b"t [s]\n");
     }
 }
