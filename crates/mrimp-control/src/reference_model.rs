@@ -72,7 +72,12 @@ impl ReferenceAxis {
     /// [`ReferenceAxis::advance`] with the trajectory samples at t and t + dt shared with the
     /// neighbouring steps through `sampler` (the same arithmetic and values, one evaluation
     /// fewer per step on a time grid), and none once the trajectory has settled if `sampler`
-    /// was built [`TrajectorySampler::for_trajectory`].
+    /// was built [`TrajectorySampler::for_trajectory`] (one comparison for the whole step).
+    ///
+    /// An axis at rest where eq. (26) holds it ([`ReferenceAxis::holds_at_rest`]: x_m = x_d,
+    /// ẋ_m = +0, ẋ_d = ẍ_d = F_e = 0 at every stage, as on a constant axis without contact
+    /// force) is left as it is without the arithmetic, which would return the same bits.
+    #[inline]
     pub fn advance_with(
         &mut self,
         trajectory: &AxisTrajectory,
@@ -81,14 +86,18 @@ impl ReferenceAxis {
         dt: f64,
         force: f64,
     ) {
-        let a1 = self.acceleration_at(
-            sampler.at(trajectory, t),
-            self.position,
-            self.velocity,
-            force,
-        );
-        let mid = sampler.eval(trajectory, t + 0.5 * dt);
-        let end = sampler.ahead(trajectory, t + dt);
+        let (start, mid, end) = match sampler.settled_over(t, dt) {
+            Some(settled) => (settled, settled, settled),
+            None => (
+                sampler.at(trajectory, t),
+                sampler.eval(trajectory, t + 0.5 * dt),
+                sampler.ahead(trajectory, t + dt),
+            ),
+        };
+        let a1 = self.acceleration_at(start, self.position, self.velocity, force);
+        if self.velocity.to_bits() == 0 && self.holds_at_rest(a1, mid, end, dt, force) {
+            return;
+        }
         self.advance_sampled(a1, mid, end, dt, force);
     }
 
@@ -113,11 +122,79 @@ impl ReferenceAxis {
         self.position = x + dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
         self.velocity = v + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
     }
+
+    /// Whether the RK4 step of [`ReferenceAxis::advance_sampled`] returns (x_m, ẋ_m) bit for
+    /// bit, for ẋ_m = +0. Every stage of eq. (26) then has ẍ = ẍ_d + (B_R (ẋ_d − ẋ) +
+    /// K_R (x_d − x) − F_e)/M_R with every term a zero when
+    /// - `a1`, ẋ_d, ẍ_d and F_e are zeros (of either sign) and x_d = x_m at t + dt/2 and t + dt,
+    /// - B_R, K_R, x_m and dt are finite and M_R is neither zero nor NaN (checked at once: the
+    ///   product B_R K_R dt x_m / M_R is finite only then, or is, safely, not on overflow),
+    ///
+    /// so every stage's ẍ is ±0 and its ẋ = +0 + h·(±0) = +0 and x = x_m + h·(+0) = x_m; the
+    /// step ends at x_m + (dt/6)·(+0) = x_m unless x_m is −0 (−0 + +0 = +0, excluded) and
+    /// at +0 + (dt/6)·(±0) = +0.
+    #[inline]
+    fn holds_at_rest(
+        &self,
+        a1: f64,
+        mid: (f64, f64, f64),
+        end: (f64, f64, f64),
+        dt: f64,
+        force: f64,
+    ) -> bool {
+        let x = self.position;
+        let g = &self.gains;
+        // in bits, one test: x_d equal to x_m, the rest zeros (the sign bit shifted out)
+        let zeros = a1.to_bits()
+            | force.to_bits()
+            | mid.1.to_bits()
+            | mid.2.to_bits()
+            | end.1.to_bits()
+            | end.2.to_bits();
+        let off = (mid.0.to_bits() ^ x.to_bits()) | (end.0.to_bits() ^ x.to_bits()) | (zeros << 1);
+        off == 0
+            && x.to_bits() != (-0.0f64).to_bits()
+            && (g.damping * g.stiffness * dt * x / g.mass).is_finite()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `advance_with` is `advance`, bit for bit, on a constant axis held at rest (where it
+    /// skips the step) and pushed off it by a force now and then, for either sign of zero.
+    #[test]
+    fn advance_with_at_rest_is_advance() {
+        let gains = ImpedanceGains {
+            mass: 5.4,
+            damping: 1500.0,
+            stiffness: 500.0,
+        };
+        for value in [1.3, 0.0, -0.0] {
+            let traj = AxisTrajectory::Constant { value };
+            let mut a = ReferenceAxis::new(gains, &traj, 0.0);
+            let (mut b, mut sampler) = (a, TrajectorySampler::for_trajectory(&traj));
+            let dt = 1e-4;
+            for k in 0..20_000 {
+                let t = k as f64 * dt;
+                let force = match k {
+                    5000..=5010 => 3.0,
+                    _ if k % 2 == 0 => 0.0,
+                    _ => -0.0,
+                };
+                a.advance(&traj, t, dt, force);
+                b.advance_with(&traj, &mut sampler, t, dt, force);
+                assert_eq!(
+                    (a.position.to_bits(), a.velocity.to_bits()),
+                    (b.position.to_bits(), b.velocity.to_bits()),
+                    "{value}: t = {t}"
+                );
+            }
+            // it came back to rest only approximately: the skip was not all it did
+            assert!(a.position != value && (a.position - value).abs() < 1e-2);
+        }
+    }
 
     /// `advance_with` is `advance`, bit for bit, along a run's time grid.
     #[test]
@@ -149,6 +226,137 @@ mod tests {
             assert_eq!(a, b, "t = {t}");
             assert_eq!(a, c, "t = {t}");
         }
+    }
+
+    /// Classical RK4 of eq. (26) written out independently of `advance_sampled`, every stage
+    /// evaluated.
+    fn rk4_written_out(
+        axis: &ReferenceAxis,
+        samples: [(f64, f64, f64); 3],
+        dt: f64,
+        force: f64,
+    ) -> (f64, f64) {
+        let g = axis.gains;
+        let acc = |s: (f64, f64, f64), x: f64, v: f64| {
+            s.2 + (g.damping * (s.1 - v) + g.stiffness * (s.0 - x) - force) / g.mass
+        };
+        let (x, v) = (axis.position, axis.velocity);
+        let k1 = (v, acc(samples[0], x, v));
+        let k2 = (
+            v + 0.5 * dt * k1.1,
+            acc(samples[1], x + 0.5 * dt * k1.0, v + 0.5 * dt * k1.1),
+        );
+        let k3 = (
+            v + 0.5 * dt * k2.1,
+            acc(samples[1], x + 0.5 * dt * k2.0, v + 0.5 * dt * k2.1),
+        );
+        let k4 = (v + dt * k3.1, acc(samples[2], x + dt * k3.0, v + dt * k3.1));
+        (
+            x + dt / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+            v + dt / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+        )
+    }
+
+    /// `advance_sampled` is the written-out RK4 bit for bit, and where `holds_at_rest` says so
+    /// (`advance_with` then skips the step) the written-out step returns the state unchanged,
+    /// bit for bit: at rest and around it, with signed zeros in the state, the samples and the
+    /// force, x_d one ulp off, non-finite and zero gains, steps and positions.
+    #[test]
+    fn the_step_matches_rk4_written_out_at_and_near_rest() {
+        let gains = ImpedanceGains {
+            mass: 5.4,
+            damping: 1500.0,
+            stiffness: 500.0,
+        };
+        let zeros = [0.0, -0.0];
+        let positions = [1.3, -1.3, 0.0, -0.0, 1e300, f64::INFINITY, f64::NAN];
+        let dts = [1e-4, -1e-4, 0.0, 1e300, f64::INFINITY];
+        let bad_gains = [
+            gains,
+            ImpedanceGains { mass: 0.0, ..gains },
+            ImpedanceGains {
+                mass: -0.0,
+                ..gains
+            },
+            ImpedanceGains {
+                mass: f64::INFINITY,
+                ..gains
+            },
+            ImpedanceGains {
+                mass: f64::NAN,
+                ..gains
+            },
+            ImpedanceGains {
+                damping: f64::INFINITY,
+                ..gains
+            },
+            ImpedanceGains {
+                stiffness: f64::INFINITY,
+                ..gains
+            },
+            ImpedanceGains {
+                stiffness: f64::NAN,
+                ..gains
+            },
+            ImpedanceGains {
+                damping: 0.0,
+                stiffness: 0.0,
+                mass: -2.0,
+            },
+        ];
+        // bits, but any NaN as one (the compiler may commute an addition, and with it which
+        // NaN's payload an operation passes on)
+        let bit = |x: f64| {
+            if x.is_nan() {
+                f64::NAN.to_bits()
+            } else {
+                x.to_bits()
+            }
+        };
+        let bits = |a: (f64, f64)| (bit(a.0), bit(a.1));
+        let (mut skipped, mut cases) = (0, 0);
+        for g in bad_gains {
+            for x in positions {
+                for v in [0.0, -0.0, 1e-300] {
+                    for x_d in [x, x.next_up(), -x] {
+                        for &dt in &dts {
+                            for z in zeros {
+                                for force in [0.0, -0.0, 1e-300] {
+                                    let mut axis = ReferenceAxis {
+                                        gains: g,
+                                        position: x,
+                                        velocity: v,
+                                    };
+                                    let start = (x_d, z, -z);
+                                    let mid = (x_d, -z, z);
+                                    let end = (x_d, z, z);
+                                    let expected =
+                                        rk4_written_out(&axis, [start, mid, end], dt, force);
+                                    let a1 = axis.acceleration_at(start, x, v, force);
+                                    let case = format!(
+                                        "{g:?} x {x} v {v} x_d {x_d} dt {dt} zero {z} F {force}"
+                                    );
+                                    if v.to_bits() == 0
+                                        && axis.holds_at_rest(a1, mid, end, dt, force)
+                                    {
+                                        assert_eq!(bits(expected), bits((x, v)), "{case}");
+                                        skipped += 1;
+                                    }
+                                    axis.advance_sampled(a1, mid, end, dt, force);
+                                    assert_eq!(
+                                        bits((axis.position, axis.velocity)),
+                                        bits(expected),
+                                        "{case}"
+                                    );
+                                    cases += 1;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(skipped > 50 && skipped < cases / 4, "{skipped} of {cases}");
     }
 
     #[test]

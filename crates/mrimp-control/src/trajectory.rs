@@ -273,6 +273,16 @@ impl TrajectorySampler {
         }
     }
 
+    /// The settled sample if all three sample times of an RK4 step of eq. (26) from t,
+    /// `t`, `t + dt/2` and `t + dt`, are at or after settling: with dt ≥ 0 the later two are
+    /// not below t (rounding is monotonic), so one comparison answers for the three
+    /// [`TrajectorySampler::at`], [`TrajectorySampler::eval`] and [`TrajectorySampler::ahead`]
+    /// would make, with their numbers (and nothing to remember).
+    #[inline]
+    pub fn settled_over(&self, t: f64, dt: f64) -> Option<(f64, f64, f64)> {
+        (t >= self.settle_time && dt >= 0.0).then_some(self.settled)
+    }
+
     /// (x_d, ẋ_d, ẍ_d) at t, remembered for a later [`TrajectorySampler::at`] of the same t
     /// (a settled sample needs no remembering).
     #[inline]
@@ -430,6 +440,17 @@ mod tests {
                     bits(sampler.ahead(traj, t + 1e-4)),
                     bits(traj.eval(t + 1e-4))
                 );
+                // one comparison for a whole RK4 step: the numbers of all three samples
+                for dt in [1e-4, 0.0, 0.3, -1e-4, f64::NAN] {
+                    let settled = sampler.settled_over(t, dt);
+                    if let Some(s) = settled {
+                        for ts in [t, t + 0.5 * dt, t + dt] {
+                            assert_eq!(bits(s), bits(traj.eval(ts)), "{traj:?} at {t}, {dt}");
+                        }
+                    }
+                    let expect_some = traj.settled().is_some_and(|(ts, _)| t >= ts) && dt >= 0.0;
+                    assert_eq!(settled.is_some(), expect_some, "{traj:?} at {t}, {dt}");
+                }
             }
         }
         assert!(cases[6].settled().is_none());
