@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use mrimp_control::reference_model::ReferenceAxis;
-use mrimp_control::trajectory::TrajectorySampler;
+use mrimp_control::trajectory::{AxisTrajectory, TrajectorySampler};
 use mrimp_control::Controller;
 use mrimp_dynamics::Model;
 use mrimp_sim::{Plant, PlantState, Simulator, TickRecord};
@@ -116,58 +116,51 @@ pub struct LinkContactSummary {
     pub peak_time_s: f64,
 }
 
-/// Sums for the RMS and max of the target error, split by contact.
+/// The target impedance of one position row (eq. 26 driven by the true F_e), and the sums
+/// for the RMS and max of its error x − x_m, split by contact (index 1: in contact).
+struct Target {
+    /// Task row and world axis.
+    row: usize,
+    axis: usize,
+    model: ReferenceAxis,
+    sampler: TrajectorySampler,
+    trajectory: AxisTrajectory,
+    sum2: [f64; 2],
+    max: [f64; 2],
+}
+
+/// The per-row sums of the [`Target`]s that are per tick: the sample count and the largest
+/// Σ e² over the position rows, split by contact.
 struct ErrorStats {
-    sum2: [Vec<f64>; 2],
-    max: [Vec<f64>; 2],
     count: [u64; 2],
-    /// Σ e² over the position axes of the current tick, and the largest √ of it so far.
-    norm2: f64,
-    max_norm: [f64; 2],
+    /// The largest ‖x − x_m‖² so far: √ is monotonic (and correctly rounded), so the √ of
+    /// the largest square is the largest √, taken once at the end instead of once per tick.
+    max_norm2: [f64; 2],
 }
 
 impl ErrorStats {
-    fn new(m: usize) -> Self {
-        Self {
-            sum2: [vec![0.0; m], vec![0.0; m]],
-            max: [vec![0.0; m], vec![0.0; m]],
-            count: [0; 2],
-            norm2: 0.0,
-            max_norm: [0.0; 2],
-        }
-    }
-
-    fn add(&mut self, axis: usize, e: f64, contact: bool) {
-        let c = usize::from(contact);
-        self.norm2 += e * e;
-        self.sum2[c][axis] += e * e;
-        self.max[c][axis] = self.max[c][axis].max(e.abs());
-        if axis == 0 {
-            self.count[c] += 1;
-        }
-    }
-
-    /// NaN-free: 0 when there was no such sample.
-    fn rms(&self, contact: bool) -> Vec<f64> {
+    /// Per task row (NaN-free: 0 when there was no such sample).
+    fn rms(&self, targets: &[Target], m: usize, contact: bool) -> Vec<f64> {
         let c = usize::from(contact);
         let k = self.count[c].max(1) as f64;
-        self.sum2[c].iter().map(|s| (s / k).sqrt()).collect()
+        let mut out = vec![0.0; m];
+        for t in targets {
+            out[t.row] = (t.sum2[c] / k).sqrt();
+        }
+        out
     }
 
-    fn max(&self, contact: bool) -> Vec<f64> {
-        self.max[c_index(contact)].clone()
-    }
-
-    /// Closes a tick's samples: the error vector's norm ‖x − x_m‖ enters its maximum.
-    fn end_tick(&mut self, contact: bool) {
-        let c = c_index(contact);
-        self.max_norm[c] = self.max_norm[c].max(self.norm2.sqrt());
-        self.norm2 = 0.0;
+    fn max(targets: &[Target], m: usize, contact: bool) -> Vec<f64> {
+        let mut out = vec![0.0; m];
+        for t in targets {
+            out[t.row] = t.max[usize::from(contact)];
+        }
+        out
     }
 
     /// max over time of ‖x − x_m‖ (position rows), 0 without samples.
     fn max_norm(&self, contact: bool) -> f64 {
-        self.max_norm[c_index(contact)]
+        self.max_norm2[usize::from(contact)].sqrt()
     }
 }
 
@@ -179,10 +172,6 @@ fn position_rows_only(mut values: Vec<f64>, task_axes: &[usize]) -> Vec<f64> {
         }
     }
     values
-}
-
-fn c_index(contact: bool) -> usize {
-    usize::from(contact)
 }
 
 /// A run is flagged as passing near a singularity when w falls below this fraction of w(0)
@@ -291,16 +280,21 @@ pub fn execute_observed(
     // Position rows only: orientation and joint rows have no force-driven target here, and
     // their target errors are reported as NaN (null in JSON).
     let task_axes = controller.task.axes.clone();
-    let target_trajectory = controller.trajectory.clone();
-    let mut target: Vec<(usize, ReferenceAxis, TrajectorySampler)> = controller
+    let mut targets: Vec<Target> = controller
         .trajectory
         .iter()
         .zip(&controller.impedance)
+        .zip(&task_axes)
         .enumerate()
-        .filter(|(k, _)| task_axes[*k] < 3)
-        .map(|(k, (t, g))| {
-            let sampler = TrajectorySampler::for_trajectory(t);
-            (k, ReferenceAxis::new(*g, t, 0.0), sampler)
+        .filter(|(_, (_, &a))| a < 3)
+        .map(|(row, ((t, g), &axis))| Target {
+            row,
+            axis,
+            model: ReferenceAxis::new(*g, t, 0.0),
+            sampler: TrajectorySampler::for_trajectory(t),
+            trajectory: t.clone(),
+            sum2: [0.0; 2],
+            max: [0.0; 2],
         })
         .collect();
     let mut ctrl = setup::control_law(
@@ -367,7 +361,10 @@ pub fn execute_observed(
     let mut w_min: Option<(f64, f64)> = None;
     let report_every = (total_ticks / 100).max(1);
     let (mut next_record, mut next_report) = (0u64, 0u64);
-    let mut errors = ErrorStats::new(m);
+    let mut errors = ErrorStats {
+        count: [0; 2],
+        max_norm2: [0.0; 2],
+    };
     let mut energy_drawn = 0.0;
     let mut energy_net = 0.0;
 
@@ -388,23 +385,37 @@ pub fn execute_observed(
                 }
             }
         }
-        for (k, axis, sampler) in target.iter_mut() {
-            let (k, a) = (*k, task_axes[*k]);
-            if r.time >= 1.0 {
-                errors.add(k, r.tool_position[a] - axis.position, r.in_contact);
-            }
-            let force = r.contact_force[a];
-            axis.advance_with(&target_trajectory[k], sampler, r.time, period, force);
-        }
-        if r.time >= 1.0 && !target.is_empty() {
-            errors.end_tick(r.in_contact);
-        }
-        if let Some(e0) = e_index {
-            if r.time >= 1.0 {
-                for (k, em) in error_max.iter_mut().enumerate() {
-                    *em = em.max(r.signals[e0 + k].abs());
+        if r.time >= 1.0 {
+            let c = usize::from(r.in_contact);
+            let mut norm2 = 0.0;
+            for t in targets.iter_mut() {
+                let e = r.tool_position[t.axis] - t.model.position;
+                norm2 += e * e;
+                t.sum2[c] += e * e;
+                // `>` rather than `f64::max`: the same maximum, since the maximum starts at 0
+                // and a NaN error is passed over either way, without max's NaN handling
+                if e.abs() > t.max[c] {
+                    t.max[c] = e.abs();
                 }
             }
+            if !targets.is_empty() {
+                errors.count[c] += 1;
+                if norm2 > errors.max_norm2[c] {
+                    errors.max_norm2[c] = norm2;
+                }
+            }
+            if let Some(e0) = e_index {
+                for (em, &e) in error_max.iter_mut().zip(&r.signals[e0..e0 + m]) {
+                    if e.abs() > *em {
+                        *em = e.abs();
+                    }
+                }
+            }
+        }
+        for t in targets.iter_mut() {
+            let force = r.contact_force[t.axis];
+            t.model
+                .advance_with(&t.trajectory, &mut t.sampler, r.time, period, force);
         }
         if let Some(wi) = w_index {
             let w = r.signals[wi];
@@ -503,10 +514,16 @@ pub fn execute_observed(
         min_manipulability_time_s: w_min.map(|w| w.1),
         initial_manipulability: w_first,
         controller: scenario.controller.kind.name().to_string(),
-        target_error_rms_free_m: position_rows_only(errors.rms(false), &task_axes),
-        target_error_max_free_m: position_rows_only(errors.max(false), &task_axes),
-        target_error_rms_contact_m: position_rows_only(errors.rms(true), &task_axes),
-        target_error_max_contact_m: position_rows_only(errors.max(true), &task_axes),
+        target_error_rms_free_m: position_rows_only(errors.rms(&targets, m, false), &task_axes),
+        target_error_max_free_m: position_rows_only(
+            ErrorStats::max(&targets, m, false),
+            &task_axes,
+        ),
+        target_error_rms_contact_m: position_rows_only(errors.rms(&targets, m, true), &task_axes),
+        target_error_max_contact_m: position_rows_only(
+            ErrorStats::max(&targets, m, true),
+            &task_axes,
+        ),
         target_error_max_norm_free_m: errors.max_norm(false),
         target_error_max_norm_contact_m: errors.max_norm(true),
         motor_energy_drawn_j: energy_drawn,
