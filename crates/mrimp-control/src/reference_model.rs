@@ -86,19 +86,21 @@ impl ReferenceAxis {
         dt: f64,
         force: f64,
     ) {
-        let (start, mid, end) = match sampler.settled_over(t, dt) {
-            Some(settled) => (settled, settled, settled),
-            None => (
-                sampler.at(trajectory, t),
-                sampler.eval(trajectory, t + 0.5 * dt),
-                sampler.ahead(trajectory, t + dt),
-            ),
-        };
-        let a1 = self.acceleration_at(start, self.position, self.velocity, force);
-        if self.velocity.to_bits() == 0 && self.holds_at_rest(a1, mid, end, dt, force) {
+        if let Some(settled) = sampler.settled_over(t, dt) {
+            // one sample for all stages
+            if !self.holds_at_rest([settled; 3], dt, force) {
+                let a1 = self.acceleration_at(settled, self.position, self.velocity, force);
+                self.advance_sampled(a1, settled, settled, dt, force);
+            }
             return;
         }
-        self.advance_sampled(a1, mid, end, dt, force);
+        let start = sampler.at(trajectory, t);
+        let mid = sampler.eval(trajectory, t + 0.5 * dt);
+        let end = sampler.ahead(trajectory, t + dt);
+        if !self.holds_at_rest([start, mid, end], dt, force) {
+            let a1 = self.acceleration_at(start, self.position, self.velocity, force);
+            self.advance_sampled(a1, mid, end, dt, force);
+        }
     }
 
     /// [`ReferenceAxis::advance`] from the first stage's ẍ_m = `a1` (at the current state and
@@ -123,36 +125,31 @@ impl ReferenceAxis {
         self.velocity = v + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
     }
 
-    /// Whether the RK4 step of [`ReferenceAxis::advance_sampled`] returns (x_m, ẋ_m) bit for
-    /// bit, for ẋ_m = +0. Every stage of eq. (26) then has ẍ = ẍ_d + (B_R (ẋ_d − ẋ) +
-    /// K_R (x_d − x) − F_e)/M_R with every term a zero when
-    /// - `a1`, ẋ_d, ẍ_d and F_e are zeros (of either sign) and x_d = x_m at t + dt/2 and t + dt,
+    /// Whether the RK4 step of eq. (26) from the trajectory samples (x_d, ẋ_d, ẍ_d) at t,
+    /// t + dt/2 and t + dt ([`ReferenceAxis::advance`]) returns (x_m, ẋ_m) bit for bit. Every
+    /// stage has ẍ = ẍ_d + (B_R (ẋ_d − ẋ) + K_R (x_d − x) − F_e)/M_R with every term a zero
+    /// when
+    /// - ẋ_m is +0, ẋ_d, ẍ_d and F_e are zeros (of either sign) and x_d is x_m (bit for bit),
     /// - B_R, K_R, x_m and dt are finite and M_R is neither zero nor NaN (checked at once: the
     ///   product B_R K_R dt x_m / M_R is finite only then, or is, safely, not on overflow),
     ///
-    /// so every stage's ẍ is ±0 and its ẋ = +0 + h·(±0) = +0 and x = x_m + h·(+0) = x_m; the
-    /// step ends at x_m + (dt/6)·(+0) = x_m unless x_m is −0 (−0 + +0 = +0, excluded) and
-    /// at +0 + (dt/6)·(±0) = +0.
+    /// so every stage's ẍ is ±0, its ẋ = +0 + h·(±0) = +0 and its x = x_m + h·(+0) = x_m; the
+    /// step ends at x_m + (dt/6)·(+0) = x_m unless x_m is −0 (−0 + +0 = +0: excluded) and at
+    /// +0 + (dt/6)·(±0) = +0.
     #[inline]
-    fn holds_at_rest(
-        &self,
-        a1: f64,
-        mid: (f64, f64, f64),
-        end: (f64, f64, f64),
-        dt: f64,
-        force: f64,
-    ) -> bool {
+    fn holds_at_rest(&self, samples: [(f64, f64, f64); 3], dt: f64, force: f64) -> bool {
+        if self.velocity.to_bits() != 0 {
+            return false;
+        }
         let x = self.position;
         let g = &self.gains;
         // in bits, one test: x_d equal to x_m, the rest zeros (the sign bit shifted out)
-        let zeros = a1.to_bits()
-            | force.to_bits()
-            | mid.1.to_bits()
-            | mid.2.to_bits()
-            | end.1.to_bits()
-            | end.2.to_bits();
-        let off = (mid.0.to_bits() ^ x.to_bits()) | (end.0.to_bits() ^ x.to_bits()) | (zeros << 1);
-        off == 0
+        let (mut off, mut zeros) = (0, force.to_bits());
+        for s in samples {
+            off |= s.0.to_bits() ^ x.to_bits();
+            zeros |= s.1.to_bits() | s.2.to_bits();
+        }
+        (off | (zeros << 1)) == 0
             && x.to_bits() != (-0.0f64).to_bits()
             && (g.damping * g.stiffness * dt * x / g.mass).is_finite()
     }
@@ -327,18 +324,19 @@ mod tests {
                                         position: x,
                                         velocity: v,
                                     };
-                                    let start = (x_d, z, -z);
-                                    let mid = (x_d, -z, z);
-                                    let end = (x_d, z, z);
+                                    // one sample (or none, odd = 3) one ulp off the others
+                                    let odd = cases % 4;
+                                    let at = |i: usize| if i == odd { x_d.next_up() } else { x_d };
+                                    let start = (at(0), z, -z);
+                                    let mid = (at(1), -z, z);
+                                    let end = (at(2), z, z);
                                     let expected =
                                         rk4_written_out(&axis, [start, mid, end], dt, force);
                                     let a1 = axis.acceleration_at(start, x, v, force);
                                     let case = format!(
                                         "{g:?} x {x} v {v} x_d {x_d} dt {dt} zero {z} F {force}"
                                     );
-                                    if v.to_bits() == 0
-                                        && axis.holds_at_rest(a1, mid, end, dt, force)
-                                    {
+                                    if axis.holds_at_rest([start, mid, end], dt, force) {
                                         assert_eq!(bits(expected), bits((x, v)), "{case}");
                                         skipped += 1;
                                     }
@@ -356,7 +354,7 @@ mod tests {
                 }
             }
         }
-        assert!(skipped > 50 && skipped < cases / 4, "{skipped} of {cases}");
+        assert!(skipped > 20 && skipped < cases / 20, "{skipped} of {cases}");
     }
 
     #[test]
