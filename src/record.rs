@@ -106,13 +106,11 @@ impl Record {
             let mut end = 0;
             for ((&c, span), &(from, to)) in kept.iter().zip(&mut spans).zip(&last_spans) {
                 let v = row[c];
-                let text = if above[c].to_bits() == v.to_bits() {
-                    &last[from..to]
+                let stop = if above[c].to_bits() == v.to_bits() {
+                    put_again(&mut line, end, &last, from, to)
                 } else {
-                    number_text(&mut buf, v).as_bytes()
+                    put(&mut line, end, number_text(&mut buf, v).as_bytes())
                 };
-                let stop = end + text.len();
-                line[end..stop].copy_from_slice(text);
                 *span = (end, stop);
                 line[stop] = b',';
                 end = stop + 1;
@@ -129,6 +127,49 @@ impl Record {
         }
         Ok(())
     }
+}
+
+/// Copies `text` to `line` at `at` and returns the end. A text of 4 to [`MAX_NUMBER_LEN`]
+/// bytes (all but `0.0`, `NaN`, `inf`) goes as two overlapping copies of a fixed length, which
+/// the compiler writes as two loads and two stores each, instead of a call of `memcpy` with a
+/// variable length, which costs about as much again. Every row keeps [`MAX_NUMBER_LEN`] bytes
+/// of room after each value's position.
+#[inline(always)]
+fn put(line: &mut [u8], at: usize, text: &[u8]) -> usize {
+    let n = text.len();
+    if let Some(dst) = line.get_mut(at..at + MAX_NUMBER_LEN) {
+        if (16..=MAX_NUMBER_LEN).contains(&n) {
+            dst[..16].copy_from_slice(&text[..16]);
+            dst[n - 16..n].copy_from_slice(&text[n - 16..]);
+            return at + n;
+        } else if (8..16).contains(&n) {
+            dst[..8].copy_from_slice(&text[..8]);
+            dst[n - 8..n].copy_from_slice(&text[n - 8..]);
+            return at + n;
+        } else if (4..8).contains(&n) {
+            dst[..4].copy_from_slice(&text[..4]);
+            dst[n - 4..n].copy_from_slice(&text[n - 4..]);
+            return at + n;
+        }
+    }
+    line[at..at + n].copy_from_slice(text);
+    at + n
+}
+
+/// Copies the previous row's text `last[from..to]` to `line` at `at` and returns the end: the
+/// whole room of [`MAX_NUMBER_LEN`] bytes at once (both rows have it after each value; what
+/// follows the text is overwritten by the next one or left out of the line).
+#[inline(always)]
+fn put_again(line: &mut [u8], at: usize, last: &[u8], from: usize, to: usize) -> usize {
+    let n = to - from;
+    match (
+        line.get_mut(at..at + MAX_NUMBER_LEN),
+        last.get(from..from + MAX_NUMBER_LEN),
+    ) {
+        (Some(dst), Some(src)) if n <= MAX_NUMBER_LEN => dst.copy_from_slice(src),
+        _ => line[at..at + n].copy_from_slice(&last[from..to]),
+    }
+    at + n
 }
 
 /// Longest text [`number_text`] writes: a sign, 17 significant digits, a point and an
