@@ -341,6 +341,33 @@ mod tests {
         assert_eq!(rows, 60);
     }
 
+    /// `put` and `put_again` write exactly the text at the position, for every length up to
+    /// `MAX_NUMBER_LEN` (and beyond, without the room), leaving what is before it alone.
+    #[test]
+    fn texts_of_every_length_are_copied_exactly() {
+        let source: Vec<u8> = (b'a'..=b'z').chain(b'A'..=b'Z').collect();
+        for n in 0..=source.len() {
+            let text = &source[..n];
+            for at in [0, 1, 7, 30] {
+                let mut line = vec![b'#'; at + n.max(MAX_NUMBER_LEN) + 1];
+                assert_eq!(put(&mut line, at, text), at + n);
+                assert_eq!(&line[at..at + n], text, "{n} at {at}");
+                assert!(line[..at].iter().all(|&b| b == b'#'));
+                // without room after it
+                let mut tight = vec![b'#'; at + n];
+                assert_eq!(put(&mut tight, at, text), at + n);
+                assert_eq!(&tight[at..], text, "{n} at {at}");
+                // the same text as a previous row's, with room after it there
+                let mut last = vec![b'*'; 5 + n.max(MAX_NUMBER_LEN)];
+                last[5..5 + n].copy_from_slice(text);
+                let mut again = vec![b'#'; at + n.max(MAX_NUMBER_LEN) + 1];
+                assert_eq!(put_again(&mut again, at, &last, 5, 5 + n), at + n);
+                assert_eq!(&again[at..at + n], text, "{n} at {at}");
+                assert!(again[..at].iter().all(|&b| b == b'#'));
+            }
+        }
+    }
+
     #[test]
     fn csv_of_an_empty_table_is_its_header() {
         let r = Record::new(vec![("t".into(), "s".into())], 0);
