@@ -1,6 +1,8 @@
 //! The recorded time series of a run: named columns with units, row-major, filled without
 //! reallocation during the run (capacity reserved up front).
 
+use std::cell::Cell;
+
 /// Time series table. Row r, column c is `data[r * columns.len() + c]`.
 #[derive(Clone, Debug, Default)]
 pub struct Record {
@@ -80,17 +82,60 @@ impl Record {
         let w = self.width();
         let mut buf = zmij::Buffer::new();
         // One row is assembled in `line` and handed to `out` in one call: a `write_all` per
-        // number and per comma cost about as much again as the formatting itself.
-        // A fixed-length row with a write position: each number then costs one copy, without
-        // the capacity test and growth path of `Vec::extend_from_slice`.
-        let mut line = vec![0u8; kept.len() * (MAX_NUMBER_LEN + 1) + 1];
-        for row in self.data.chunks(w.max(1)) {
+        // number and per comma cost about as much again as the formatting itself. A
+        // fixed-length row with a write position: no capacity test or growth path per number.
+        //
+        // Many values repeat the one above them (a constant axis, a force that is zero out of
+        // contact, a step disturbance): the previous row's text stays in `last` with each
+        // column's span, and a value with the same bits as the one above it is copied from
+        // there instead of formatted again (the same bytes: the text is a function of the bits).
+        let len = kept.len() * (MAX_NUMBER_LEN + 1) + 1;
+        let (mut line, mut last) = (vec![0u8; len], vec![0u8; len]);
+        // (the spans of this row are cells: a twin's is read while the row's are written)
+        let (mut spans, mut last_spans) = (
+            vec![Cell::new((0, 0)); kept.len()],
+            vec![Cell::new((0, 0)); kept.len()],
+        );
+        let Some(mut above) = self.data.chunks(w.max(1)).next() else {
+            return Ok(());
+        };
+        // The first row's texts go to `last` beforehand, so that every row, the first
+        // included, has a row above it there (no test for a first row per number).
+        let mut end = 0;
+        for (&c, span) in kept.iter().zip(&last_spans) {
+            let text = number_text(&mut buf, above[c]).as_bytes();
+            last[end..end + text.len()].copy_from_slice(text);
+            span.set((end, end + text.len()));
+            end += text.len() + 1;
+        }
+        // Some columns repeat another one in the same row (a commanded voltage that needed no
+        // clipping, a task coordinate that is the tool position): each column may have a
+        // twin, an earlier column that held the same bits on one of the rows 1, 2, 4, 8, …,
+        // and a value equal to its twin's is copied from the twin's text in this row.
+        let mut twins: Vec<Option<(usize, usize)>> = vec![None; kept.len()];
+        for (r, row) in self.data.chunks(w.max(1)).enumerate() {
+            if r.is_power_of_two() {
+                learn_twins(&mut twins, &kept, row);
+            }
             let mut end = 0;
-            for &c in &kept {
-                let text = number_text(&mut buf, row[c]).as_bytes();
-                line[end..end + text.len()].copy_from_slice(text);
-                line[end + text.len()] = b',';
-                end += text.len() + 1;
+            let columns = kept.iter().zip(&twins).zip(&last_spans);
+            for (((&c, twin), above_span), span) in columns.zip(&spans) {
+                let v = row[c];
+                let stop = if above[c].to_bits() == v.to_bits() {
+                    let (from, to) = above_span.get();
+                    put_again(&mut line, end, &last, from, to)
+                } else if let Some(earlier) = twin
+                    .filter(|&(_, ci)| row[ci].to_bits() == v.to_bits())
+                    .and_then(|(i, _)| spans.get(i))
+                {
+                    let (from, to) = earlier.get();
+                    put_twin(&mut line, end, from, to)
+                } else {
+                    put(&mut line, end, number_text(&mut buf, v).as_bytes())
+                };
+                span.set((end, stop));
+                line[stop] = b',';
+                end = stop + 1;
             }
             // the last comma becomes the line's end (an empty selection writes an empty line)
             if end == 0 {
@@ -98,8 +143,84 @@ impl Record {
             }
             line[end - 1] = b'\n';
             out.write_all(&line[..end])?;
+            std::mem::swap(&mut line, &mut last);
+            std::mem::swap(&mut spans, &mut last_spans);
+            above = row;
         }
         Ok(())
+    }
+}
+
+/// Copies `text` to `line` at `at` and returns the end. A text of 4 to [`MAX_NUMBER_LEN`]
+/// bytes (all but `0.0`, `NaN`, `inf`) goes as two overlapping copies of a fixed length, which
+/// the compiler writes as two loads and two stores each, instead of a call of `memcpy` with a
+/// variable length, which costs about as much again. Every row keeps [`MAX_NUMBER_LEN`] bytes
+/// of room after each value's position.
+#[inline(always)]
+fn put(line: &mut [u8], at: usize, text: &[u8]) -> usize {
+    let n = text.len();
+    if let Some(dst) = line.get_mut(at..at + MAX_NUMBER_LEN) {
+        if (16..=MAX_NUMBER_LEN).contains(&n) {
+            dst[..16].copy_from_slice(&text[..16]);
+            dst[n - 16..n].copy_from_slice(&text[n - 16..]);
+            return at + n;
+        } else if (8..16).contains(&n) {
+            dst[..8].copy_from_slice(&text[..8]);
+            dst[n - 8..n].copy_from_slice(&text[n - 8..]);
+            return at + n;
+        } else if (4..8).contains(&n) {
+            dst[..4].copy_from_slice(&text[..4]);
+            dst[n - 4..n].copy_from_slice(&text[n - 4..]);
+            return at + n;
+        }
+    }
+    line[at..at + n].copy_from_slice(text);
+    at + n
+}
+
+/// Copies the previous row's text `last[from..to]` to `line` at `at` and returns the end: the
+/// whole room of [`MAX_NUMBER_LEN`] bytes at once (both rows have it after each value; what
+/// follows the text is overwritten by the next one or left out of the line).
+#[inline(always)]
+fn put_again(line: &mut [u8], at: usize, last: &[u8], from: usize, to: usize) -> usize {
+    let n = to - from;
+    match (
+        line.get_mut(at..at + MAX_NUMBER_LEN),
+        last.get(from..from + MAX_NUMBER_LEN),
+    ) {
+        (Some(dst), Some(src)) if n <= MAX_NUMBER_LEN => dst.copy_from_slice(src),
+        _ => line[at..at + n].copy_from_slice(&last[from..to]),
+    }
+    at + n
+}
+
+/// Copies the text `line[from..to]` of an earlier value of the same row to `at` (after it)
+/// and returns the end, as [`put_again`] does.
+#[inline(always)]
+fn put_twin(line: &mut [u8], at: usize, from: usize, to: usize) -> usize {
+    let n = to - from;
+    if n <= MAX_NUMBER_LEN && from.max(at) + MAX_NUMBER_LEN <= line.len() {
+        line.copy_within(from..from + MAX_NUMBER_LEN, at);
+    } else {
+        line.copy_within(from..to, at);
+    }
+    at + n
+}
+
+/// For each kept column without a twin, the first earlier kept column (index into `kept` and
+/// column) with the same bits in `row`, zeros left out (they are many, and mostly repeat the
+/// value above them anyway). A twin is only a guess: the writer compares the bits before it
+/// copies.
+fn learn_twins(twins: &mut [Option<(usize, usize)>], kept: &[usize], row: &[f64]) {
+    for (j, &c) in kept.iter().enumerate() {
+        let v = row[c];
+        if twins[j].is_some() || v == 0.0 {
+            continue;
+        }
+        twins[j] = kept[..j]
+            .iter()
+            .position(|&ci| row[ci].to_bits() == v.to_bits())
+            .map(|i| (i, kept[i]));
     }
 }
 
@@ -202,5 +323,139 @@ mod tests {
         assert!(String::from_utf8(all)
             .expect("utf8")
             .starts_with("t [s],psi_0[0] [V],psi_norm[0] [V]\n0.0,1.5,2.5\n"));
+    }
+    /// Every value reads back bit for bit from the CSV, and each line is the values' texts
+    /// formatted afresh: through runs of repeated values (copied from the row above), columns
+    /// that repeat an earlier one on some rows (copied from the twin) and not on others,
+    /// values that differ from the one above or the twin only in the sign of zero or in a NaN
+    /// payload, non-finite values, and after a filtered-out column changed.
+    #[test]
+    fn csv_round_trips_every_value_and_repeats_write_the_same_text() {
+        let columns = ["t", "a", "psi_0[0]", "b", "c", "d", "e"];
+        let mut r = Record::new(
+            columns
+                .iter()
+                .map(|c| (c.to_string(), String::new()))
+                .collect(),
+            64,
+        );
+        let quiet_nan = f64::NAN;
+        let other_nan = f64::from_bits(f64::NAN.to_bits() | 1);
+        let specials = [
+            0.0,
+            -0.0,
+            1.3,
+            -40.0,
+            3.564023485582877e-7,
+            7.302804940034768e-5,
+            f64::MAX,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            quiet_nan,
+            other_nan,
+        ];
+        for k in 0..60usize {
+            let t = k as f64 * 1e-3;
+            // a: runs of two equal values; psi: changes on every row (filtered out);
+            // b: the special values in turn, each held for three rows; c: alternating signed zeros
+            let a = (k / 2) as f64 * 0.1 + 1e-17 * (k / 2) as f64;
+            let psi = k as f64 * 0.37;
+            let b = specials[(k / 3) % specials.len()];
+            let c = if k % 2 == 0 { 0.0 } else { -0.0 };
+            // d: a's twin on most rows, not on every third (and psi's, filtered out, on
+            // some); e: b's twin on even rows, its negative (a zero's other sign) on odd ones
+            let d = match k % 3 {
+                0 => a + 0.5,
+                1 if k % 2 == 0 => psi,
+                _ => a,
+            };
+            let e = if k % 2 == 0 { b } else { -b };
+            r.data.extend_from_slice(&[t, a, psi, b, c, d, e]);
+        }
+        let mut out = Vec::new();
+        r.write_csv_where(&mut out, csv_column_filter(false))
+            .expect("write");
+        let text = String::from_utf8(out).expect("utf8");
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("t,a,b,c,d,e"));
+        let mut buf = zmij::Buffer::new();
+        let mut rows = 0;
+        for (line, row) in lines.zip(r.data.chunks(7)) {
+            let kept = [row[0], row[1], row[3], row[4], row[5], row[6]];
+            let expected: Vec<String> = kept
+                .iter()
+                .map(|&v| number_text(&mut buf, v).to_string())
+                .collect();
+            assert_eq!(line, expected.join(","));
+            for (cell, v) in line.split(',').zip(kept) {
+                let back: f64 = cell.parse().expect("number");
+                if v.is_nan() {
+                    assert!(back.is_nan(), "{cell}");
+                } else {
+                    assert_eq!(back.to_bits(), v.to_bits(), "{cell}");
+                }
+            }
+            rows += 1;
+        }
+        assert_eq!(rows, 60);
+    }
+
+    /// `put` and `put_again` write exactly the text at the position, for every length up to
+    /// `MAX_NUMBER_LEN` (and beyond, without the room), leaving what is before it alone.
+    #[test]
+    fn texts_of_every_length_are_copied_exactly() {
+        let source: Vec<u8> = (b'a'..=b'z').chain(b'A'..=b'Z').collect();
+        for n in 0..=source.len() {
+            let text = &source[..n];
+            for at in [0, 1, 7, 30] {
+                let mut line = vec![b'#'; at + n.max(MAX_NUMBER_LEN) + 1];
+                assert_eq!(put(&mut line, at, text), at + n);
+                assert_eq!(&line[at..at + n], text, "{n} at {at}");
+                assert!(line[..at].iter().all(|&b| b == b'#'));
+                // without room after it
+                let mut tight = vec![b'#'; at + n];
+                assert_eq!(put(&mut tight, at, text), at + n);
+                assert_eq!(&tight[at..], text, "{n} at {at}");
+                // the same text as a previous row's, with room after it there
+                let mut last = vec![b'*'; 5 + n.max(MAX_NUMBER_LEN)];
+                last[5..5 + n].copy_from_slice(text);
+                let mut again = vec![b'#'; at + n.max(MAX_NUMBER_LEN) + 1];
+                assert_eq!(put_again(&mut again, at, &last, 5, 5 + n), at + n);
+                assert_eq!(&again[at..at + n], text, "{n} at {at}");
+                assert!(again[..at].iter().all(|&b| b == b'#'));
+            }
+        }
+    }
+
+    /// A twin is the first earlier kept column with the same bits, zeros aside, and stays once
+    /// found.
+    #[test]
+    fn twins_are_the_first_earlier_equal_columns() {
+        let kept = [0, 1, 3, 4, 5, 6];
+        let mut twins = vec![None; kept.len()];
+        learn_twins(&mut twins, &kept, &[1.5, 2.0, 9.0, 1.5, 0.0, 0.0, -2.0]);
+        assert_eq!(twins, [None, None, Some((0, 0)), None, None, None]);
+        learn_twins(&mut twins, &kept, &[1.5, 2.0, 9.0, 7.0, 2.0, 2.0, 7.0]);
+        assert_eq!(
+            twins,
+            [
+                None,
+                None,
+                Some((0, 0)),
+                Some((1, 1)),
+                Some((1, 1)),
+                Some((2, 3))
+            ]
+        );
+    }
+
+    #[test]
+    fn csv_of_an_empty_table_is_its_header() {
+        let r = Record::new(vec![("t".into(), "s".into())], 0);
+        let mut out = Vec::new();
+        r.write_csv(&mut out).expect("write");
+        assert_eq!(out, b"t [s]\n");
     }
 }
