@@ -1,8 +1,6 @@
 //! The recorded time series of a run: named columns with units, row-major, filled without
 //! reallocation during the run (capacity reserved up front).
 
-use std::cell::Cell;
-
 /// Time series table. Row r, column c is `data[r * columns.len() + c]`.
 #[derive(Clone, Debug, Default)]
 pub struct Record {
@@ -91,49 +89,29 @@ impl Record {
         // there instead of formatted again (the same bytes: the text is a function of the bits).
         let len = kept.len() * (MAX_NUMBER_LEN + 1) + 1;
         let (mut line, mut last) = (vec![0u8; len], vec![0u8; len]);
-        // (the spans of this row are cells: a twin's is read while the row's are written)
-        let (mut spans, mut last_spans) = (
-            vec![Cell::new((0, 0)); kept.len()],
-            vec![Cell::new((0, 0)); kept.len()],
-        );
+        let (mut spans, mut last_spans) = (vec![(0, 0); kept.len()], vec![(0, 0); kept.len()]);
         let Some(mut above) = self.data.chunks(w.max(1)).next() else {
             return Ok(());
         };
         // The first row's texts go to `last` beforehand, so that every row, the first
         // included, has a row above it there (no test for a first row per number).
         let mut end = 0;
-        for (&c, span) in kept.iter().zip(&last_spans) {
+        for (&c, span) in kept.iter().zip(&mut last_spans) {
             let text = number_text(&mut buf, above[c]).as_bytes();
             last[end..end + text.len()].copy_from_slice(text);
-            span.set((end, end + text.len()));
+            *span = (end, end + text.len());
             end += text.len() + 1;
         }
-        // Some columns repeat another one in the same row (a commanded voltage that needed no
-        // clipping, a task coordinate that is the tool position): each column may have a
-        // twin, an earlier column that held the same bits on one of the rows 1, 2, 4, 8, …,
-        // and a value equal to its twin's is copied from the twin's text in this row.
-        let mut twins: Vec<Option<(usize, usize)>> = vec![None; kept.len()];
-        for (r, row) in self.data.chunks(w.max(1)).enumerate() {
-            if r.is_power_of_two() {
-                learn_twins(&mut twins, &kept, row);
-            }
+        for row in self.data.chunks(w.max(1)) {
             let mut end = 0;
-            let columns = kept.iter().zip(&twins).zip(&last_spans);
-            for (((&c, twin), above_span), span) in columns.zip(&spans) {
+            for ((&c, span), &(from, to)) in kept.iter().zip(&mut spans).zip(&last_spans) {
                 let v = row[c];
                 let stop = if above[c].to_bits() == v.to_bits() {
-                    let (from, to) = above_span.get();
                     put_again(&mut line, end, &last, from, to)
-                } else if let Some(earlier) = twin
-                    .filter(|&(_, ci)| row[ci].to_bits() == v.to_bits())
-                    .and_then(|(i, _)| spans.get(i))
-                {
-                    let (from, to) = earlier.get();
-                    put_twin(&mut line, end, from, to)
                 } else {
                     put(&mut line, end, number_text(&mut buf, v).as_bytes())
                 };
-                span.set((end, stop));
+                *span = (end, stop);
                 line[stop] = b',';
                 end = stop + 1;
             }
@@ -192,36 +170,6 @@ fn put_again(line: &mut [u8], at: usize, last: &[u8], from: usize, to: usize) ->
         _ => line[at..at + n].copy_from_slice(&last[from..to]),
     }
     at + n
-}
-
-/// Copies the text `line[from..to]` of an earlier value of the same row to `at` (after it)
-/// and returns the end, as [`put_again`] does.
-#[inline(always)]
-fn put_twin(line: &mut [u8], at: usize, from: usize, to: usize) -> usize {
-    let n = to - from;
-    if n <= MAX_NUMBER_LEN && from.max(at) + MAX_NUMBER_LEN <= line.len() {
-        line.copy_within(from..from + MAX_NUMBER_LEN, at);
-    } else {
-        line.copy_within(from..to, at);
-    }
-    at + n
-}
-
-/// For each kept column without a twin, the first earlier kept column (index into `kept` and
-/// column) with the same bits in `row`, zeros left out (they are many, and mostly repeat the
-/// value above them anyway). A twin is only a guess: the writer compares the bits before it
-/// copies.
-fn learn_twins(twins: &mut [Option<(usize, usize)>], kept: &[usize], row: &[f64]) {
-    for (j, &c) in kept.iter().enumerate() {
-        let v = row[c];
-        if twins[j].is_some() || v == 0.0 {
-            continue;
-        }
-        twins[j] = kept[..j]
-            .iter()
-            .position(|&ci| row[ci].to_bits() == v.to_bits())
-            .map(|i| (i, kept[i]));
-    }
 }
 
 /// Longest text [`number_text`] writes: a sign, 17 significant digits, a point and an
@@ -325,13 +273,12 @@ mod tests {
             .starts_with("t [s],psi_0[0] [V],psi_norm[0] [V]\n0.0,1.5,2.5\n"));
     }
     /// Every value reads back bit for bit from the CSV, and each line is the values' texts
-    /// formatted afresh: through runs of repeated values (copied from the row above), columns
-    /// that repeat an earlier one on some rows (copied from the twin) and not on others,
-    /// values that differ from the one above or the twin only in the sign of zero or in a NaN
-    /// payload, non-finite values, and after a filtered-out column changed.
+    /// formatted afresh: through runs of repeated values (copied from the row above), values
+    /// that differ from the one above only in the sign of zero or in a NaN payload, non-finite
+    /// values, and after a filtered-out column changed.
     #[test]
     fn csv_round_trips_every_value_and_repeats_write_the_same_text() {
-        let columns = ["t", "a", "psi_0[0]", "b", "c", "d", "e"];
+        let columns = ["t", "a", "psi_0[0]", "b", "c"];
         let mut r = Record::new(
             columns
                 .iter()
@@ -364,26 +311,18 @@ mod tests {
             let psi = k as f64 * 0.37;
             let b = specials[(k / 3) % specials.len()];
             let c = if k % 2 == 0 { 0.0 } else { -0.0 };
-            // d: a's twin on most rows, not on every third (and psi's, filtered out, on
-            // some); e: b's twin on even rows, its negative (a zero's other sign) on odd ones
-            let d = match k % 3 {
-                0 => a + 0.5,
-                1 if k % 2 == 0 => psi,
-                _ => a,
-            };
-            let e = if k % 2 == 0 { b } else { -b };
-            r.data.extend_from_slice(&[t, a, psi, b, c, d, e]);
+            r.data.extend_from_slice(&[t, a, psi, b, c]);
         }
         let mut out = Vec::new();
         r.write_csv_where(&mut out, csv_column_filter(false))
             .expect("write");
         let text = String::from_utf8(out).expect("utf8");
         let mut lines = text.lines();
-        assert_eq!(lines.next(), Some("t,a,b,c,d,e"));
+        assert_eq!(lines.next(), Some("t,a,b,c"));
         let mut buf = zmij::Buffer::new();
         let mut rows = 0;
-        for (line, row) in lines.zip(r.data.chunks(7)) {
-            let kept = [row[0], row[1], row[3], row[4], row[5], row[6]];
+        for (line, row) in lines.zip(r.data.chunks(5)) {
+            let kept = [row[0], row[1], row[3], row[4]];
             let expected: Vec<String> = kept
                 .iter()
                 .map(|&v| number_text(&mut buf, v).to_string())
@@ -427,28 +366,6 @@ mod tests {
                 assert!(again[..at].iter().all(|&b| b == b'#'));
             }
         }
-    }
-
-    /// A twin is the first earlier kept column with the same bits, zeros aside, and stays once
-    /// found.
-    #[test]
-    fn twins_are_the_first_earlier_equal_columns() {
-        let kept = [0, 1, 3, 4, 5, 6];
-        let mut twins = vec![None; kept.len()];
-        learn_twins(&mut twins, &kept, &[1.5, 2.0, 9.0, 1.5, 0.0, 0.0, -2.0]);
-        assert_eq!(twins, [None, None, Some((0, 0)), None, None, None]);
-        learn_twins(&mut twins, &kept, &[1.5, 2.0, 9.0, 7.0, 2.0, 2.0, 7.0]);
-        assert_eq!(
-            twins,
-            [
-                None,
-                None,
-                Some((0, 0)),
-                Some((1, 1)),
-                Some((1, 1)),
-                Some((2, 3))
-            ]
-        );
     }
 
     #[test]
