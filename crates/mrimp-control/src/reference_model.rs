@@ -74,7 +74,7 @@ impl ReferenceAxis {
     /// fewer per step on a time grid), and none once the trajectory has settled if `sampler`
     /// was built [`TrajectorySampler::for_trajectory`] (one comparison for the whole step).
     ///
-    /// An axis at rest where eq. (26) holds it ([`ReferenceAxis::holds_at_rest`]: x_m = x_d,
+    /// An axis at rest where eq. (26) holds it (`ReferenceAxis::holds_at_rest`: x_m = x_d,
     /// ẋ_m = +0, ẋ_d = ẍ_d = F_e = 0 at every stage, as on a constant axis without contact
     /// force) is left as it is without the arithmetic, which would return the same bits.
     #[inline]
