@@ -1601,6 +1601,33 @@ mod tests {
     use super::*;
     use mrimp_contact::EnvShape;
 
+    /// The bits of a slice, for comparisons that tell −0 from +0 and NaN payloads apart.
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// Two evaluations of the same state leave the same q̈, `Jᵀ w_tool`, contact summary, tool
+    /// point and velocity in their workspaces, bit for bit.
+    fn assert_same_evaluation(a: &Workspace, b: &Workspace, what: &str) {
+        assert_eq!(bits(&a.tau), bits(&b.tau), "q̈, {what}");
+        assert_eq!(bits(&a.tau_contact), bits(&b.tau_contact), "Jᵀw, {what}");
+        let (sa, sb) = (&a.summary, &b.summary);
+        assert_eq!(sa.count, sb.count, "{what}");
+        assert_eq!(sa.max_depth.to_bits(), sb.max_depth.to_bits(), "{what}");
+        let (fa, fb) = (&sa.wrench.force, &sb.wrench.force);
+        assert_eq!(bits(fa.as_slice()), bits(fb.as_slice()), "force, {what}");
+        let (ta, tb) = (&sa.wrench.torque, &sb.wrench.torque);
+        assert_eq!(bits(ta.as_slice()), bits(tb.as_slice()), "torque, {what}");
+        assert_eq!(sa.wrench.reference, sb.wrench.reference, "{what}");
+        assert_eq!(a.tool_point, b.tool_point, "{what}");
+        let (va, vb) = (&a.tool_velocity, &b.tool_velocity);
+        assert_eq!(
+            bits(va.as_slice()),
+            bits(vb.as_slice()),
+            "tool velocity, {what}"
+        );
+    }
+
     /// xorshift in [-1, 1): enough for random poses, no extra dependency.
     fn uniform(state: &mut u64) -> f64 {
         *state ^= *state << 13;
@@ -1657,7 +1684,6 @@ mod tests {
         use crate::link_contact::LinkShapeOnBody;
         use mrimp_contact::{LinkGeometry, LinkShape};
         use mrimp_dynamics::random::{random_planar_model, random_state, rng};
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         let model = random_planar_model(N, 0.0, seed);
         let tool_frame = model.frame_index("tool").unwrap();
         let tools = [
@@ -1736,31 +1762,13 @@ mod tests {
                 plant.mechanics(&mut wc, &z, full).unwrap();
                 plant.mechanics_any(&mut wr, &z, full).unwrap();
                 let what = format!("N = {N}, trial {trial}, full {full}");
-                assert_eq!(bits(&wc.tau), bits(&wr.tau), "q̈, {what}");
-                assert_eq!(bits(&wc.tau_contact), bits(&wr.tau_contact), "Jᵀw, {what}");
-                let (sc, sr) = (&wc.summary, &wr.summary);
-                assert_eq!(sc.count, sr.count, "{what}");
-                assert_eq!(sc.max_depth.to_bits(), sr.max_depth.to_bits(), "{what}");
-                assert_eq!(
-                    bits(sc.wrench.force.as_slice()),
-                    bits(sr.wrench.force.as_slice())
-                );
-                assert_eq!(
-                    bits(sc.wrench.torque.as_slice()),
-                    bits(sr.wrench.torque.as_slice())
-                );
-                assert_eq!(sc.wrench.reference, sr.wrench.reference, "{what}");
-                assert_eq!(wc.tool_point, wr.tool_point, "{what}");
-                assert_eq!(
-                    bits(wc.tool_velocity.as_slice()),
-                    bits(wr.tool_velocity.as_slice())
-                );
+                assert_same_evaluation(&wc, &wr, &what);
                 assert_eq!(bits(wc.links.torque()), bits(wr.links.torque()), "{what}");
                 let (mut dc, mut dr) = (vec![0.0; 3 * N], vec![0.0; 3 * N]);
                 plant.electrical(&wc, 0.1, full, &z, &v, &mut dc);
                 plant.electrical(&wr, 0.1, full, &z, &v, &mut dr);
                 assert_eq!(bits(&dc), bits(&dr), "dz, {what}");
-                in_contact += usize::from(sr.count > 0 && !full);
+                in_contact += usize::from(wr.summary.count > 0 && !full);
             }
         }
         in_contact
@@ -1802,7 +1810,6 @@ mod tests {
     fn held_drive_is_the_per_stage_disturbance_bit_for_bit() {
         use mrimp_dynamics::random::{random_planar_model, random_state, rng};
         fn check<const N: usize>(seed: u64) {
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             let model = random_planar_model(N, 0.0, seed);
             let tool = model.frames().len() - 1;
             let steps: Vec<Disturbance> = (0..N)
@@ -1864,7 +1871,6 @@ mod tests {
         use mrimp_dynamics::random::{
             random_planar_joints, random_planar_model, random_state, rng,
         };
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         let reference = random_planar_model(N, 0.0, seed);
         let mut builder = random_planar_joints(N, 0.0, &mut rng(seed));
         for (name, body, at) in [
@@ -1933,25 +1939,7 @@ mod tests {
                 plant.mechanics(&mut wl, &z0, full).unwrap();
                 plant.mechanics_any(&mut wa, &z0, full).unwrap();
                 let what = format!("N = {N}, trial {trial}, full {full}");
-                assert_eq!(bits(&wl.tau), bits(&wa.tau), "q̈, {what}");
-                assert_eq!(bits(&wl.tau_contact), bits(&wa.tau_contact), "Jᵀw, {what}");
-                let (sl, sa) = (&wl.summary, &wa.summary);
-                assert_eq!(sl.count, sa.count, "{what}");
-                assert_eq!(sl.max_depth.to_bits(), sa.max_depth.to_bits(), "{what}");
-                assert_eq!(
-                    bits(sl.wrench.force.as_slice()),
-                    bits(sa.wrench.force.as_slice())
-                );
-                assert_eq!(
-                    bits(sl.wrench.torque.as_slice()),
-                    bits(sa.wrench.torque.as_slice())
-                );
-                assert_eq!(sl.wrench.reference, sa.wrench.reference, "{what}");
-                assert_eq!(wl.tool_point, wa.tool_point, "{what}");
-                assert_eq!(
-                    bits(wl.tool_velocity.as_slice()),
-                    bits(wa.tool_velocity.as_slice())
-                );
+                assert_same_evaluation(&wl, &wa, &what);
                 for b in 0..N {
                     let (xl, xa) = (
                         planar_pass::body_placement(&model, &wl.data, b),
@@ -1959,7 +1947,7 @@ mod tests {
                     );
                     assert_eq!(xl, xa, "placement {b}, {what}");
                 }
-                in_contact += usize::from(sa.count > 0);
+                in_contact += usize::from(wa.summary.count > 0);
                 // a stage point near z0, from z0's angle references
                 let mut z1 = z0;
                 for i in 0..N {
@@ -2036,8 +2024,6 @@ mod tests {
                                 .map(|(d, v)| d.constant_over(a, b).map(|phi| v - phi))
                                 .collect::<Option<Vec<f64>>>();
                             let held = plant.held_drive::<2>(&applied, a, b);
-                            let bits =
-                                |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                             assert_eq!(
                                 held.map(|v| bits(&v)),
                                 expected.map(|v| bits(&v)),
