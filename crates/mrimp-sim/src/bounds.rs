@@ -73,9 +73,10 @@ impl ShapeBound {
     }
 }
 
-/// Solves `A x = b` for symmetric positive definite `A` in place: the lower triangle of `A` is
-/// overwritten by its Cholesky factor (with reciprocal pivots on the diagonal), `b` by `x`.
-/// A non-positive pivot (a singular inertia) gives NaN.
+/// Solves `A x = b` for symmetric positive definite `A` in place: `b` is overwritten by `x`,
+/// `A` is scratch afterwards (its lower triangle holds the Cholesky factor with reciprocal
+/// pivots on the diagonal, except for n = 2, which is solved by the explicit inverse). A
+/// matrix that is not positive definite (a singular inertia) gives NaN.
 ///
 /// Up to seven joints the size is a constant in the inlined body, so the loops unroll
 /// and the index checks fold away (for two joints the generic loops cost three times the
@@ -109,6 +110,25 @@ pub(crate) fn cholesky_solve_fixed<const N: usize>(a: &mut [[f64; N]; N], b: &mu
 #[inline(always)]
 fn cholesky_solve_n(a: &mut [f64], b: &mut [f64], n: usize) {
     let (a, b) = (&mut a[..n * n], &mut b[..n]);
+    if n == 2 {
+        // The two-joint arm's inertia by its explicit inverse: one division on the RK4
+        // stage's chain of dependent operations instead of the factor's two square roots
+        // and two divisions (the wall run's CPU time 77.3 → 73.6 ms). Cramer's rule is
+        // forward stable for 2 × 2 systems (Higham, Accuracy and Stability of Numerical
+        // Algorithms, §1.10.1), and for a symmetric matrix a₀₀ > 0 with det > 0 is positive
+        // definiteness, so the NaN flag is the same.
+        let (a00, a10, a11) = (a[0], a[1], a[3]);
+        let det = a00 * a11 - a10 * a10;
+        if !(a00 > 0.0 && det > 0.0) {
+            b.fill(f64::NAN);
+            return;
+        }
+        let inv = 1.0 / det;
+        let (b0, b1) = (b[0], b[1]);
+        b[0] = (a11 * b0 - a10 * b1) * inv;
+        b[1] = (a00 * b1 - a10 * b0) * inv;
+        return;
+    }
     for j in 0..n {
         let mut d = a[j + j * n];
         for k in 0..j {
@@ -165,6 +185,64 @@ mod tests {
         let mut b = vec![1.0, 2.0];
         cholesky_solve(&mut s, &mut b);
         assert!(b.iter().all(|v| v.is_nan()));
+    }
+
+    /// The 2 × 2 explicit inverse against nalgebra's Cholesky on random SPD matrices with
+    /// condition numbers from 1 to 1e10: the forward error within 8 ε times the condition
+    /// number (what a backward stable solve guarantees), and NaN for a matrix with a zero or
+    /// negative eigenvalue, or a NaN entry.
+    #[test]
+    fn two_by_two_inverse_is_as_accurate_as_the_factor() {
+        let mut st = 0x9e37_79b9_7f4a_7c15u64;
+        let mut r = || {
+            st ^= st << 13;
+            st ^= st >> 7;
+            st ^= st << 17;
+            (st >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 0..2000 {
+            let angle = std::f64::consts::PI * r();
+            let (c, s) = (angle.cos(), angle.sin());
+            let big = 10f64.powf(4.0 * r() - 2.0);
+            let condition = 10f64.powf(10.0 * (k as f64 / 2000.0));
+            let small = big / condition;
+            // A = R diag(big, small) Rᵀ
+            let a = DMatrix::from_row_slice(
+                2,
+                2,
+                &[
+                    big * c * c + small * s * s,
+                    (big - small) * c * s,
+                    (big - small) * c * s,
+                    big * s * s + small * c * c,
+                ],
+            );
+            let rhs = [2.0 * r() - 1.0, 2.0 * r() - 1.0];
+            let expected = a
+                .clone()
+                .cholesky()
+                .expect("SPD by construction")
+                .solve(&nalgebra::DVector::from_column_slice(&rhs));
+            let mut b = rhs;
+            cholesky_solve(&mut a.clone(), &mut b);
+            let scale = expected.amax();
+            for i in 0..2 {
+                assert!(
+                    (b[i] - expected[i]).abs() <= 8.0 * f64::EPSILON * condition * scale,
+                    "κ = {condition:e}: {b:?} vs {expected}"
+                );
+            }
+        }
+        for bad in [
+            [1.0, 1.0, 1.0, 1.0],
+            [1.0, 2.0, 2.0, 1.0],
+            [-1.0, 0.0, 0.0, 1.0],
+            [f64::NAN, 0.0, 0.0, 1.0],
+        ] {
+            let mut b = [1.0, 2.0];
+            cholesky_solve(&mut DMatrix::from_row_slice(2, 2, &bad), &mut b);
+            assert!(b.iter().all(|v| v.is_nan()), "{bad:?}: {b:?}");
+        }
     }
 
     /// Every size, unrolled (1–7) and generic (8–10), against nalgebra's Cholesky on random
