@@ -175,6 +175,14 @@ fn add_damping_sized<const M: usize>(gram: &[f64], m: usize, lambda: f64, out: &
 /// In-place Cholesky of the lower triangle of `a` (m×m, column-major). Returns (whether every
 /// pivot was positive and finite, the product of the pivots' square roots — 0 as soon as a
 /// pivot is not positive).
+///
+/// For m = 2 (the planar arm's x–y task) the "factor" is the matrix itself with 1/det in the
+/// upper triangle's free entry `a[2]`, and [`solve_factor_sized`] applies the explicit
+/// inverse: the tick's q̇_r and q̈_r then wait for one division each instead of four, and the
+/// factorisation for one division instead of two square roots and a division (the wall run's
+/// CPU time 73.6 → see `docs/benchmarks.md`). Cramer's rule is forward stable for 2 × 2
+/// systems (Higham, Accuracy and Stability of Numerical Algorithms, §1.10.1); a₀₀ > 0 with
+/// det > 0 is positive definiteness of a symmetric 2 × 2 matrix, and w = √det.
 #[inline]
 fn cholesky_lower(a: &mut [f64], m: usize) -> (bool, f64) {
     by_size!(m, cholesky_lower_sized(a, m))
@@ -185,6 +193,15 @@ fn cholesky_lower(a: &mut [f64], m: usize) -> (bool, f64) {
 fn cholesky_lower_sized<const M: usize>(a: &mut [f64], m: usize) -> (bool, f64) {
     let m = if M == 0 { m } else { M };
     let a = &mut a[..m * m];
+    if m == 2 {
+        let (g00, g10, g11) = (a[0], a[1], a[3]);
+        let det = g00 * g11 - g10 * g10;
+        if !(g00 > 0.0 && det > 0.0) {
+            return (false, 0.0);
+        }
+        a[2] = 1.0 / det;
+        return (g00.is_finite() && det.is_finite(), det.sqrt());
+    }
     let mut ok = true;
     let mut w = 1.0;
     for c in 0..m {
@@ -262,13 +279,20 @@ fn apply_factor_square<const M: usize>(
 }
 
 /// `y = (L Lᵀ)⁻¹ rhs` for the Cholesky factor L in the lower triangle of `a` (m×m,
-/// column-major), m = M (M > 0) or the run-time m (M = 0).
+/// column-major), m = M (M > 0) or the run-time m (M = 0); for m = 2 the explicit inverse of
+/// the matrix [`cholesky_lower_sized`] left with 1/det in `a[2]`.
 #[inline(always)]
 fn solve_factor_sized<const M: usize>(a: &[f64], m: usize, rhs: &[f64], y: &mut [f64]) {
     let m = if M == 0 { m } else { M };
     let a = &a[..m * m];
     let y = &mut y[..m];
     let rhs = &rhs[..m];
+    if m == 2 {
+        let (r0, r1) = (rhs[0], rhs[1]);
+        y[0] = (a[3] * r0 - a[1] * r1) * a[2];
+        y[1] = (a[0] * r1 - a[1] * r0) * a[2];
+        return;
+    }
     for i in 0..m {
         let mut s = rhs[i];
         for k in 0..i {
