@@ -52,12 +52,14 @@ impl ReferenceAxis {
 
     /// [`ReferenceAxis::acceleration`] with the trajectory sample `(x_d, ẋ_d, ẍ_d)` at that
     /// time already evaluated (the controller evaluates x_d once per time instant and shares
-    /// it between ẍ_m, the signals and the RK4 stages).
+    /// it between ẍ_m, the signals and the RK4 stages). M_R⁻¹ multiplies rather than M_R
+    /// dividing: inlined into an RK4 step, the reciprocal is formed once and off the chain of
+    /// the four dependent stages, which then wait for no division (≤ 1 ulp from the quotient).
     #[inline]
     pub fn acceleration_at(&self, desired: (f64, f64, f64), x: f64, xd: f64, force: f64) -> f64 {
         let (x_d, xd_d, xdd_d) = desired;
         let g = &self.gains;
-        xdd_d + (g.damping * (xd_d - xd) + g.stiffness * (x_d - x) - force) / g.mass
+        xdd_d + (g.damping * (xd_d - xd) + g.stiffness * (x_d - x) - force) * (1.0 / g.mass)
     }
 
     /// Advances (x_m, ẋ_m) from t to t + dt by classical RK4 with F_e held (zero-order hold,
@@ -235,7 +237,7 @@ mod tests {
     ) -> (f64, f64) {
         let g = axis.gains;
         let acc = |s: (f64, f64, f64), x: f64, v: f64| {
-            s.2 + (g.damping * (s.1 - v) + g.stiffness * (s.0 - x) - force) / g.mass
+            s.2 + (g.damping * (s.1 - v) + g.stiffness * (s.0 - x) - force) * (1.0 / g.mass)
         };
         let (x, v) = (axis.position, axis.velocity);
         let k1 = (v, acc(samples[0], x, v));
