@@ -180,7 +180,7 @@ fn add_damping_sized<const M: usize>(gram: &[f64], m: usize, lambda: f64, out: &
 /// upper triangle's free entry `a[2]`, and [`solve_factor_sized`] applies the explicit
 /// inverse: the tick's q̇_r and q̈_r then wait for one division each instead of four, and the
 /// factorisation for one division instead of two square roots and a division (the wall run's
-/// CPU time 73.6 → see `docs/benchmarks.md`). Cramer's rule is forward stable for 2 × 2
+/// CPU time 73.6 → 71.8 ms, `docs/benchmarks.md`). Cramer's rule is forward stable for 2 × 2
 /// systems (Higham, Accuracy and Stability of Numerical Algorithms, §1.10.1); a₀₀ > 0 with
 /// det > 0 is positive definiteness of a symmetric 2 × 2 matrix, and w = √det.
 #[inline]
