@@ -266,6 +266,37 @@ fn jacobian_matches_finite_differences() {
     }
 }
 
+/// The frame velocity read from the body velocities of the forward sweep (`frame_velocity`)
+/// is J q̇ with the frame Jacobian, to rounding (J itself is checked against finite
+/// differences above), for every frame of every model (the random models' tool frames, on
+/// chains, trees and prismatic joints of 1 to 30 joints).
+#[test]
+fn frame_velocity_is_the_jacobian_times_qdot() {
+    use mrimp_dynamics::jacobian::frame_velocity;
+    use mrimp_dynamics::kinematics::forward_kinematics_derivatives;
+    let mut frames_checked = 0;
+    for model in models() {
+        let mut data = Data::new(&model);
+        let (q, qd, _) = random_state(&model, &mut rng(13));
+        for frame in 0..model.frames().len() {
+            frame_jacobian(&model, &mut data, &q, frame);
+            let predicted = &data.jacobian * DVector::from_column_slice(&qd);
+            forward_kinematics_derivatives(&model, &mut data, &q, &qd, &vec![0.0; model.nv()]);
+            let (ang, lin) = frame_velocity(&model, &data, frame);
+            let read = nalgebra::Vector6::new(ang.x, ang.y, ang.z, lin.x, lin.y, lin.z);
+            let err = (read - predicted).amax() / predicted.amax().max(1.0);
+            assert!(
+                err < 1e-12,
+                "{}, frame {frame}: {read} vs J q̇ {predicted}",
+                model.name()
+            );
+            frames_checked += 1;
+        }
+    }
+    // every model has at least its tool frame
+    assert!(frames_checked >= models().len(), "{frames_checked} frames");
+}
+
 #[test]
 fn jdot_qdot_matches_finite_differences() {
     for model in models() {
