@@ -1017,26 +1017,9 @@ impl Plant {
             // link contacts read the general kinematics fields
             planar_pass::write_world_placements(&self.model, &mut ws.data);
         }
-        let v_eps = self.options.friction_velocity;
-        let terms = &self.chain_terms;
-        let contact = &ws.tau_contact[..N];
+        let contact = ws.tau_contact.first_chunk::<N>().expect("n entries");
         let bias = ws.tau.first_chunk::<N>().expect("n entries");
-        let mut tau = [0.0; N];
-        for i in 0..N {
-            let d = &terms[i];
-            tau[i] = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
-        }
-        // The friction term apart, and only when some joint has friction: the same
-        // operations in the same order per joint, without a test per joint and evaluation
-        // on the usual arm without friction.
-        if self.chain_friction {
-            for i in 0..N {
-                let d = &terms[i];
-                if d.friction > 0.0 {
-                    tau[i] -= d.friction * (qd[i] / v_eps).tanh();
-                }
-            }
-        }
+        let mut tau = self.chain_torque(current, qd, contact, bias);
         // Contact on other links (crate::link_contact): τ += Σ J_pᵀ F; nothing without shapes.
         self.links.add_torques(
             &self.model,
@@ -1293,6 +1276,37 @@ impl Plant {
         done.is_some()
     }
 
+    /// The joint torque of eqs. (1)–(2) with (7) on a planar chain of `N` joints, before the
+    /// solve: `K_m r I_a − B q̇ + Jᵀ w_tool − (C q̇ + G)` per joint, then the Coulomb friction
+    /// term apart, and only when some joint has friction (the same operations in the same
+    /// order per joint, without a test per joint and evaluation on the usual arm without
+    /// friction). Shared by [`Plant::mechanics_chain`] and the local chain evaluations.
+    #[inline(always)]
+    fn chain_torque<const N: usize>(
+        &self,
+        current: &[f64; N],
+        qd: &[f64; N],
+        contact: &[f64; N],
+        bias: &[f64; N],
+    ) -> [f64; N] {
+        let terms = &self.chain_terms;
+        let mut tau = [0.0; N];
+        for i in 0..N {
+            let d = &terms[i];
+            tau[i] = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
+        }
+        if self.chain_friction {
+            let v_eps = self.options.friction_velocity;
+            for i in 0..N {
+                let d = &terms[i];
+                if d.friction > 0.0 {
+                    tau[i] -= d.friction * (qd[i] / v_eps).tanh();
+                }
+            }
+        }
+        tau
+    }
+
     /// The half-spaces of a plant whose planar chain of `N` joints takes the evaluations in
     /// locals ([`Plant::near_stage_chain`], [`Plant::exact_chain_local`]): a chain of `N ≥ 1`
     /// joints, a tool point at the tool frame's origin, an environment of half-spaces only
@@ -1442,21 +1456,7 @@ impl Plant {
             }
         }
         // the torque and solve of `mechanics_chain`
-        let v_eps = self.options.friction_velocity;
-        let terms = &self.chain_terms;
-        let mut tau = [0.0; N];
-        for i in 0..N {
-            let d = &terms[i];
-            tau[i] = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
-        }
-        if self.chain_friction {
-            for i in 0..N {
-                let d = &terms[i];
-                if d.friction > 0.0 {
-                    tau[i] -= d.friction * (qd[i] / v_eps).tanh();
-                }
-            }
-        }
+        let mut tau = self.chain_torque(current, qd, &contact, &bias);
         cholesky_solve_fixed(&mut d, &mut tau);
         Some(LocalChain {
             origin,
