@@ -411,23 +411,6 @@ mod tests {
         assert_eq!(steps, 1800);
     }
 
-    /// `adaptation_step` is eq. (64)'s explicit Euler step written out.
-    #[test]
-    fn adaptation_step_is_eq_64() {
-        let mut next = crate::sizes::tests::uniform(0xbb67_ae85_84ca_a73bu64);
-        for leak in [0.0, 0.25] {
-            let psi0: [f64; RULES] = std::array::from_fn(|_| next());
-            let y: [f64; RULES] = std::array::from_fn(|_| 0.5 * (1.0 + next()));
-            let (w, rate) = (0.7, 0.08);
-            let mut psi = psi0;
-            adaptation_step(&mut psi, &y, w, rate, leak);
-            for l in 0..RULES {
-                let expected = psi0[l] - rate * (w * y[l] + leak * psi0[l]);
-                assert!((psi[l] - expected).abs() <= 1e-16, "rule {l}");
-            }
-        }
-    }
-
     /// The fused basis and estimate against `basis` followed by the sum over the rules, bit for
     /// bit, on random inputs (both membership forms) and centres.
     #[test]

@@ -227,8 +227,8 @@ fn cholesky_lower_sized<const M: usize>(a: &mut [f64], m: usize) -> (bool, f64) 
     (ok, w)
 }
 
-/// `out = Jᵀ (L Lᵀ)⁻¹ rhs` for the Cholesky factor L in the lower triangle of `a` (m×m,
-/// column-major), J (m×n, column-major); `y` (m) is scratch.
+/// `out = Jᵀ (L Lᵀ)⁻¹ rhs` for the factor of [`cholesky_lower`] in `a` (m×m, column-major;
+/// for m = 2 the explicit inverse), J (m×n, column-major); `y` (m) is scratch.
 #[inline]
 fn apply_factor(a: &[f64], j: &[f64], m: usize, rhs: &[f64], y: &mut [f64], out: &mut [f64]) {
     by_size!(m, apply_factor_sized(a, j, m, rhs, y, out))
@@ -435,9 +435,10 @@ pub struct GramFactor {
     m: usize,
     /// J Jᵀ (lower triangle) of the last [`GramFactor::factor_plain`].
     gram: Vec<f64>,
-    /// Cholesky factor of J Jᵀ (lower triangle).
+    /// Factor of J Jᵀ from [`cholesky_lower`]: the Cholesky factor in the lower triangle, or
+    /// for m = 2 the matrix with 1/det in `[2]`.
     plain: Vec<f64>,
-    /// Cholesky factor of J Jᵀ + λ² (lower triangle), when λ > 0.
+    /// The same factor of J Jᵀ + λ², when λ > 0.
     damped: Vec<f64>,
     damped_in_use: bool,
     ok: bool,
