@@ -188,9 +188,28 @@ pub struct RunResult {
     pub tool_frame: usize,
 }
 
+/// The law's signals a run records, as maximal runs of consecutive indices: all of them, or
+/// all but the fuzzy rule parameters ([`crate::record::is_fuzzy_rule_column`]).
+fn recorded_signals(names: &[String], recording: Recording) -> Vec<std::ops::Range<usize>> {
+    let mut ranges: Vec<std::ops::Range<usize>> = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        if !recording.fuzzy_rules && crate::record::is_fuzzy_rule_column(name) {
+            continue;
+        }
+        match ranges.last_mut() {
+            Some(last) if last.end == i => last.end = i + 1,
+            _ => ranges.push(i..i + 1),
+        }
+    }
+    ranges
+}
+
+/// The record's columns: the plant's, then the law's signals in `signal_ranges`, then the
+/// link contact forces.
 fn columns(
     model: &Model,
     signals: &mrimp_control::Signals,
+    signal_ranges: &[std::ops::Range<usize>],
     link_names: &[String],
 ) -> Vec<(String, String)> {
     let n = model.nv();
@@ -220,8 +239,13 @@ fn columns(
     }
     cols.push(("in_contact".into(), String::new()));
     cols.push(("depth".into(), "m".into()));
-    for (name, unit) in signals.names().iter().zip(signals.units()) {
-        cols.push((name.clone(), unit.to_string()));
+    for range in signal_ranges {
+        for (name, unit) in signals.names()[range.clone()]
+            .iter()
+            .zip(&signals.units()[range.clone()])
+        {
+            cols.push((name.clone(), unit.to_string()));
+        }
     }
     // Last, so that a run without link contacts has exactly the columns it always had.
     for link in link_names {
@@ -238,7 +262,14 @@ pub fn execute(
     robot: &Model,
     progress: impl FnMut(f64),
 ) -> Result<RunResult, RunError> {
-    execute_observed(scenario, robot, &[], |_| {}, progress)
+    execute_observed(
+        scenario,
+        robot,
+        &[],
+        Recording::EVERYTHING,
+        |_| {},
+        progress,
+    )
 }
 
 /// [`execute`] with the robot's `<collision>` primitives, for scenarios with `link_contacts`.
@@ -248,7 +279,29 @@ pub fn execute_with_collisions(
     collisions: &[CollisionShape],
     progress: impl FnMut(f64),
 ) -> Result<RunResult, RunError> {
-    execute_observed(scenario, robot, collisions, |_| {}, progress)
+    execute_observed(
+        scenario,
+        robot,
+        collisions,
+        Recording::EVERYTHING,
+        |_| {},
+        progress,
+    )
+}
+
+/// What a run keeps in its [`Record`] beyond what `timeseries.csv` always holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Recording {
+    /// Every fuzzy parameter ψ̂_i,l of eq. (64), 27 a joint: read by the ψ̂ figure (Fig. 9)
+    /// and written to `timeseries.csv` with the scenario's `record_fuzzy_rules`. Without
+    /// them the wall run's record is 48 columns instead of 102 (3.8 MB instead of 8.2 MB,
+    /// whose first writes were about 1 800 page faults).
+    pub fuzzy_rules: bool,
+}
+
+impl Recording {
+    /// Every column (figures, comparisons, sweeps).
+    pub const EVERYTHING: Recording = Recording { fuzzy_rules: true };
 }
 
 /// [`execute_with_collisions`], calling `on_warning` with each warning of the pre-run check
@@ -259,6 +312,7 @@ pub fn execute_observed(
     scenario: &ScenarioFile,
     robot: &Model,
     collisions: &[CollisionShape],
+    recording: Recording,
     mut on_warning: impl FnMut(&str),
     mut progress: impl FnMut(f64),
 ) -> Result<RunResult, RunError> {
@@ -355,7 +409,11 @@ pub fn execute_observed(
 
     let total_ticks = (scenario.duration / period - 1e-9).ceil().max(0.0) as u64;
     let rows = (total_ticks / decimation + 2) as usize;
-    let mut record = Record::new(columns(&model, ctrl.signals(), &link_names), rows);
+    let signal_ranges = recorded_signals(ctrl.signals().names(), recording);
+    let mut record = Record::new(
+        columns(&model, ctrl.signals(), &signal_ranges, &link_names),
+        rows,
+    );
     let mut error_max = vec![0.0f64; m];
     let mut w_first: Option<f64> = None;
     let mut w_min: Option<(f64, f64)> = None;
@@ -440,7 +498,9 @@ pub fn execute_observed(
             d.extend_from_slice(&r.contact_force);
             d.push(if r.in_contact { 1.0 } else { 0.0 });
             d.push(r.max_depth);
-            d.extend_from_slice(r.signals);
+            for range in &signal_ranges {
+                d.extend_from_slice(&r.signals[range.clone()]);
+            }
             d.extend_from_slice(r.link_contact_forces);
         }
         if r.tick == next_report {

@@ -125,3 +125,47 @@ fn robust_variant_holds_the_analytic_contact_force_for_a_minute() {
         assert!(max.is_finite() && max < 50.0, "{name} reached {max}");
     }
 }
+
+/// A run recording without the fuzzy rule parameters ψ̂_i,l (`Recording { fuzzy_rules: false
+/// }`, as `mrimp run --no-plots` does) holds every other column with the same values to the
+/// bit, and none of the 27 n rule columns; the same run with them holds them all.
+#[test]
+fn recording_without_fuzzy_rules_drops_only_their_columns() {
+    use mrimp::record::is_fuzzy_rule_column;
+    use mrimp::run::{execute_observed, Recording};
+    let mut f = scenario("wall.yaml");
+    f.duration = 0.05;
+    let robot = robot();
+    let with = |fuzzy_rules: bool| match execute_observed(
+        &f,
+        &robot,
+        &[],
+        Recording { fuzzy_rules },
+        |_| {},
+        |_| {},
+    ) {
+        Ok(r) => r.record,
+        Err(e) => panic!("{e}"),
+    };
+    let (all, lean) = (with(true), with(false));
+    let rules = all
+        .columns
+        .iter()
+        .filter(|c| is_fuzzy_rule_column(c))
+        .count();
+    assert_eq!(rules, 2 * 27);
+    assert_eq!(lean.width(), all.width() - rules);
+    assert!(!lean.columns.iter().any(|c| is_fuzzy_rule_column(c)));
+    assert_eq!(lean.rows(), all.rows());
+    assert!(lean.rows() > 40);
+    for (c, name) in lean.columns.iter().enumerate() {
+        assert_eq!(
+            lean.units[c],
+            all.units[all.column_index(name).unwrap_or(usize::MAX)]
+        );
+        let (a, b) = (lean.column(name), all.column(name));
+        let bits =
+            |v: Option<Vec<f64>>| v.map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        assert_eq!(bits(a), bits(b), "{name}");
+    }
+}

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use mrimp::run::{execute_observed, RunResult};
+use mrimp::run::{execute_observed, Recording, RunResult};
 use mrimp::scenario::{self, ScenarioFile};
 use mrimp_urdf::DriveRequirement;
 
@@ -59,7 +59,7 @@ fn run_into(
     let scenario_label = args.scenario.display().to_string();
     match file.sweep.clone() {
         None => {
-            let result = simulate(file, robot, &scenario_label, args.quiet)?;
+            let result = simulate(file, robot, &scenario_label, args.quiet, args.no_plots)?;
             let times = write_outputs(&result, file, out, args.no_plots)?;
             print_summary(&result, &robot.model, &times, args.quiet);
             if args.report {
@@ -82,7 +82,7 @@ fn run_into(
                 let label = format!("{}={}", sweep.parameter, value);
                 let dir = out.join(sanitize(&label));
                 std::fs::create_dir_all(&dir).map_err(Error::Output)?;
-                let result = simulate(&variant, robot, &scenario_label, args.quiet)?;
+                let result = simulate(&variant, robot, &scenario_label, args.quiet, args.no_plots)?;
                 let times = write_outputs(&result, &variant, &dir, args.no_plots)?;
                 print_summary(&result, &robot.model, &times, args.quiet);
                 if !args.quiet {
@@ -119,6 +119,7 @@ fn simulate(
     robot: &mrimp_urdf::Robot,
     label: &str,
     quiet: bool,
+    no_plots: bool,
 ) -> Result<RunResult, Error> {
     let bar = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
@@ -136,10 +137,15 @@ fn simulate(
     // Pre-run warnings (a substep too coarse for the stiffest mode) go out before the first tick:
     // the run may take a while and then blow up, and the user should not wait to learn why.
     let (model, collisions) = (&robot.model, &robot.collisions);
+    // The figure of ψ̂ (Fig. 9) and `record_fuzzy_rules` read every rule's ψ̂; nothing else does.
+    let recording = Recording {
+        fuzzy_rules: file.record_fuzzy_rules || !no_plots,
+    };
     let result = execute_observed(
         file,
         model,
         collisions,
+        recording,
         |w| bar.suspend(|| eprintln!("mrimp: warning: {w}")),
         |fraction| bar.set_position((fraction * 1000.0) as u64),
     )
