@@ -163,12 +163,17 @@ fn panda_contact_10s(b: Bencher) {
     run_and_write(b, &f, &model, "panda");
 }
 
-/// Runs `f` and writes its CSV and JSON into a temporary directory, per iteration.
+/// Runs `f` and writes its CSV and JSON into a temporary directory, per iteration, recording
+/// what `mrimp run --no-plots` records (no fuzzy rule parameters unless the CSV takes them).
 fn run_and_write(b: Bencher, f: &ScenarioFile, model: &mrimp_dynamics::Model, tag: &str) {
     let dir = std::env::temp_dir().join(format!("mrimp-bench-{tag}-{}", std::process::id()));
     let _ = std::fs::create_dir_all(&dir);
     b.bench_local(|| {
-        let r = mrimp::run::execute(f, model, |_| {}).unwrap_or_else(|e| panic!("{e}"));
+        let recording = mrimp::run::Recording {
+            fuzzy_rules: f.record_fuzzy_rules,
+        };
+        let r = mrimp::run::execute_observed(f, model, &[], recording, |_| {}, |_| {})
+            .unwrap_or_else(|e| panic!("{e}"));
         assert!(r.summary.status.finished, "{:?}", r.summary.status);
         let mut csv = std::io::BufWriter::new(
             std::fs::File::create(dir.join("timeseries.csv")).unwrap_or_else(|e| panic!("{e}")),

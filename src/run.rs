@@ -188,6 +188,24 @@ pub struct RunResult {
     pub tool_frame: usize,
 }
 
+/// Whether the law's reference model (its signals `x_m[r]`) is the run's target model of each
+/// position row, bit for bit: the paper's law and its switched-off forms integrate eq. (26)
+/// with the scenario's gains and trajectories from x_d(0) at rest, once a control period by
+/// the same RK4 arithmetic, driven by the measured F_e, which is the true one unless the
+/// scenario puts noise on the force sensor. The baselines have references of their own.
+fn law_reference_is_target(scenario: &ScenarioFile) -> bool {
+    use crate::scenario::ControllerKind;
+    let law = matches!(
+        scenario.controller.kind,
+        ControllerKind::Paper | ControllerKind::PaperNoFuzzy | ControllerKind::VoltageNoAdaptation
+    );
+    let exact_force = scenario
+        .sensor_noise
+        .as_ref()
+        .is_none_or(|n| n.force == 0.0);
+    law && exact_force
+}
+
 /// The law's signals a run records, as maximal runs of consecutive indices: all of them, or
 /// all but the fuzzy rule parameters ([`crate::record::is_fuzzy_rule_column`]).
 fn recorded_signals(names: &[String], recording: Recording) -> Vec<std::ops::Range<usize>> {
@@ -397,6 +415,7 @@ pub fn execute_observed(
     } else {
         1
     };
+    let law_xm = xm0.filter(|_| law_reference_is_target(scenario) && every_tick(xm0, m));
     let mut sim = Simulator::new(plant, initial, scenario.substeps)
         .map_err(|e| RunError::Build(e.to_string()))?
         .with_signal_period(signal_period);
@@ -447,7 +466,11 @@ pub fn execute_observed(
             let c = usize::from(r.in_contact);
             let mut norm2 = 0.0;
             for t in targets.iter_mut() {
-                let e = r.tool_position[t.axis] - t.model.position;
+                let x_m = match law_xm {
+                    Some(xm) if !cfg!(debug_assertions) => r.signals[xm + t.row],
+                    _ => t.model.position,
+                };
+                let e = r.tool_position[t.axis] - x_m;
                 norm2 += e * e;
                 t.sum2[c] += e * e;
                 // `>` rather than `f64::max`: the same maximum, since the maximum starts at 0
@@ -470,10 +493,26 @@ pub fn execute_observed(
                 }
             }
         }
-        for t in targets.iter_mut() {
-            let force = r.contact_force[t.axis];
-            t.model
-                .advance_with(&t.trajectory, &mut t.sampler, r.time, period, force);
+        // The law's own x_m is the target where it is the same system with the same input (see
+        // `law_reference_is_target`); debug builds (the tests) still integrate the target and
+        // check that the two agree to the bit on every tick.
+        if cfg!(debug_assertions) || law_xm.is_none() {
+            for t in targets.iter_mut() {
+                if let Some(xm) = law_xm {
+                    let law = r.signals[xm + t.row];
+                    debug_assert_eq!(
+                        law.to_bits(),
+                        t.model.position.to_bits(),
+                        "x_m[{}] of the law {law} and of the target {} at t = {}",
+                        t.row,
+                        t.model.position,
+                        r.time
+                    );
+                }
+                let force = r.contact_force[t.axis];
+                t.model
+                    .advance_with(&t.trajectory, &mut t.sampler, r.time, period, force);
+            }
         }
         if let Some(wi) = w_index {
             let w = r.signals[wi];
