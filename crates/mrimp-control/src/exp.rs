@@ -39,9 +39,9 @@ pub(crate) fn exp(x: f64) -> f64 {
     }
 }
 
-/// [`exp`] for finite |x| ≤ LIMIT.
+/// [`exp`] for finite |x| ≤ LIMIT: branch-free, so a loop of them vectorises.
 #[inline(always)]
-fn reduced_exp(x: f64) -> f64 {
+pub(crate) fn reduced_exp(x: f64) -> f64 {
     let shifted = x * INV_LN2 + TO_INT;
     let k = shifted - TO_INT;
     let hi = x - k * LN2_HI;

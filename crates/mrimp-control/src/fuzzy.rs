@@ -83,6 +83,57 @@ impl FuzzySets {
         }
     }
 
+    /// [`FuzzySets::memberships`] of every `x[i][j]` at once, into `out[set][i][j]` (sets N,
+    /// Z, P): for N joints, joint i's three inputs and a fourth lane (any value). The same
+    /// numbers as one call per input: in the one-exponential form every step is element-wise
+    /// and the choices between the cases are selects, so the inputs share vector registers,
+    /// the exponentials included — on the two-link arm its six inputs cost about a third of
+    /// six calls. An input outside that form (or NaN) sends the whole batch through
+    /// [`FuzzySets::memberships`].
+    #[inline(always)]
+    pub fn memberships_batch<const N: usize>(
+        &self,
+        x: &[[f64; 4]; N],
+        out: &mut [[[f64; 4]; N]; 3],
+    ) {
+        // one flat loop over the 4N lanes: that form the loop vectoriser takes (nested loops
+        // over joints and lanes stayed scalar)
+        let x = x.as_flattened();
+        let [n_out, z_out, p_out] = out;
+        let (n_out, z_out, p_out) = (
+            n_out.as_flattened_mut(),
+            z_out.as_flattened_mut(),
+            p_out.as_flattened_mut(),
+        );
+        let mut one_exponential = self.product_form;
+        for &xk in x {
+            one_exponential &= self.two_k * xk.abs() <= PRODUCT_FORM_MAX_EXPONENT;
+        }
+        if !one_exponential {
+            for k in 0..x.len() {
+                [n_out[k], z_out[k], p_out[k]] = self.memberships(x[k]);
+            }
+            return;
+        }
+        for k in 0..x.len() {
+            let xk = x[k];
+            let ax = xk.abs();
+            // −2k|x| ∈ [−345, 0]: `exp::exp` would take this branch-free path
+            let u = crate::exp::reduced_exp(-(self.two_k * ax));
+            // both cases of `memberships` formed, one selected per lane
+            let side = ax >= 0.5;
+            let far = if side { u * u } else { self.exp_minus_k * u };
+            let mid = if side { self.exp_k * u } else { 1.0 };
+            let near = if side { 1.0 } else { self.exp_minus_k / u };
+            let inv = 1.0 / (far + mid + near);
+            let (far, mid, near) = (far * inv, mid * inv, near * inv);
+            let positive = xk >= 0.0;
+            n_out[k] = if positive { far } else { near };
+            z_out[k] = mid;
+            p_out[k] = if positive { near } else { far };
+        }
+    }
+
     /// Fills `y` (length 27) with the fuzzy basis Y_im of eq. (19). Inlined into the
     /// controller's tick (its loop over the joints is unrolled there): as a call of its own
     /// it cost about 85 instructions per joint more.
@@ -119,20 +170,30 @@ impl FuzzySets {
         let a = self.memberships(current);
         let b = self.memberships(velocity);
         let c = self.memberships(delayed_voltage);
-        let mut mu = 0.0;
-        for (ia, wa) in a.iter().enumerate() {
-            for (ib, wb) in b.iter().enumerate() {
-                let wab = wa * wb;
-                for (ic, wc) in c.iter().enumerate() {
-                    let l = rule_index(ia, ib, ic);
-                    let yl = wab * wc;
-                    y[l] = yl;
-                    mu += yl * psi[l];
-                }
+        basis_and_estimate_from((a, b, c), y, psi)
+    }
+}
+
+/// [`FuzzySets::basis_and_estimate`] from the memberships (a, b, c) of the three inputs.
+#[inline(always)]
+pub fn basis_and_estimate_from(
+    (a, b, c): ([f64; 3], [f64; 3], [f64; 3]),
+    y: &mut [f64; RULES],
+    psi: &[f64; RULES],
+) -> f64 {
+    let mut mu = 0.0;
+    for (ia, wa) in a.iter().enumerate() {
+        for (ib, wb) in b.iter().enumerate() {
+            let wab = wa * wb;
+            for (ic, wc) in c.iter().enumerate() {
+                let l = rule_index(ia, ib, ic);
+                let yl = wab * wc;
+                y[l] = yl;
+                mu += yl * psi[l];
             }
         }
-        mu
     }
+    mu
 }
 
 impl FuzzySets {
@@ -153,30 +214,43 @@ impl FuzzySets {
         let a = self.memberships(current);
         let b = self.memberships(velocity);
         let c = self.memberships(delayed_voltage);
-        let mut mu = 0.0;
-        // the leak's branch outside the loop (one loop body per case)
-        macro_rules! pass {
-            ($step:expr) => {
-                for (ia, wa) in a.iter().enumerate() {
-                    for (ib, wb) in b.iter().enumerate() {
-                        let wab = wa * wb;
-                        for (ic, wc) in c.iter().enumerate() {
-                            let l = rule_index(ia, ib, ic);
-                            let yl = wab * wc;
-                            mu += yl * psi[l];
-                            psi[l] = $step(psi[l], yl);
-                        }
+        estimate_and_step_from((a, b, c), psi, w, rate, leak)
+    }
+}
+
+/// [`FuzzySets::estimate_and_step`] from the memberships (a, b, c) of the three inputs (e.g.
+/// of [`FuzzySets::memberships_batch`]).
+#[inline(always)]
+pub fn estimate_and_step_from(
+    (a, b, c): ([f64; 3], [f64; 3], [f64; 3]),
+    psi: &mut [f64; RULES],
+    w: f64,
+    rate: f64,
+    leak: f64,
+) -> f64 {
+    let mut mu = 0.0;
+    // the leak's branch outside the loop (one loop body per case)
+    macro_rules! pass {
+        ($step:expr) => {
+            for (ia, wa) in a.iter().enumerate() {
+                for (ib, wb) in b.iter().enumerate() {
+                    let wab = wa * wb;
+                    for (ic, wc) in c.iter().enumerate() {
+                        let l = rule_index(ia, ib, ic);
+                        let yl = wab * wc;
+                        mu += yl * psi[l];
+                        psi[l] = $step(psi[l], yl);
                     }
                 }
-            };
-        }
-        if leak == 0.0 {
-            pass!(|p: f64, yl: f64| p - rate * (w * yl));
-        } else {
-            pass!(|p: f64, yl: f64| p - rate * (w * yl + leak * p));
-        }
-        mu
+            }
+        };
     }
+    if leak == 0.0 {
+        pass!(|p: f64, yl: f64| p - rate * (w * yl));
+    } else {
+        pass!(|p: f64, yl: f64| p - rate * (w * yl + leak * p));
+    }
+    mu
 }
 
 /// Normalised memberships of one input to N, Z, P as a softmax of the log-memberships
@@ -448,6 +522,46 @@ mod tests {
             assert_eq!(p, [m[2], m[1], m[0]], "{x}");
             let z_largest = p[1] >= p[2];
             assert_eq!(z_largest, x <= 0.5, "{x}: {p:?}");
+        }
+    }
+
+    /// The batch is [`FuzzySets::memberships`] bit for bit, in the one-exponential form and
+    /// when one input (far out, NaN) or the width sends it through the general form.
+    #[test]
+    fn memberships_batch_is_one_call_per_input() {
+        fn check<const N: usize>(sets: &FuzzySets, x: [[f64; 4]; N]) {
+            let mut out = [[[0.0; 4]; N]; 3];
+            sets.memberships_batch(&x, &mut out);
+            for i in 0..N {
+                for j in 0..4 {
+                    let one = sets.memberships(x[i][j]);
+                    let batch = [out[0][i][j], out[1][i][j], out[2][i][j]];
+                    assert_eq!(
+                        one.map(f64::to_bits),
+                        batch.map(f64::to_bits),
+                        "{}",
+                        x[i][j]
+                    );
+                }
+            }
+        }
+        let mut next = crate::sizes::tests::uniform(0x5eed);
+        for sigma_f in [0.55, 0.2, 0.03] {
+            let sets = FuzzySets::new(sigma_f);
+            for _ in 0..200 {
+                let mut x = [[0.0; 4]; 3];
+                for lane in x.as_flattened_mut() {
+                    *lane = 4.0 * next();
+                }
+                check(&sets, x);
+                check(&sets, [x[0], x[1]]);
+                // one input beyond 2k|x| = 345, or NaN: the whole batch in the general form
+                x[1][2] = 120.0;
+                check(&sets, x);
+                x[1][2] = f64::NAN;
+                check(&sets, x);
+            }
+            check(&sets, [[0.0, -0.0, 0.5, -0.5], [0.4999, 0.5001, -1.0, 1.0]]);
         }
     }
 }

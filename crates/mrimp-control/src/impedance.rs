@@ -31,7 +31,7 @@ use mrimp_dynamics::{Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use crate::adapted::AdaptedColumns;
-use crate::fuzzy::{FuzzySets, RULES};
+use crate::fuzzy::{self, FuzzySets, RULES};
 use crate::linalg::{self, GramFactor};
 use crate::reference_model::{ImpedanceGains, ReferenceAxis, ReferenceOrientation};
 use crate::so3;
@@ -1255,23 +1255,42 @@ impl ImpedanceController {
             let mu_hat = &mut self.mu_hat[..n];
             let (current, qd) = (&m.current[..n], &m.qd[..n]);
             let (rate, leak) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
+            // at a fixed size, the 3n memberships in one batch (vector registers, the
+            // exponentials included), joint i's three inputs padded to four lanes; at the
+            // run-time size (N = 0, an empty batch) one joint's three at a time
+            let mut batch = [[[0.0; 4]; N]; 3];
+            if N > 0 {
+                let mut x = [[0.0; 4]; N];
+                for i in 0..N {
+                    x[i] = [current[i], qd[i], delayed[i], 0.0];
+                }
+                self.fuzzy_sets.memberships_batch(&x, &mut batch);
+            }
             for i in 0..n {
                 // ψ̂_i as an array of the 27 rules: the sums at their fixed length
                 let psi: &mut [f64; RULES] = (&mut psi_all[RULES * i..RULES * (i + 1)])
                     .try_into()
                     .expect("27 rules");
-                let inputs = (current[i], qd[i], delayed[i]);
+                let memberships = if N > 0 {
+                    let set = |j: usize| [batch[0][i][j], batch[1][i][j], batch[2][i][j]];
+                    (set(0), set(1), set(2))
+                } else {
+                    let sets = &self.fuzzy_sets;
+                    (
+                        sets.memberships(current[i]),
+                        sets.memberships(qd[i]),
+                        sets.memberships(delayed[i]),
+                    )
+                };
                 mu_hat[i] = if self.cfg.adaptation_enabled {
                     let w = match self.cfg.variant {
                         Variant::Paper => self.xi[i],
                         Variant::Consistent => self.lambda[i] * self.s[i],
                     };
-                    self.fuzzy_sets
-                        .estimate_and_step(inputs, psi, w, rate, leak)
+                    fuzzy::estimate_and_step_from(memberships, psi, w, rate, leak)
                 } else {
                     let mut y = [0.0; RULES];
-                    self.fuzzy_sets
-                        .basis_and_estimate(inputs.0, inputs.1, inputs.2, &mut y, psi)
+                    fuzzy::basis_and_estimate_from(memberships, &mut y, psi)
                 };
             }
         } else {
