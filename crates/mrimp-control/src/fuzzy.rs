@@ -83,20 +83,21 @@ impl FuzzySets {
         }
     }
 
-    /// [`FuzzySets::memberships`] of every `x[i][j]` at once, into `out[set][i][j]` (sets N,
-    /// Z, P): for N joints, joint i's three inputs and a fourth lane (any value). The same
+    /// [`FuzzySets::memberships`] of every `x[j][i]` at once, into `out[set][j][i]` (sets N,
+    /// Z, P); the controller passes input j (I_a, q̇, v(t − ε) and a padding lane) of joint i,
+    /// so that a set's memberships of one input lie contiguous across the joints. The same
     /// numbers as one call per input: in the one-exponential form every step is element-wise
     /// and the choices between the cases are selects, so the inputs share vector registers,
-    /// the exponentials included — on the two-link arm its six inputs cost about a third of
-    /// six calls. An input outside that form (or NaN) sends the whole batch through
-    /// [`FuzzySets::memberships`].
+    /// the exponentials included — on the two-link arm its six inputs (and two padding lanes)
+    /// cost about a third of six calls. An input outside that form (or NaN) sends the whole
+    /// batch through [`FuzzySets::memberships`].
     #[inline(always)]
-    pub fn memberships_batch<const N: usize>(
+    pub fn memberships_batch<const N: usize, const K: usize>(
         &self,
-        x: &[[f64; 4]; N],
-        out: &mut [[[f64; 4]; N]; 3],
+        x: &[[f64; N]; K],
+        out: &mut [[[f64; N]; K]; 3],
     ) {
-        // one flat loop over the 4N lanes: that form the loop vectoriser takes (nested loops
+        // one flat loop over the K·N lanes: that form the loop vectoriser takes (nested loops
         // over joints and lanes stayed scalar)
         let x = x.as_flattened();
         let [n_out, z_out, p_out] = out;
@@ -249,6 +250,76 @@ pub fn estimate_and_step_from(
         pass!(|p: f64, yl: f64| p - rate * (w * yl));
     } else {
         pass!(|p: f64, yl: f64| p - rate * (w * yl + leak * p));
+    }
+    mu
+}
+
+/// [`estimate_and_step_from`] for N joints at once (N > 0), rules outer and joints inner, so
+/// that each rule's arithmetic runs across the joints in vector lanes: `memberships[set][j][i]`
+/// as [`FuzzySets::memberships_batch`] forms them (input j of joint i; lane j = 3 unused),
+/// `psi` the centres rule-major (ψ̂_i,l at `N l + i`), `w` the error weights; returns μ̂.
+/// Joint i's numbers are those of [`estimate_and_step_from`] bit for bit: the same products,
+/// and its sum over the rules in the same order.
+#[inline(always)]
+pub fn estimate_and_step_joints<const N: usize>(
+    memberships: &[[[f64; N]; 4]; 3],
+    psi: &mut [f64],
+    w: &[f64; N],
+    rate: f64,
+    leak: f64,
+) -> [f64; N] {
+    let psi = &mut psi[..RULES * N];
+    let mut mu = [0.0; N];
+    // the leak's branch outside the loop (one loop body per case)
+    macro_rules! pass {
+        ($step:expr) => {
+            for ia in 0..3 {
+                for ib in 0..3 {
+                    let (wa, wb) = (&memberships[ia][0], &memberships[ib][1]);
+                    let wab: [f64; N] = std::array::from_fn(|i| wa[i] * wb[i]);
+                    for ic in 0..3 {
+                        let wc = &memberships[ic][2];
+                        let l = rule_index(ia, ib, ic);
+                        let row = &mut psi[N * l..N * l + N];
+                        for i in 0..N {
+                            let yl = wab[i] * wc[i];
+                            mu[i] += yl * row[i];
+                            row[i] = $step(row[i], yl, w[i]);
+                        }
+                    }
+                }
+            }
+        };
+    }
+    if leak == 0.0 {
+        pass!(|p: f64, yl: f64, w: f64| p - rate * (w * yl));
+    } else {
+        pass!(|p: f64, yl: f64, w: f64| p - rate * (w * yl + leak * p));
+    }
+    mu
+}
+
+/// [`basis_and_estimate_from`]'s μ̂ for N joints at once, laid out as in
+/// [`estimate_and_step_joints`] (Y_im not kept).
+// the set indices (a, b, c) of the rule subscript, as in `estimate_and_step_joints`
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+pub fn estimate_joints<const N: usize>(memberships: &[[[f64; N]; 4]; 3], psi: &[f64]) -> [f64; N] {
+    let psi = &psi[..RULES * N];
+    let mut mu = [0.0; N];
+    for ia in 0..3 {
+        for ib in 0..3 {
+            let (wa, wb) = (&memberships[ia][0], &memberships[ib][1]);
+            let wab: [f64; N] = std::array::from_fn(|i| wa[i] * wb[i]);
+            for ic in 0..3 {
+                let wc = &memberships[ic][2];
+                let l = rule_index(ia, ib, ic);
+                let row = &psi[N * l..N * l + N];
+                for i in 0..N {
+                    mu[i] += wab[i] * wc[i] * row[i];
+                }
+            }
+        }
     }
     mu
 }

@@ -251,8 +251,9 @@ pub struct ImpedanceController {
     p_initial: DVector<f64>,
     p_lower: DVector<f64>,
     p_upper: DVector<f64>,
-    // ψ̂ (n × 27) lives in the signals, row-major from `idx.psi` (joint i's 27 centres at
-    // `idx.psi + 27 i..`), so that recording it needs no copy per tick.
+    /// ψ̂ (n × 27), rule-major: ψ̂_i,l at `n l + i`, so that a rule's step of eq. (64) runs
+    /// across the joints in vector lanes; copied into the signals (row-major) when wanted.
+    psi: Vec<f64>,
     eta: f64,
     /// Voltage history for v(t − ε), n × d column-major: column k mod d at `n (k mod d)..`.
     history: Vec<f64>,
@@ -521,12 +522,11 @@ impl ImpedanceController {
             manipulability: signals.add("manipulability", "1"),
             damping: signals.add("jacobian_damping", "1"),
         };
-        // written on every tick: x_d, x_m and e (a run's statistics and final x_d − x_m), w,
-        // and ψ̂, which lives in the signals; the others only on ticks whose signals are wanted
+        // written on every tick: x_d, x_m and e (a run's statistics and final x_d − x_m) and
+        // w; the others only on ticks whose signals are wanted
         signals.mark_every_tick(idx.x_d, m);
         signals.mark_every_tick(idx.x_m, m);
         signals.mark_every_tick(idx.e, m);
-        signals.mark_every_tick(idx.psi, RULES * n);
         signals.mark_every_tick(idx.manipulability, 1);
         Ok(Self {
             data,
@@ -536,6 +536,7 @@ impl ImpedanceController {
             p_lower,
             p_upper,
             eta: 0.0,
+            psi: vec![0.0; RULES * n],
             history: vec![0.0; n * delay_ticks],
             delay_ticks,
             ticks: 0,
@@ -676,8 +677,7 @@ impl ImpedanceController {
     /// ψ̂ now (n × 27; allocates).
     pub fn fuzzy_centres(&self) -> DMatrix<f64> {
         let n = self.model.nv();
-        let first = self.idx.psi;
-        DMatrix::from_row_slice(n, RULES, &self.signals.values()[first..first + n * RULES])
+        DMatrix::from_fn(n, RULES, |i, l| self.psi[n * l + i])
     }
 
     /// Steps 1–4: task errors and joint reference velocities/accelerations. Returns the
@@ -1251,47 +1251,57 @@ impl ImpedanceController {
         let slot = self.ticks % self.delay_ticks;
         if self.cfg.fuzzy_enabled {
             let delayed = &self.history[n * slot..n * (slot + 1)];
-            let psi_all = &mut self.signals.values_mut()[self.idx.psi..self.idx.psi + RULES * n];
+            let psi = &mut self.psi[..RULES * n];
             let mu_hat = &mut self.mu_hat[..n];
             let (current, qd) = (&m.current[..n], &m.qd[..n]);
             let (rate, leak) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
-            // at a fixed size, the 3n memberships in one batch (vector registers, the
-            // exponentials included), joint i's three inputs padded to four lanes; at the
-            // run-time size (N = 0, an empty batch) one joint's three at a time
-            let mut batch = [[[0.0; 4]; N]; 3];
+            let weight = |i: usize| match self.cfg.variant {
+                Variant::Paper => self.xi[i],
+                Variant::Consistent => self.lambda[i] * self.s[i],
+            };
             if N > 0 {
-                let mut x = [[0.0; 4]; N];
+                // the 3n memberships in one batch and the rules across the joints, both in
+                // vector lanes (the exponentials included); input j of joint i at [j][i], the
+                // fourth input a padding lane
+                let mut x = [[0.0; N]; 4];
                 for i in 0..N {
-                    x[i] = [current[i], qd[i], delayed[i], 0.0];
+                    (x[0][i], x[1][i], x[2][i]) = (current[i], qd[i], delayed[i]);
                 }
-                self.fuzzy_sets.memberships_batch(&x, &mut batch);
-            }
-            for i in 0..n {
-                // ψ̂_i as an array of the 27 rules: the sums at their fixed length
-                let psi: &mut [f64; RULES] = (&mut psi_all[RULES * i..RULES * (i + 1)])
-                    .try_into()
-                    .expect("27 rules");
-                let memberships = if N > 0 {
-                    let set = |j: usize| [batch[0][i][j], batch[1][i][j], batch[2][i][j]];
-                    (set(0), set(1), set(2))
+                let mut memberships = [[[0.0; N]; 4]; 3];
+                self.fuzzy_sets.memberships_batch(&x, &mut memberships);
+                let mu: [f64; N] = if self.cfg.adaptation_enabled {
+                    let w = std::array::from_fn(weight);
+                    fuzzy::estimate_and_step_joints(&memberships, psi, &w, rate, leak)
                 } else {
-                    let sets = &self.fuzzy_sets;
-                    (
+                    fuzzy::estimate_joints(&memberships, psi)
+                };
+                mu_hat.copy_from_slice(&mu);
+            } else {
+                // one joint at a time, its 27 centres gathered from the rule-major ψ̂
+                let sets = &self.fuzzy_sets;
+                for i in 0..n {
+                    let mut psi_i: [f64; RULES] = std::array::from_fn(|l| psi[n * l + i]);
+                    let memberships = (
                         sets.memberships(current[i]),
                         sets.memberships(qd[i]),
                         sets.memberships(delayed[i]),
-                    )
-                };
-                mu_hat[i] = if self.cfg.adaptation_enabled {
-                    let w = match self.cfg.variant {
-                        Variant::Paper => self.xi[i],
-                        Variant::Consistent => self.lambda[i] * self.s[i],
+                    );
+                    mu_hat[i] = if self.cfg.adaptation_enabled {
+                        fuzzy::estimate_and_step_from(
+                            memberships,
+                            &mut psi_i,
+                            weight(i),
+                            rate,
+                            leak,
+                        )
+                    } else {
+                        let mut y = [0.0; RULES];
+                        fuzzy::basis_and_estimate_from(memberships, &mut y, &psi_i)
                     };
-                    fuzzy::estimate_and_step_from(memberships, psi, w, rate, leak)
-                } else {
-                    let mut y = [0.0; RULES];
-                    fuzzy::basis_and_estimate_from(memberships, &mut y, psi)
-                };
+                    for (l, p) in psi_i.iter().enumerate() {
+                        psi[n * l + i] = *p;
+                    }
+                }
             }
         } else {
             self.mu_hat.fill(0.0);
@@ -1420,9 +1430,18 @@ impl ImpedanceController {
                 );
             }
             if self.cfg.fuzzy_enabled && self.signals_wanted {
-                // ψ̂ took its step in step 6; ‖ψ̂_i‖ for the signals, in two interleaved
-                // partial sums (two lanes)
+                // ψ̂ took its step in step 6: into the signals (row-major), and ‖ψ̂_i‖ from
+                // there, in two interleaved partial sums (two lanes)
                 let values = self.signals.values_mut();
+                let (psi, signal_psi) = (
+                    &self.psi[..RULES * n],
+                    &mut values[self.idx.psi..self.idx.psi + RULES * n],
+                );
+                for l in 0..RULES {
+                    for i in 0..n {
+                        signal_psi[RULES * i + l] = psi[n * l + i];
+                    }
+                }
                 for i in 0..n {
                     let first = self.idx.psi + RULES * i;
                     let psi = &values[first..first + RULES];
@@ -1474,7 +1493,8 @@ impl ImpedanceController {
         if self.signals_wanted {
             values[idx.x..idx.x + rows].copy_from_slice(&self.x[..rows]);
             values[idx.xi..idx.xi + rows].copy_from_slice(&self.xi[..rows]);
-            // ψ̂ and ‖ψ̂_i‖ are already in place (step 8)
+            // ψ̂ and ‖ψ̂_i‖ are already in place (step 8; unchanged from ψ̂(0) without fuzzy
+            // adaptation)
             values[idx.mu_hat..idx.mu_hat + n].copy_from_slice(&self.mu_hat[..n]);
             values[idx.v1..idx.v1 + n].copy_from_slice(&self.v1[..n]);
             values[idx.qd_r..idx.qd_r + n].copy_from_slice(&self.qd_r[..n]);
@@ -1589,7 +1609,8 @@ mod tests {
     }
 
     /// The tick at the fixed size N = n = m against the same tick at the run-time sizes
-    /// (`update_sized::<0>`), bit for bit in the voltages, every signal and the estimates, over
+    /// (`update_sized::<0>`), bit for bit in the voltages, every signal and the estimates (ψ̂
+    /// included), over
     /// 40 ticks of random measurements: planar models (the planar J̇ and regressor) and
     /// general chains up to seven joints (one with the orientation block), both variants.
     #[test]
@@ -1665,6 +1686,12 @@ mod tests {
                     assert_eq!(
                         fixed.eta_estimate().to_bits(),
                         general.eta_estimate().to_bits()
+                    );
+                    // ψ̂ is in the signals on wanted ticks only
+                    assert_eq!(
+                        bits(fixed.fuzzy_centres().as_slice()),
+                        bits(general.fuzzy_centres().as_slice()),
+                        "case {k}, {variant:?}, tick {tick}"
                     );
                     ticks += 1;
                 }
