@@ -276,7 +276,10 @@ pub fn estimate_and_step_joints<const N: usize>(
             for ia in 0..3 {
                 for ib in 0..3 {
                     let (wa, wb) = (&memberships[ia][0], &memberships[ib][1]);
-                    let wab: [f64; N] = std::array::from_fn(|i| wa[i] * wb[i]);
+                    let mut wab = [0.0; N];
+                    for i in 0..N {
+                        wab[i] = wa[i] * wb[i];
+                    }
                     for ic in 0..3 {
                         let wc = &memberships[ic][2];
                         let l = rule_index(ia, ib, ic);
@@ -310,7 +313,10 @@ pub fn estimate_joints<const N: usize>(memberships: &[[[f64; N]; 4]; 3], psi: &[
     for ia in 0..3 {
         for ib in 0..3 {
             let (wa, wb) = (&memberships[ia][0], &memberships[ib][1]);
-            let wab: [f64; N] = std::array::from_fn(|i| wa[i] * wb[i]);
+            let mut wab = [0.0; N];
+            for i in 0..N {
+                wab[i] = wa[i] * wb[i];
+            }
             for ic in 0..3 {
                 let wc = &memberships[ic][2];
                 let l = rule_index(ia, ib, ic);

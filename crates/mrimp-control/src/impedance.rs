@@ -1270,7 +1270,11 @@ impl ImpedanceController {
                 let mut memberships = [[[0.0; N]; 4]; 3];
                 self.fuzzy_sets.memberships_batch(&x, &mut memberships);
                 let mu: [f64; N] = if self.cfg.adaptation_enabled {
-                    let w = std::array::from_fn(weight);
+                    // a loop, not `array::from_fn` (which was left as a call per joint)
+                    let mut w = [0.0; N];
+                    for i in 0..N {
+                        w[i] = weight(i);
+                    }
                     fuzzy::estimate_and_step_joints(&memberships, psi, &w, rate, leak)
                 } else {
                     fuzzy::estimate_joints(&memberships, psi)
