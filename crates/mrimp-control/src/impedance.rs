@@ -258,7 +258,9 @@ pub struct ImpedanceController {
     /// Voltage history for v(t − ε), n × d column-major: column k mod d at `n (k mod d)..`.
     history: Vec<f64>,
     delay_ticks: usize,
-    ticks: usize,
+    /// This tick's column of `history`, k mod d, kept by a compare and reset rather than a
+    /// division per tick.
+    slot: usize,
     /// 1/row_scale: Λ of the consistent variant.
     lambda: Vec<f64>,
     voltage_limit: Vec<f64>,
@@ -539,7 +541,7 @@ impl ImpedanceController {
             psi: vec![0.0; RULES * n],
             history: vec![0.0; n * delay_ticks],
             delay_ticks,
-            ticks: 0,
+            slot: 0,
             lambda,
             voltage_limit,
             qd_r_bound,
@@ -1248,7 +1250,7 @@ impl ImpedanceController {
         // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε) and, when adapting, the step of
         // eq. (64) in the same pass: its error weight is known already (Ξ_i in the paper
         // variant, Λ_ii s_i in the consistent one), so Y_im is not stored and read back
-        let slot = self.ticks % self.delay_ticks;
+        let slot = self.slot;
         if self.cfg.fuzzy_enabled {
             let delayed = &self.history[n * slot..n * (slot + 1)];
             let psi = &mut self.psi[..RULES * n];
@@ -1470,7 +1472,11 @@ impl ImpedanceController {
 
         // voltage history for v(t − ε): slot now holds v(t), read again d ticks later
         self.history[n * slot..n * (slot + 1)].copy_from_slice(&voltages[..n]);
-        self.ticks += 1;
+        self.slot = if slot + 1 == self.delay_ticks {
+            0
+        } else {
+            slot + 1
+        };
 
         // signals at t (before the reference model moves on): those marked every-tick
         // always, the rest when wanted
