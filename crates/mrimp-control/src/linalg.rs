@@ -465,9 +465,9 @@ impl GramFactor {
         self.factor_plain_n::<0>(j)
     }
 
-    /// [`GramFactor::factor_plain`] at a size the caller fixed once per tick: M = m > 0 runs
-    /// the fixed-size sums and factorisation inlined, M = 0 dispatches on m at run time; the
-    /// same numbers either way.
+    /// [`GramFactor::factor_plain`] at a size the caller fixed once per tick: M > 0 (a square
+    /// J, M × M) runs the fixed-size sums and factorisation inlined, M = 0 dispatches on m at
+    /// run time; the same numbers either way.
     #[inline(always)]
     pub(crate) fn factor_plain_n<const M: usize>(&mut self, j: &DMatrix<f64>) -> f64 {
         let m = if M == 0 { j.nrows() } else { M };
@@ -476,7 +476,10 @@ impl GramFactor {
         if M == 0 {
             gram_lower(j.as_slice(), m, &mut self.gram);
         } else {
-            gram_lower_sized::<M>(j.as_slice(), M, &mut self.gram);
+            // J is M × M here: cut to that length, its column count is the constant M and the
+            // pass over the columns unrolls (at J's run-time length it stayed a loop)
+            debug_assert_eq!(j.ncols(), M);
+            gram_lower_sized::<M>(&j.as_slice()[..M * M], M, &mut self.gram);
         }
         // `add_damping(gram, m, 0.0, plain)` is a copy: every entry of J Jᵀ is a sum started
         // from +0.0, so never −0.0, and x + 0.0 = x for every other x (NaN and ±∞ included)
