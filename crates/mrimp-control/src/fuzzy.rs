@@ -83,14 +83,13 @@ impl FuzzySets {
         }
     }
 
-    /// [`FuzzySets::memberships`] of every `x[j][i]` at once, into `out[set][j][i]` (sets N,
-    /// Z, P); the controller passes input j (I_a, q̇, v(t − ε) and a padding lane) of joint i,
-    /// so that a set's memberships of one input lie contiguous across the joints. The same
-    /// numbers as one call per input: in the one-exponential form every step is element-wise
-    /// and the choices between the cases are selects, so the inputs share vector registers,
-    /// the exponentials included — on the two-link arm its six inputs (and two padding lanes)
-    /// cost about a third of six calls. An input outside that form (or NaN) sends the whole
-    /// batch through [`FuzzySets::memberships`].
+    /// [`FuzzySets::memberships`] of every `x[j][i]` at once, into `out[set][j][i]` (sets N, Z, P);
+    /// the controller passes input j (I_a, q̇, v(t − ε)) of joint i, so that a set's memberships of
+    /// one input lie contiguous across the joints. The same numbers as one call per input: in the
+    /// one-exponential form every step is element-wise and the choices between the cases are
+    /// selects, so the inputs share vector registers, the exponentials included — on the two-link
+    /// arm its six inputs cost about a third of six calls. An input outside that form (or NaN)
+    /// sends the whole batch through [`FuzzySets::memberships`].
     #[inline(always)]
     pub fn memberships_batch<const N: usize, const K: usize>(
         &self,
@@ -254,15 +253,15 @@ pub fn estimate_and_step_from(
     mu
 }
 
-/// [`estimate_and_step_from`] for N joints at once (N > 0), rules outer and joints inner, so
-/// that each rule's arithmetic runs across the joints in vector lanes: `memberships[set][j][i]`
-/// as [`FuzzySets::memberships_batch`] forms them (input j of joint i; lane j = 3 unused),
-/// `psi` the centres rule-major (ψ̂_i,l at `N l + i`), `w` the error weights; returns μ̂.
-/// Joint i's numbers are those of [`estimate_and_step_from`] bit for bit: the same products,
-/// and its sum over the rules in the same order.
+/// [`estimate_and_step_from`] for N joints at once (N > 0), rules outer and joints inner, so that
+/// each rule's arithmetic runs across the joints in vector lanes: `memberships[set][j][i]` as
+/// [`FuzzySets::memberships_batch`] forms them (input j of joint i), `psi` the centres rule-major
+/// (ψ̂_i,l at `N l + i`), `w` the error weights; returns μ̂. Joint i's numbers are those of
+/// [`estimate_and_step_from`] bit for bit: the same products, and its sum over the rules in the
+/// same order.
 #[inline(always)]
 pub fn estimate_and_step_joints<const N: usize>(
-    memberships: &[[[f64; N]; 4]; 3],
+    memberships: &[[[f64; N]; 3]; 3],
     psi: &mut [f64],
     w: &[f64; N],
     rate: f64,
@@ -307,7 +306,7 @@ pub fn estimate_and_step_joints<const N: usize>(
 // the set indices (a, b, c) of the rule subscript, as in `estimate_and_step_joints`
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-pub fn estimate_joints<const N: usize>(memberships: &[[[f64; N]; 4]; 3], psi: &[f64]) -> [f64; N] {
+pub fn estimate_joints<const N: usize>(memberships: &[[[f64; N]; 3]; 3], psi: &[f64]) -> [f64; N] {
     let psi = &psi[..RULES * N];
     let mut mu = [0.0; N];
     for ia in 0..3 {
@@ -640,5 +639,57 @@ mod tests {
             }
             check(&sets, [[0.0, -0.0, 0.5, -0.5], [0.4999, 0.5001, -1.0, 1.0]]);
         }
+    }
+
+    /// The joints-inner kernels give each joint the numbers of the one-joint kernels bit for
+    /// bit (rule-major ψ̂ against each joint's 27 centres), for every joint count the controller
+    /// fixes, with and without leakage and without adaptation.
+    #[test]
+    fn joints_kernels_are_the_one_joint_kernels() {
+        fn check<const N: usize>(next: &mut impl FnMut() -> f64) {
+            let sets = FuzzySets::new(0.55);
+            for trial in 0..20 {
+                let mut x = [[0.0; N]; 3];
+                for input in &mut x {
+                    for v in input.iter_mut() {
+                        *v = 3.0 * next();
+                    }
+                }
+                let mut memberships = [[[0.0; N]; 3]; 3];
+                sets.memberships_batch(&x, &mut memberships);
+                let mut psi: Vec<f64> = (0..RULES * N).map(|_| 5.0 * next()).collect();
+                let mut w = [0.0; N];
+                for v in &mut w {
+                    *v = 2.0 * next();
+                }
+                let (rate, leak) = (1e-3, if trial % 2 == 0 { 0.0 } else { 0.3 });
+                let mut psi_joints = psi.clone();
+                let mu_joints =
+                    estimate_and_step_joints(&memberships, &mut psi_joints, &w, rate, leak);
+                let mu_estimate = estimate_joints(&memberships, &psi);
+                for i in 0..N {
+                    let set = |j: usize| core::array::from_fn(|k| memberships[k][j][i]);
+                    let ms = (set(0), set(1), set(2));
+                    let mut psi_i: [f64; RULES] = core::array::from_fn(|l| psi[N * l + i]);
+                    let mut y = [0.0; RULES];
+                    let mu_basis = basis_and_estimate_from(ms, &mut y, &psi_i);
+                    assert_eq!(mu_estimate[i].to_bits(), mu_basis.to_bits(), "N = {N}");
+                    let mu = estimate_and_step_from(ms, &mut psi_i, w[i], rate, leak);
+                    assert_eq!(mu_joints[i].to_bits(), mu.to_bits(), "N = {N}");
+                    for l in 0..RULES {
+                        assert_eq!(psi_joints[N * l + i].to_bits(), psi_i[l].to_bits());
+                    }
+                }
+                psi.copy_from_slice(&psi_joints);
+            }
+        }
+        let mut next = crate::sizes::tests::uniform(0xf022);
+        check::<1>(&mut next);
+        check::<2>(&mut next);
+        check::<3>(&mut next);
+        check::<4>(&mut next);
+        check::<5>(&mut next);
+        check::<6>(&mut next);
+        check::<7>(&mut next);
     }
 }

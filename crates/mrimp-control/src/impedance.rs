@@ -894,6 +894,68 @@ impl ImpedanceController {
         Ok(rates)
     }
 
+    /// Step 6 for K = n joints (K > 0) or the run-time n (K = 0): μ̂ (eq. 18) from I_a, q̇ and
+    /// v(t − ε) (history column `slot`) and, when adapting, ψ̂'s step of eq. (64). At a fixed K
+    /// the 3K memberships in one batch and the rules across the joints, both in vector lanes
+    /// (the exponentials included); at the run-time size one joint at a time, its 27 centres
+    /// gathered from the rule-major ψ̂. The same numbers either way.
+    #[inline(always)]
+    fn fuzzy_step<const K: usize>(&mut self, m: &Measurement<'_>, slot: usize) {
+        let n = if K == 0 { self.model.nv() } else { K };
+        let delayed = &self.history[n * slot..n * (slot + 1)];
+        let psi = &mut self.psi[..RULES * n];
+        let mu_hat = &mut self.mu_hat[..n];
+        let (current, qd) = (&m.current[..n], &m.qd[..n]);
+        let (rate, leak) = (self.cfg.period * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
+        let weight = |i: usize| match self.cfg.variant {
+            Variant::Paper => self.xi[i],
+            Variant::Consistent => self.lambda[i] * self.s[i],
+        };
+        if K > 0 {
+            // input j of joint i at [j][i]: a set's memberships of one input lie contiguous
+            // across the joints
+            let mut x = [[0.0; K]; 3];
+            for i in 0..K {
+                (x[0][i], x[1][i], x[2][i]) = (current[i], qd[i], delayed[i]);
+            }
+            let mut memberships = [[[0.0; K]; 3]; 3];
+            self.fuzzy_sets.memberships_batch(&x, &mut memberships);
+            let mu: [f64; K] = if self.cfg.adaptation_enabled {
+                // a loop, not `array::from_fn` (which was left as a call per joint)
+                let mut w = [0.0; K];
+                for i in 0..K {
+                    w[i] = weight(i);
+                }
+                fuzzy::estimate_and_step_joints(&memberships, psi, &w, rate, leak)
+            } else {
+                fuzzy::estimate_joints(&memberships, psi)
+            };
+            mu_hat.copy_from_slice(&mu);
+            return;
+        }
+        let sets = &self.fuzzy_sets;
+        for i in 0..n {
+            let mut psi_i = [0.0; RULES];
+            for l in 0..RULES {
+                psi_i[l] = psi[n * l + i];
+            }
+            let memberships = (
+                sets.memberships(current[i]),
+                sets.memberships(qd[i]),
+                sets.memberships(delayed[i]),
+            );
+            mu_hat[i] = if self.cfg.adaptation_enabled {
+                fuzzy::estimate_and_step_from(memberships, &mut psi_i, weight(i), rate, leak)
+            } else {
+                let mut y = [0.0; RULES];
+                fuzzy::basis_and_estimate_from(memberships, &mut y, &psi_i)
+            };
+            for l in 0..RULES {
+                psi[n * l + i] = psi_i[l];
+            }
+        }
+    }
+
     /// Adds (1 − J⁺J) `null_tmp` to q̇_r (`acceleration` false) or q̈_r (true), J⁺ the damped
     /// right inverse of this tick's factor.
     fn add_null_space_projection(&mut self, acceleration: bool) {
@@ -1252,62 +1314,11 @@ impl ImpedanceController {
         // variant, Λ_ii s_i in the consistent one), so Y_im is not stored and read back
         let slot = self.slot;
         if self.cfg.fuzzy_enabled {
-            let delayed = &self.history[n * slot..n * (slot + 1)];
-            let psi = &mut self.psi[..RULES * n];
-            let mu_hat = &mut self.mu_hat[..n];
-            let (current, qd) = (&m.current[..n], &m.qd[..n]);
-            let (rate, leak) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
-            let weight = |i: usize| match self.cfg.variant {
-                Variant::Paper => self.xi[i],
-                Variant::Consistent => self.lambda[i] * self.s[i],
-            };
+            // the step depends on n only: at a fixed n also where the task is not square (m < n)
             if N > 0 {
-                // the 3n memberships in one batch and the rules across the joints, both in
-                // vector lanes (the exponentials included); input j of joint i at [j][i], the
-                // fourth input a padding lane
-                let mut x = [[0.0; N]; 4];
-                for i in 0..N {
-                    (x[0][i], x[1][i], x[2][i]) = (current[i], qd[i], delayed[i]);
-                }
-                let mut memberships = [[[0.0; N]; 4]; 3];
-                self.fuzzy_sets.memberships_batch(&x, &mut memberships);
-                let mu: [f64; N] = if self.cfg.adaptation_enabled {
-                    // a loop, not `array::from_fn` (which was left as a call per joint)
-                    let mut w = [0.0; N];
-                    for i in 0..N {
-                        w[i] = weight(i);
-                    }
-                    fuzzy::estimate_and_step_joints(&memberships, psi, &w, rate, leak)
-                } else {
-                    fuzzy::estimate_joints(&memberships, psi)
-                };
-                mu_hat.copy_from_slice(&mu);
+                self.fuzzy_step::<N>(m, slot);
             } else {
-                // one joint at a time, its 27 centres gathered from the rule-major ψ̂
-                let sets = &self.fuzzy_sets;
-                for i in 0..n {
-                    let mut psi_i: [f64; RULES] = std::array::from_fn(|l| psi[n * l + i]);
-                    let memberships = (
-                        sets.memberships(current[i]),
-                        sets.memberships(qd[i]),
-                        sets.memberships(delayed[i]),
-                    );
-                    mu_hat[i] = if self.cfg.adaptation_enabled {
-                        fuzzy::estimate_and_step_from(
-                            memberships,
-                            &mut psi_i,
-                            weight(i),
-                            rate,
-                            leak,
-                        )
-                    } else {
-                        let mut y = [0.0; RULES];
-                        fuzzy::basis_and_estimate_from(memberships, &mut y, &psi_i)
-                    };
-                    for (l, p) in psi_i.iter().enumerate() {
-                        psi[n * l + i] = *p;
-                    }
-                }
+                crate::sizes::by_size!(n, self.fuzzy_step(m, slot));
             }
         } else {
             self.mu_hat.fill(0.0);
