@@ -258,17 +258,13 @@ fn apply_factor_sized<const M: usize>(
 }
 
 /// [`apply_factor`] for a square J (M × M, M > 0): the same solves and sums, the loop over
-/// J's columns at the fixed count M as well.
+/// J's columns at the fixed count M as well, and y = (J Jᵀ)⁻¹ rhs in a local array (registers)
+/// rather than the factor's buffer, stored and read back.
 #[inline(always)]
-fn apply_factor_square<const M: usize>(
-    a: &[f64],
-    j: &[f64],
-    rhs: &[f64],
-    y: &mut [f64],
-    out: &mut [f64],
-) {
-    solve_factor_sized::<M>(a, M, rhs, y);
-    let (j, y, out) = (&j[..M * M], &y[..M], &mut out[..M]);
+fn apply_factor_square<const M: usize>(a: &[f64], j: &[f64], rhs: &[f64], out: &mut [f64]) {
+    let mut y = [0.0; M];
+    solve_factor_sized::<M>(a, M, rhs, &mut y);
+    let (j, out) = (&j[..M * M], &mut out[..M]);
     for c in 0..M {
         let mut s = 0.0;
         for r in 0..M {
@@ -545,7 +541,7 @@ impl GramFactor {
             apply_factor(a, j.as_slice(), j.nrows(), rhs, &mut self.y, out);
         } else {
             debug_assert!(j.nrows() == M && j.ncols() == M);
-            apply_factor_square::<M>(a, j.as_slice(), rhs, &mut self.y, out);
+            apply_factor_square::<M>(a, j.as_slice(), rhs, out);
         }
     }
 }
