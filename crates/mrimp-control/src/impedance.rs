@@ -1631,9 +1631,9 @@ mod tests {
 
     /// The tick at the fixed size N = n = m against the same tick at the run-time sizes
     /// (`update_sized::<0>`), bit for bit in the voltages, every signal and the estimates (ψ̂
-    /// included), over
-    /// 40 ticks of random measurements: planar models (the planar J̇ and regressor) and
-    /// general chains up to seven joints (one with the orientation block), both variants.
+    /// included), over 40 ticks of random measurements: planar models (the planar J̇ and
+    /// regressor) and general chains up to seven joints (one with the orientation block), both
+    /// variants.
     #[test]
     fn fixed_size_ticks_are_the_general_path() {
         use axis::{JOINT, ORIENTATION, X, Y, Z};
@@ -1719,6 +1719,57 @@ mod tests {
             }
         }
         assert!(ticks > 500, "{ticks} ticks compared");
+    }
+
+    /// Step 6 at the run-time size (`fuzzy_step::<0>`, which only more than seven joints
+    /// reach, one joint at a time on the gathered centres) against the fixed size n, which
+    /// every tick of n ≤ 7 joints takes: μ̂ and ψ̂ bit for bit, on the states of 30 ticks.
+    #[test]
+    fn fuzzy_step_at_run_time_is_the_fixed_size() {
+        use axis::{JOINT, X, Y, Z};
+        let mut compared = 0;
+        for n in 1..=7 {
+            let model = random_model(RandomModelSpec::chain(n), 900 + n as u64);
+            let axes: Vec<usize> = [X, Y, Z]
+                .into_iter()
+                .chain(JOINT + 3..JOINT + n)
+                .take(n)
+                .collect();
+            for variant in [Variant::Paper, Variant::Consistent] {
+                let seed = 910 + 2 * n as u64 + (variant == Variant::Consistent) as u64;
+                let mut general = square_controller(&model, axes.clone(), variant, seed);
+                let mut fixed = square_controller(&model, axes.clone(), variant, seed);
+                let mut r = rng(seed);
+                let mut v = vec![0.0; n];
+                for tick in 0..30 {
+                    let (q, qd, _) = random_state(&model, &mut r);
+                    let current: Vec<f64> = (0..n).map(|_| r.random_range(-3.0..3.0)).collect();
+                    let meas = Measurement {
+                        time: tick as f64 * 1e-4,
+                        q: &q,
+                        qd: &qd,
+                        current: &current,
+                        contact_force: [0.0; 3],
+                    };
+                    if general.update(&meas, &mut v).is_err() | fixed.update(&meas, &mut v).is_err()
+                    {
+                        break;
+                    }
+                    let slot = general.slot;
+                    general.fuzzy_step::<0>(&meas, slot);
+                    crate::sizes::by_size!(n, fixed.fuzzy_step(&meas, slot));
+                    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&general.mu_hat),
+                        bits(&fixed.mu_hat),
+                        "n = {n}, {tick}"
+                    );
+                    assert_eq!(bits(&general.psi), bits(&fixed.psi), "n = {n}, {tick}");
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 300, "{compared} ticks compared");
     }
 
     /// The adaptation step, with Y_bᵀ w stored and (at the fixed sizes) formed in place, against
