@@ -83,6 +83,57 @@ impl FuzzySets {
         }
     }
 
+    /// [`FuzzySets::memberships`] of every `x[j][i]` at once, into `out[set][j][i]` (sets N, Z, P);
+    /// the controller passes input j (I_a, q̇, v(t − ε)) of joint i, so that a set's memberships of
+    /// one input lie contiguous across the joints. The same numbers as one call per input: in the
+    /// one-exponential form every step is element-wise and the choices between the cases are
+    /// selects, so the inputs share vector registers, the exponentials included — on the two-link
+    /// arm its six inputs cost about a third of six calls. An input outside that form (or NaN)
+    /// sends the whole batch through [`FuzzySets::memberships`].
+    #[inline(always)]
+    pub fn memberships_batch<const N: usize, const K: usize>(
+        &self,
+        x: &[[f64; N]; K],
+        out: &mut [[[f64; N]; K]; 3],
+    ) {
+        // one flat loop over the K·N lanes: that form the loop vectoriser takes (nested loops
+        // over joints and lanes stayed scalar)
+        let x = x.as_flattened();
+        let [n_out, z_out, p_out] = out;
+        let (n_out, z_out, p_out) = (
+            n_out.as_flattened_mut(),
+            z_out.as_flattened_mut(),
+            p_out.as_flattened_mut(),
+        );
+        let mut one_exponential = self.product_form;
+        for &xk in x {
+            one_exponential &= self.two_k * xk.abs() <= PRODUCT_FORM_MAX_EXPONENT;
+        }
+        if !one_exponential {
+            for k in 0..x.len() {
+                [n_out[k], z_out[k], p_out[k]] = self.memberships(x[k]);
+            }
+            return;
+        }
+        for k in 0..x.len() {
+            let xk = x[k];
+            let ax = xk.abs();
+            // −2k|x| ∈ [−345, 0]: `exp::exp` would take this branch-free path
+            let u = crate::exp::reduced_exp(-(self.two_k * ax));
+            // both cases of `memberships` formed, one selected per lane
+            let side = ax >= 0.5;
+            let far = if side { u * u } else { self.exp_minus_k * u };
+            let mid = if side { self.exp_k * u } else { 1.0 };
+            let near = if side { 1.0 } else { self.exp_minus_k / u };
+            let inv = 1.0 / (far + mid + near);
+            let (far, mid, near) = (far * inv, mid * inv, near * inv);
+            let positive = xk >= 0.0;
+            n_out[k] = if positive { far } else { near };
+            z_out[k] = mid;
+            p_out[k] = if positive { near } else { far };
+        }
+    }
+
     /// Fills `y` (length 27) with the fuzzy basis Y_im of eq. (19). Inlined into the
     /// controller's tick (its loop over the joints is unrolled there): as a call of its own
     /// it cost about 85 instructions per joint more.
@@ -119,20 +170,30 @@ impl FuzzySets {
         let a = self.memberships(current);
         let b = self.memberships(velocity);
         let c = self.memberships(delayed_voltage);
-        let mut mu = 0.0;
-        for (ia, wa) in a.iter().enumerate() {
-            for (ib, wb) in b.iter().enumerate() {
-                let wab = wa * wb;
-                for (ic, wc) in c.iter().enumerate() {
-                    let l = rule_index(ia, ib, ic);
-                    let yl = wab * wc;
-                    y[l] = yl;
-                    mu += yl * psi[l];
-                }
+        basis_and_estimate_from((a, b, c), y, psi)
+    }
+}
+
+/// [`FuzzySets::basis_and_estimate`] from the memberships (a, b, c) of the three inputs.
+#[inline(always)]
+pub fn basis_and_estimate_from(
+    (a, b, c): ([f64; 3], [f64; 3], [f64; 3]),
+    y: &mut [f64; RULES],
+    psi: &[f64; RULES],
+) -> f64 {
+    let mut mu = 0.0;
+    for (ia, wa) in a.iter().enumerate() {
+        for (ib, wb) in b.iter().enumerate() {
+            let wab = wa * wb;
+            for (ic, wc) in c.iter().enumerate() {
+                let l = rule_index(ia, ib, ic);
+                let yl = wab * wc;
+                y[l] = yl;
+                mu += yl * psi[l];
             }
         }
-        mu
     }
+    mu
 }
 
 impl FuzzySets {
@@ -153,30 +214,119 @@ impl FuzzySets {
         let a = self.memberships(current);
         let b = self.memberships(velocity);
         let c = self.memberships(delayed_voltage);
-        let mut mu = 0.0;
-        // the leak's branch outside the loop (one loop body per case)
-        macro_rules! pass {
-            ($step:expr) => {
-                for (ia, wa) in a.iter().enumerate() {
-                    for (ib, wb) in b.iter().enumerate() {
-                        let wab = wa * wb;
-                        for (ic, wc) in c.iter().enumerate() {
-                            let l = rule_index(ia, ib, ic);
-                            let yl = wab * wc;
-                            mu += yl * psi[l];
-                            psi[l] = $step(psi[l], yl);
+        estimate_and_step_from((a, b, c), psi, w, rate, leak)
+    }
+}
+
+/// [`FuzzySets::estimate_and_step`] from the memberships (a, b, c) of the three inputs (e.g.
+/// of [`FuzzySets::memberships_batch`]).
+#[inline(always)]
+pub fn estimate_and_step_from(
+    (a, b, c): ([f64; 3], [f64; 3], [f64; 3]),
+    psi: &mut [f64; RULES],
+    w: f64,
+    rate: f64,
+    leak: f64,
+) -> f64 {
+    let mut mu = 0.0;
+    // the leak's branch outside the loop (one loop body per case)
+    macro_rules! pass {
+        ($step:expr) => {
+            for (ia, wa) in a.iter().enumerate() {
+                for (ib, wb) in b.iter().enumerate() {
+                    let wab = wa * wb;
+                    for (ic, wc) in c.iter().enumerate() {
+                        let l = rule_index(ia, ib, ic);
+                        let yl = wab * wc;
+                        mu += yl * psi[l];
+                        psi[l] = $step(psi[l], yl);
+                    }
+                }
+            }
+        };
+    }
+    if leak == 0.0 {
+        pass!(|p: f64, yl: f64| p - rate * (w * yl));
+    } else {
+        pass!(|p: f64, yl: f64| p - rate * (w * yl + leak * p));
+    }
+    mu
+}
+
+/// [`estimate_and_step_from`] for N joints at once (N > 0), rules outer and joints inner, so that
+/// each rule's arithmetic runs across the joints in vector lanes: `memberships[set][j][i]` as
+/// [`FuzzySets::memberships_batch`] forms them (input j of joint i), `psi` the centres rule-major
+/// (ψ̂_i,l at `N l + i`), `w` the error weights; returns μ̂. Joint i's numbers are those of
+/// [`estimate_and_step_from`] bit for bit: the same products, and its sum over the rules in the
+/// same order.
+#[inline(always)]
+pub fn estimate_and_step_joints<const N: usize>(
+    memberships: &[[[f64; N]; 3]; 3],
+    psi: &mut [f64],
+    w: &[f64; N],
+    rate: f64,
+    leak: f64,
+) -> [f64; N] {
+    let psi = &mut psi[..RULES * N];
+    let mut mu = [0.0; N];
+    // the leak's branch outside the loop (one loop body per case)
+    macro_rules! pass {
+        ($step:expr) => {
+            for ia in 0..3 {
+                for ib in 0..3 {
+                    let (wa, wb) = (&memberships[ia][0], &memberships[ib][1]);
+                    let mut wab = [0.0; N];
+                    for i in 0..N {
+                        wab[i] = wa[i] * wb[i];
+                    }
+                    for ic in 0..3 {
+                        let wc = &memberships[ic][2];
+                        let l = rule_index(ia, ib, ic);
+                        let row = &mut psi[N * l..N * l + N];
+                        for i in 0..N {
+                            let yl = wab[i] * wc[i];
+                            mu[i] += yl * row[i];
+                            row[i] = $step(row[i], yl, w[i]);
                         }
                     }
                 }
-            };
-        }
-        if leak == 0.0 {
-            pass!(|p: f64, yl: f64| p - rate * (w * yl));
-        } else {
-            pass!(|p: f64, yl: f64| p - rate * (w * yl + leak * p));
-        }
-        mu
+            }
+        };
     }
+    if leak == 0.0 {
+        pass!(|p: f64, yl: f64, w: f64| p - rate * (w * yl));
+    } else {
+        pass!(|p: f64, yl: f64, w: f64| p - rate * (w * yl + leak * p));
+    }
+    mu
+}
+
+/// [`basis_and_estimate_from`]'s μ̂ for N joints at once, laid out as in
+/// [`estimate_and_step_joints`] (Y_im not kept).
+// the set indices (a, b, c) of the rule subscript, as in `estimate_and_step_joints`
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+pub fn estimate_joints<const N: usize>(memberships: &[[[f64; N]; 3]; 3], psi: &[f64]) -> [f64; N] {
+    let psi = &psi[..RULES * N];
+    let mut mu = [0.0; N];
+    for ia in 0..3 {
+        for ib in 0..3 {
+            let (wa, wb) = (&memberships[ia][0], &memberships[ib][1]);
+            let mut wab = [0.0; N];
+            for i in 0..N {
+                wab[i] = wa[i] * wb[i];
+            }
+            for ic in 0..3 {
+                let wc = &memberships[ic][2];
+                let l = rule_index(ia, ib, ic);
+                let row = &psi[N * l..N * l + N];
+                for i in 0..N {
+                    mu[i] += wab[i] * wc[i] * row[i];
+                }
+            }
+        }
+    }
+    mu
 }
 
 /// Normalised memberships of one input to N, Z, P as a softmax of the log-memberships
@@ -449,5 +599,97 @@ mod tests {
             let z_largest = p[1] >= p[2];
             assert_eq!(z_largest, x <= 0.5, "{x}: {p:?}");
         }
+    }
+
+    /// The batch is [`FuzzySets::memberships`] bit for bit, in the one-exponential form and
+    /// when one input (far out, NaN) or the width sends it through the general form.
+    #[test]
+    fn memberships_batch_is_one_call_per_input() {
+        fn check<const N: usize>(sets: &FuzzySets, x: [[f64; 4]; N]) {
+            let mut out = [[[0.0; 4]; N]; 3];
+            sets.memberships_batch(&x, &mut out);
+            for i in 0..N {
+                for j in 0..4 {
+                    let one = sets.memberships(x[i][j]);
+                    let batch = [out[0][i][j], out[1][i][j], out[2][i][j]];
+                    assert_eq!(
+                        one.map(f64::to_bits),
+                        batch.map(f64::to_bits),
+                        "{}",
+                        x[i][j]
+                    );
+                }
+            }
+        }
+        let mut next = crate::sizes::tests::uniform(0x5eed);
+        for sigma_f in [0.55, 0.2, 0.03] {
+            let sets = FuzzySets::new(sigma_f);
+            for _ in 0..200 {
+                let mut x = [[0.0; 4]; 3];
+                for lane in x.as_flattened_mut() {
+                    *lane = 4.0 * next();
+                }
+                check(&sets, x);
+                check(&sets, [x[0], x[1]]);
+                // one input beyond 2k|x| = 345, or NaN: the whole batch in the general form
+                x[1][2] = 120.0;
+                check(&sets, x);
+                x[1][2] = f64::NAN;
+                check(&sets, x);
+            }
+            check(&sets, [[0.0, -0.0, 0.5, -0.5], [0.4999, 0.5001, -1.0, 1.0]]);
+        }
+    }
+
+    /// The joints-inner kernels give each joint the numbers of the one-joint kernels bit for
+    /// bit (rule-major ψ̂ against each joint's 27 centres), for every joint count the controller
+    /// fixes, with and without leakage and without adaptation.
+    #[test]
+    fn joints_kernels_are_the_one_joint_kernels() {
+        fn check<const N: usize>(next: &mut impl FnMut() -> f64) {
+            let sets = FuzzySets::new(0.55);
+            for trial in 0..20 {
+                let mut x = [[0.0; N]; 3];
+                for input in &mut x {
+                    for v in input.iter_mut() {
+                        *v = 3.0 * next();
+                    }
+                }
+                let mut memberships = [[[0.0; N]; 3]; 3];
+                sets.memberships_batch(&x, &mut memberships);
+                let mut psi: Vec<f64> = (0..RULES * N).map(|_| 5.0 * next()).collect();
+                let mut w = [0.0; N];
+                for v in &mut w {
+                    *v = 2.0 * next();
+                }
+                let (rate, leak) = (1e-3, if trial % 2 == 0 { 0.0 } else { 0.3 });
+                let mut psi_joints = psi.clone();
+                let mu_joints =
+                    estimate_and_step_joints(&memberships, &mut psi_joints, &w, rate, leak);
+                let mu_estimate = estimate_joints(&memberships, &psi);
+                for i in 0..N {
+                    let set = |j: usize| core::array::from_fn(|k| memberships[k][j][i]);
+                    let ms = (set(0), set(1), set(2));
+                    let mut psi_i: [f64; RULES] = core::array::from_fn(|l| psi[N * l + i]);
+                    let mut y = [0.0; RULES];
+                    let mu_basis = basis_and_estimate_from(ms, &mut y, &psi_i);
+                    assert_eq!(mu_estimate[i].to_bits(), mu_basis.to_bits(), "N = {N}");
+                    let mu = estimate_and_step_from(ms, &mut psi_i, w[i], rate, leak);
+                    assert_eq!(mu_joints[i].to_bits(), mu.to_bits(), "N = {N}");
+                    for l in 0..RULES {
+                        assert_eq!(psi_joints[N * l + i].to_bits(), psi_i[l].to_bits());
+                    }
+                }
+                psi.copy_from_slice(&psi_joints);
+            }
+        }
+        let mut next = crate::sizes::tests::uniform(0xf022);
+        check::<1>(&mut next);
+        check::<2>(&mut next);
+        check::<3>(&mut next);
+        check::<4>(&mut next);
+        check::<5>(&mut next);
+        check::<6>(&mut next);
+        check::<7>(&mut next);
     }
 }

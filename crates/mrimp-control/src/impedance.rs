@@ -31,7 +31,7 @@ use mrimp_dynamics::{Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use crate::adapted::AdaptedColumns;
-use crate::fuzzy::{FuzzySets, RULES};
+use crate::fuzzy::{self, FuzzySets, RULES};
 use crate::linalg::{self, GramFactor};
 use crate::reference_model::{ImpedanceGains, ReferenceAxis, ReferenceOrientation};
 use crate::so3;
@@ -251,13 +251,16 @@ pub struct ImpedanceController {
     p_initial: DVector<f64>,
     p_lower: DVector<f64>,
     p_upper: DVector<f64>,
-    // ψ̂ (n × 27) lives in the signals, row-major from `idx.psi` (joint i's 27 centres at
-    // `idx.psi + 27 i..`), so that recording it needs no copy per tick.
+    /// ψ̂ (n × 27), rule-major: ψ̂_i,l at `n l + i`, so that a rule's step of eq. (64) runs
+    /// across the joints in vector lanes; copied into the signals (row-major) when wanted.
+    psi: Vec<f64>,
     eta: f64,
     /// Voltage history for v(t − ε), n × d column-major: column k mod d at `n (k mod d)..`.
     history: Vec<f64>,
     delay_ticks: usize,
-    ticks: usize,
+    /// This tick's column of `history`, k mod d, kept by a compare and reset rather than a
+    /// division per tick.
+    slot: usize,
     /// 1/row_scale: Λ of the consistent variant.
     lambda: Vec<f64>,
     voltage_limit: Vec<f64>,
@@ -521,12 +524,11 @@ impl ImpedanceController {
             manipulability: signals.add("manipulability", "1"),
             damping: signals.add("jacobian_damping", "1"),
         };
-        // written on every tick: x_d, x_m and e (a run's statistics and final x_d − x_m), w,
-        // and ψ̂, which lives in the signals; the others only on ticks whose signals are wanted
+        // written on every tick: x_d, x_m and e (a run's statistics and final x_d − x_m) and
+        // w; the others only on ticks whose signals are wanted
         signals.mark_every_tick(idx.x_d, m);
         signals.mark_every_tick(idx.x_m, m);
         signals.mark_every_tick(idx.e, m);
-        signals.mark_every_tick(idx.psi, RULES * n);
         signals.mark_every_tick(idx.manipulability, 1);
         Ok(Self {
             data,
@@ -536,9 +538,10 @@ impl ImpedanceController {
             p_lower,
             p_upper,
             eta: 0.0,
+            psi: vec![0.0; RULES * n],
             history: vec![0.0; n * delay_ticks],
             delay_ticks,
-            ticks: 0,
+            slot: 0,
             lambda,
             voltage_limit,
             qd_r_bound,
@@ -676,8 +679,7 @@ impl ImpedanceController {
     /// ψ̂ now (n × 27; allocates).
     pub fn fuzzy_centres(&self) -> DMatrix<f64> {
         let n = self.model.nv();
-        let first = self.idx.psi;
-        DMatrix::from_row_slice(n, RULES, &self.signals.values()[first..first + n * RULES])
+        DMatrix::from_fn(n, RULES, |i, l| self.psi[n * l + i])
     }
 
     /// Steps 1–4: task errors and joint reference velocities/accelerations. Returns the
@@ -890,6 +892,68 @@ impl ImpedanceController {
             *s = qd - qd_r;
         }
         Ok(rates)
+    }
+
+    /// Step 6 for K = n joints (K > 0) or the run-time n (K = 0): μ̂ (eq. 18) from I_a, q̇ and
+    /// v(t − ε) (history column `slot`) and, when adapting, ψ̂'s step of eq. (64). At a fixed K
+    /// the 3K memberships in one batch and the rules across the joints, both in vector lanes
+    /// (the exponentials included); at the run-time size one joint at a time, its 27 centres
+    /// gathered from the rule-major ψ̂. The same numbers either way.
+    #[inline(always)]
+    fn fuzzy_step<const K: usize>(&mut self, m: &Measurement<'_>, slot: usize) {
+        let n = if K == 0 { self.model.nv() } else { K };
+        let delayed = &self.history[n * slot..n * (slot + 1)];
+        let psi = &mut self.psi[..RULES * n];
+        let mu_hat = &mut self.mu_hat[..n];
+        let (current, qd) = (&m.current[..n], &m.qd[..n]);
+        let (rate, leak) = (self.cfg.period * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
+        let weight = |i: usize| match self.cfg.variant {
+            Variant::Paper => self.xi[i],
+            Variant::Consistent => self.lambda[i] * self.s[i],
+        };
+        if K > 0 {
+            // input j of joint i at [j][i]: a set's memberships of one input lie contiguous
+            // across the joints
+            let mut x = [[0.0; K]; 3];
+            for i in 0..K {
+                (x[0][i], x[1][i], x[2][i]) = (current[i], qd[i], delayed[i]);
+            }
+            let mut memberships = [[[0.0; K]; 3]; 3];
+            self.fuzzy_sets.memberships_batch(&x, &mut memberships);
+            let mu: [f64; K] = if self.cfg.adaptation_enabled {
+                // a loop, not `array::from_fn` (which was left as a call per joint)
+                let mut w = [0.0; K];
+                for i in 0..K {
+                    w[i] = weight(i);
+                }
+                fuzzy::estimate_and_step_joints(&memberships, psi, &w, rate, leak)
+            } else {
+                fuzzy::estimate_joints(&memberships, psi)
+            };
+            mu_hat.copy_from_slice(&mu);
+            return;
+        }
+        let sets = &self.fuzzy_sets;
+        for i in 0..n {
+            let mut psi_i = [0.0; RULES];
+            for l in 0..RULES {
+                psi_i[l] = psi[n * l + i];
+            }
+            let memberships = (
+                sets.memberships(current[i]),
+                sets.memberships(qd[i]),
+                sets.memberships(delayed[i]),
+            );
+            mu_hat[i] = if self.cfg.adaptation_enabled {
+                fuzzy::estimate_and_step_from(memberships, &mut psi_i, weight(i), rate, leak)
+            } else {
+                let mut y = [0.0; RULES];
+                fuzzy::basis_and_estimate_from(memberships, &mut y, &psi_i)
+            };
+            for l in 0..RULES {
+                psi[n * l + i] = psi_i[l];
+            }
+        }
     }
 
     /// Adds (1 − J⁺J) `null_tmp` to q̇_r (`acceleration` false) or q̈_r (true), J⁺ the damped
@@ -1248,31 +1312,13 @@ impl ImpedanceController {
         // 6. fuzzy estimate μ̂_i = Y_im ψ̂_i with v_i(t − ε) and, when adapting, the step of
         // eq. (64) in the same pass: its error weight is known already (Ξ_i in the paper
         // variant, Λ_ii s_i in the consistent one), so Y_im is not stored and read back
-        let slot = self.ticks % self.delay_ticks;
+        let slot = self.slot;
         if self.cfg.fuzzy_enabled {
-            let delayed = &self.history[n * slot..n * (slot + 1)];
-            let psi_all = &mut self.signals.values_mut()[self.idx.psi..self.idx.psi + RULES * n];
-            let mu_hat = &mut self.mu_hat[..n];
-            let (current, qd) = (&m.current[..n], &m.qd[..n]);
-            let (rate, leak) = (dt * self.cfg.gamma_f, self.cfg.leakage.fuzzy);
-            for i in 0..n {
-                // ψ̂_i as an array of the 27 rules: the sums at their fixed length
-                let psi: &mut [f64; RULES] = (&mut psi_all[RULES * i..RULES * (i + 1)])
-                    .try_into()
-                    .expect("27 rules");
-                let inputs = (current[i], qd[i], delayed[i]);
-                mu_hat[i] = if self.cfg.adaptation_enabled {
-                    let w = match self.cfg.variant {
-                        Variant::Paper => self.xi[i],
-                        Variant::Consistent => self.lambda[i] * self.s[i],
-                    };
-                    self.fuzzy_sets
-                        .estimate_and_step(inputs, psi, w, rate, leak)
-                } else {
-                    let mut y = [0.0; RULES];
-                    self.fuzzy_sets
-                        .basis_and_estimate(inputs.0, inputs.1, inputs.2, &mut y, psi)
-                };
+            // the step depends on n only: at a fixed n also where the task is not square (m < n)
+            if N > 0 {
+                self.fuzzy_step::<N>(m, slot);
+            } else {
+                crate::sizes::by_size!(n, self.fuzzy_step(m, slot));
             }
         } else {
             self.mu_hat.fill(0.0);
@@ -1401,9 +1447,18 @@ impl ImpedanceController {
                 );
             }
             if self.cfg.fuzzy_enabled && self.signals_wanted {
-                // ψ̂ took its step in step 6; ‖ψ̂_i‖ for the signals, in two interleaved
-                // partial sums (two lanes)
+                // ψ̂ took its step in step 6: into the signals (row-major), and ‖ψ̂_i‖ from
+                // there, in two interleaved partial sums (two lanes)
                 let values = self.signals.values_mut();
+                let (psi, signal_psi) = (
+                    &self.psi[..RULES * n],
+                    &mut values[self.idx.psi..self.idx.psi + RULES * n],
+                );
+                for l in 0..RULES {
+                    for i in 0..n {
+                        signal_psi[RULES * i + l] = psi[n * l + i];
+                    }
+                }
                 for i in 0..n {
                     let first = self.idx.psi + RULES * i;
                     let psi = &values[first..first + RULES];
@@ -1428,7 +1483,11 @@ impl ImpedanceController {
 
         // voltage history for v(t − ε): slot now holds v(t), read again d ticks later
         self.history[n * slot..n * (slot + 1)].copy_from_slice(&voltages[..n]);
-        self.ticks += 1;
+        self.slot = if slot + 1 == self.delay_ticks {
+            0
+        } else {
+            slot + 1
+        };
 
         // signals at t (before the reference model moves on): those marked every-tick
         // always, the rest when wanted
@@ -1455,7 +1514,8 @@ impl ImpedanceController {
         if self.signals_wanted {
             values[idx.x..idx.x + rows].copy_from_slice(&self.x[..rows]);
             values[idx.xi..idx.xi + rows].copy_from_slice(&self.xi[..rows]);
-            // ψ̂ and ‖ψ̂_i‖ are already in place (step 8)
+            // ψ̂ and ‖ψ̂_i‖ are already in place (step 8; unchanged from ψ̂(0) without fuzzy
+            // adaptation)
             values[idx.mu_hat..idx.mu_hat + n].copy_from_slice(&self.mu_hat[..n]);
             values[idx.v1..idx.v1 + n].copy_from_slice(&self.v1[..n]);
             values[idx.qd_r..idx.qd_r + n].copy_from_slice(&self.qd_r[..n]);
@@ -1570,9 +1630,10 @@ mod tests {
     }
 
     /// The tick at the fixed size N = n = m against the same tick at the run-time sizes
-    /// (`update_sized::<0>`), bit for bit in the voltages, every signal and the estimates, over
-    /// 40 ticks of random measurements: planar models (the planar J̇ and regressor) and
-    /// general chains up to seven joints (one with the orientation block), both variants.
+    /// (`update_sized::<0>`), bit for bit in the voltages, every signal and the estimates (ψ̂
+    /// included), over 40 ticks of random measurements: planar models (the planar J̇ and
+    /// regressor) and general chains up to seven joints (one with the orientation block), both
+    /// variants.
     #[test]
     fn fixed_size_ticks_are_the_general_path() {
         use axis::{JOINT, ORIENTATION, X, Y, Z};
@@ -1647,11 +1708,68 @@ mod tests {
                         fixed.eta_estimate().to_bits(),
                         general.eta_estimate().to_bits()
                     );
+                    // ψ̂ is in the signals on wanted ticks only
+                    assert_eq!(
+                        bits(fixed.fuzzy_centres().as_slice()),
+                        bits(general.fuzzy_centres().as_slice()),
+                        "case {k}, {variant:?}, tick {tick}"
+                    );
                     ticks += 1;
                 }
             }
         }
         assert!(ticks > 500, "{ticks} ticks compared");
+    }
+
+    /// Step 6 at the run-time size (`fuzzy_step::<0>`, which only more than seven joints
+    /// reach, one joint at a time on the gathered centres) against the fixed size n, which
+    /// every tick of n ≤ 7 joints takes: μ̂ and ψ̂ bit for bit, on the states of 30 ticks.
+    #[test]
+    fn fuzzy_step_at_run_time_is_the_fixed_size() {
+        use axis::{JOINT, X, Y, Z};
+        let mut compared = 0;
+        for n in 1..=7 {
+            let model = random_model(RandomModelSpec::chain(n), 900 + n as u64);
+            let axes: Vec<usize> = [X, Y, Z]
+                .into_iter()
+                .chain(JOINT + 3..JOINT + n)
+                .take(n)
+                .collect();
+            for variant in [Variant::Paper, Variant::Consistent] {
+                let seed = 910 + 2 * n as u64 + (variant == Variant::Consistent) as u64;
+                let mut general = square_controller(&model, axes.clone(), variant, seed);
+                let mut fixed = square_controller(&model, axes.clone(), variant, seed);
+                let mut r = rng(seed);
+                let mut v = vec![0.0; n];
+                for tick in 0..30 {
+                    let (q, qd, _) = random_state(&model, &mut r);
+                    let current: Vec<f64> = (0..n).map(|_| r.random_range(-3.0..3.0)).collect();
+                    let meas = Measurement {
+                        time: tick as f64 * 1e-4,
+                        q: &q,
+                        qd: &qd,
+                        current: &current,
+                        contact_force: [0.0; 3],
+                    };
+                    if general.update(&meas, &mut v).is_err() | fixed.update(&meas, &mut v).is_err()
+                    {
+                        break;
+                    }
+                    let slot = general.slot;
+                    general.fuzzy_step::<0>(&meas, slot);
+                    crate::sizes::by_size!(n, fixed.fuzzy_step(&meas, slot));
+                    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&general.mu_hat),
+                        bits(&fixed.mu_hat),
+                        "n = {n}, {tick}"
+                    );
+                    assert_eq!(bits(&general.psi), bits(&fixed.psi), "n = {n}, {tick}");
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 300, "{compared} ticks compared");
     }
 
     /// The adaptation step, with Y_bᵀ w stored and (at the fixed sizes) formed in place, against

@@ -258,17 +258,13 @@ fn apply_factor_sized<const M: usize>(
 }
 
 /// [`apply_factor`] for a square J (M × M, M > 0): the same solves and sums, the loop over
-/// J's columns at the fixed count M as well.
+/// J's columns at the fixed count M as well, and y = (J Jᵀ)⁻¹ rhs in a local array (registers)
+/// rather than the factor's buffer, stored and read back.
 #[inline(always)]
-fn apply_factor_square<const M: usize>(
-    a: &[f64],
-    j: &[f64],
-    rhs: &[f64],
-    y: &mut [f64],
-    out: &mut [f64],
-) {
-    solve_factor_sized::<M>(a, M, rhs, y);
-    let (j, y, out) = (&j[..M * M], &y[..M], &mut out[..M]);
+fn apply_factor_square<const M: usize>(a: &[f64], j: &[f64], rhs: &[f64], out: &mut [f64]) {
+    let mut y = [0.0; M];
+    solve_factor_sized::<M>(a, M, rhs, &mut y);
+    let (j, out) = (&j[..M * M], &mut out[..M]);
     for c in 0..M {
         let mut s = 0.0;
         for r in 0..M {
@@ -465,9 +461,9 @@ impl GramFactor {
         self.factor_plain_n::<0>(j)
     }
 
-    /// [`GramFactor::factor_plain`] at a size the caller fixed once per tick: M = m > 0 runs
-    /// the fixed-size sums and factorisation inlined, M = 0 dispatches on m at run time; the
-    /// same numbers either way.
+    /// [`GramFactor::factor_plain`] at a size the caller fixed once per tick: M > 0 (a square
+    /// J, M × M) runs the fixed-size sums and factorisation inlined, M = 0 dispatches on m at
+    /// run time; the same numbers either way.
     #[inline(always)]
     pub(crate) fn factor_plain_n<const M: usize>(&mut self, j: &DMatrix<f64>) -> f64 {
         let m = if M == 0 { j.nrows() } else { M };
@@ -476,7 +472,10 @@ impl GramFactor {
         if M == 0 {
             gram_lower(j.as_slice(), m, &mut self.gram);
         } else {
-            gram_lower_sized::<M>(j.as_slice(), M, &mut self.gram);
+            // J is M × M here: cut to that length, its column count is the constant M and the
+            // pass over the columns unrolls (at J's run-time length it stayed a loop)
+            debug_assert_eq!(j.ncols(), M);
+            gram_lower_sized::<M>(&j.as_slice()[..M * M], M, &mut self.gram);
         }
         // `add_damping(gram, m, 0.0, plain)` is a copy: every entry of J Jᵀ is a sum started
         // from +0.0, so never −0.0, and x + 0.0 = x for every other x (NaN and ±∞ included)
@@ -542,7 +541,7 @@ impl GramFactor {
             apply_factor(a, j.as_slice(), j.nrows(), rhs, &mut self.y, out);
         } else {
             debug_assert!(j.nrows() == M && j.ncols() == M);
-            apply_factor_square::<M>(a, j.as_slice(), rhs, &mut self.y, out);
+            apply_factor_square::<M>(a, j.as_slice(), rhs, out);
         }
     }
 }
