@@ -264,7 +264,7 @@ pub struct Plant {
     held: [[f64; 3]; MAX_CHAIN],
 }
 
-/// What [`Plant::local_chain_rest`] computes: the tool point (the tool frame's origin) and
+/// What [`Plant::local_chain_rest_at`] computes: the tool point (the tool frame's origin) and
 /// its velocity, the contact summary, `Jᵀ w_tool` and q̈.
 #[derive(Clone, Copy, Debug)]
 struct LocalChain<const N: usize> {
@@ -275,7 +275,7 @@ struct LocalChain<const N: usize> {
     qdd: [f64; N],
 }
 
-/// The inputs of [`Plant::local_chain_rest`].
+/// The inputs of [`Plant::local_chain_rest_at`].
 type LocalChainArgs<'a, const N: usize> = (
     &'a [Plane],
     planar_pass::ChainPlacements<N>,
@@ -1246,6 +1246,39 @@ impl Plant {
         drive: &[f64; N],
         dz: &mut [f64; M],
     ) -> bool {
+        // see `Plant::local_chain_rest_at` for the dispatch on the tool body
+        if N > 0 && self.tool_body == Some(N - 1) {
+            self.near_stage_chain_at::<N, M>(Some(N - 1), ws, planes, z, drive, dz)
+        } else {
+            self.near_stage_chain_other::<N, M>(ws, planes, z, drive, dz)
+        }
+    }
+
+    /// [`Plant::near_stage_chain`] for a tool not on the chain's last body.
+    #[cold]
+    #[inline(never)]
+    fn near_stage_chain_other<const N: usize, const M: usize>(
+        &self,
+        ws: &Workspace,
+        planes: &[Plane],
+        z: &[f64; M],
+        drive: &[f64; N],
+        dz: &mut [f64; M],
+    ) -> bool {
+        self.near_stage_chain_at::<N, M>(self.tool_body, ws, planes, z, drive, dz)
+    }
+
+    /// [`Plant::near_stage_chain`] with the tool on body `tool_body` (`self.tool_body`).
+    #[inline(always)]
+    fn near_stage_chain_at<const N: usize, const M: usize>(
+        &self,
+        tool_body: Option<usize>,
+        ws: &Workspace,
+        planes: &[Plane],
+        z: &[f64; M],
+        drive: &[f64; N],
+        dz: &mut [f64; M],
+    ) -> bool {
         const { assert!(M == 3 * N) };
         let (q, rest) = z.split_first_chunk::<N>().expect("3n entries");
         let (qd, rest) = rest.split_first_chunk::<N>().expect("3n entries");
@@ -1255,25 +1288,22 @@ impl Plant {
         let mut d = [[0.0; N]; N];
         let placements = self.chain.pass_near_local(q, qd, &mut bias, &mut d, angles);
         let args = (planes, placements, qd, current, bias, d, false);
-        let done = self.local_chain_rest(
-            args,
-            #[inline(always)]
-            |local: &LocalChain<N>| {
-                // eq. (3) as `electrical_driven` (`chain_terms` are the first N of `terms`)
-                let terms = &self.chain_terms;
-                let (dq, rest) = dz.split_first_chunk_mut::<N>().expect("3n entries");
-                let (dqd, rest) = rest.split_first_chunk_mut::<N>().expect("3n entries");
-                let dcurrent = rest.first_chunk_mut::<N>().expect("3n entries");
-                for i in 0..N {
-                    dq[i] = qd[i];
-                    dqd[i] = local.qdd[i];
-                    let d = &terms[i];
-                    dcurrent[i] = (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i])
-                        * d.inv_inductance;
-                }
-            },
-        );
-        done.is_some()
+        let Some(local) = self.local_chain_rest_at(tool_body, args) else {
+            return false;
+        };
+        // eq. (3) as `electrical_driven` (`chain_terms` are the first N of `terms`)
+        let terms = &self.chain_terms;
+        let (dq, rest) = dz.split_first_chunk_mut::<N>().expect("3n entries");
+        let (dqd, rest) = rest.split_first_chunk_mut::<N>().expect("3n entries");
+        let dcurrent = rest.first_chunk_mut::<N>().expect("3n entries");
+        for i in 0..N {
+            dq[i] = qd[i];
+            dqd[i] = local.qdd[i];
+            let d = &terms[i];
+            dcurrent[i] =
+                (drive[i] - d.resistance * current[i] - d.emf_per_speed * qd[i]) * d.inv_inductance;
+        }
+        true
     }
 
     /// The joint torque of eqs. (1)–(2) with (7) on a planar chain of `N` joints, before the
@@ -1332,6 +1362,42 @@ impl Plant {
         (q, qd, current): (&[f64; N], &[f64; N], &[f64; N]),
         full: bool,
     ) -> bool {
+        // see `Plant::local_chain_rest_at` for the dispatch on the tool body
+        if N > 0 && self.tool_body == Some(N - 1) {
+            self.exact_chain_local_at::<N>(Some(N - 1), ws, planes, q, qd, current, full)
+        } else {
+            self.exact_chain_local_other::<N>(ws, planes, q, qd, current, full)
+        }
+    }
+
+    /// [`Plant::exact_chain_local`] for a tool not on the chain's last body.
+    #[cold]
+    #[inline(never)]
+    fn exact_chain_local_other<const N: usize>(
+        &self,
+        ws: &mut Workspace,
+        planes: &[Plane],
+        q: &[f64; N],
+        qd: &[f64; N],
+        current: &[f64; N],
+        full: bool,
+    ) -> bool {
+        self.exact_chain_local_at::<N>(self.tool_body, ws, planes, q, qd, current, full)
+    }
+
+    /// [`Plant::exact_chain_local`] with the tool on body `tool_body` (`self.tool_body`).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn exact_chain_local_at<const N: usize>(
+        &self,
+        tool_body: Option<usize>,
+        ws: &mut Workspace,
+        planes: &[Plane],
+        q: &[f64; N],
+        qd: &[f64; N],
+        current: &[f64; N],
+        full: bool,
+    ) -> bool {
         let angles = ws
             .chain_angles
             .first_chunk_mut::<N>()
@@ -1342,72 +1408,46 @@ impl Plant {
             .chain
             .pass_exact_local(q, qd, &mut bias, &mut d, angles);
         let args = (planes, placements, qd, current, bias, d, full);
-        let done = self.local_chain_rest(
-            args,
-            #[inline(always)]
-            |local: &LocalChain<N>| {
-                placements.write_into(&mut ws.data);
-                ws.tool_point = Point3::from(local.origin);
-                ws.jacobian_valid = false;
-                ws.tool_velocity = local.velocity;
-                ws.summary = local.summary;
-                if local.summary.count > 0 && self.tool_body.is_some() {
-                    ws.tau_contact[..N].copy_from_slice(&local.contact);
-                    ws.tau_contact_zero = false;
-                } else if !ws.tau_contact_zero {
-                    ws.tau_contact.fill(0.0);
-                    ws.tau_contact_zero = true;
-                }
-                ws.tau[..N].copy_from_slice(&local.qdd);
-            },
-        );
-        done.is_some()
+        let Some(local) = self.local_chain_rest_at(tool_body, args) else {
+            return false;
+        };
+        placements.write_into(&mut ws.data);
+        ws.tool_point = Point3::from(local.origin);
+        ws.jacobian_valid = false;
+        ws.tool_velocity = local.velocity;
+        ws.summary = local.summary;
+        if local.summary.count > 0 && tool_body.is_some() {
+            ws.tau_contact[..N].copy_from_slice(&local.contact);
+            ws.tau_contact_zero = false;
+        } else if !ws.tau_contact_zero {
+            ws.tau_contact.fill(0.0);
+            ws.tau_contact_zero = true;
+        }
+        ws.tau[..N].copy_from_slice(&local.qdd);
+        true
     }
 
     /// The part of [`Plant::mechanics_chain`] after the pass, for a plant where
     /// [`Plant::local_chain_planes`] gave `planes`, in locals: the contact of
     /// [`Plant::planar_contact`] at the tool point (the velocity when `full` or a law needs
     /// it), `Jᵀ w_tool`, the torque and the solve for q̈, with the same operations in the
-    /// same order, handed to `finish`. None (without calling `finish`) when the closed form
-    /// may not be finite. `args` are the half-spaces, the pass's placements, q̇, I_a, the
-    /// bias, D + diag(J_m/r²) and `full`.
+    /// same order. None when the closed form may not be finite. `args` are the half-spaces,
+    /// the pass's placements, q̇, I_a, the bias, D + diag(J_m/r²) and `full`; `tool_body`
+    /// is `self.tool_body`.
     ///
-    /// The tool is almost always on the chain's last body: then its index is a constant in
-    /// the inlined body (the placements stay in registers, the ancestor tests fold); a tool
-    /// on another body takes the same code out of line. `finish` is applied on each branch
-    /// rather than to a merged result, so that the result is not copied through memory.
-    #[inline(always)]
-    fn local_chain_rest<const N: usize, R>(
-        &self,
-        args: LocalChainArgs<'_, N>,
-        finish: impl FnOnce(&LocalChain<N>) -> R,
-    ) -> Option<R> {
-        if N > 0 && self.tool_body == Some(N - 1) {
-            self.local_chain_rest_at(Some(N - 1), args)
-                .map(|l| finish(&l))
-        } else {
-            self.local_chain_rest_other(args).map(|l| finish(&l))
-        }
-    }
-
-    /// [`Plant::local_chain_rest`] for a tool not on the chain's last body.
-    #[cold]
-    #[inline(never)]
-    fn local_chain_rest_other<const N: usize>(
-        &self,
-        args: LocalChainArgs<'_, N>,
-    ) -> Option<LocalChain<N>> {
-        self.local_chain_rest_at(self.tool_body, args)
-    }
-
-    /// [`Plant::local_chain_rest`] with the tool on body `tool_body` (`self.tool_body`).
+    /// The tool is almost always on the chain's last body: then the callers
+    /// ([`Plant::exact_chain_local`], [`Plant::near_stage_chain`]) pass its index as a
+    /// constant, so that the placements stay in registers and the ancestor tests fold; a tool
+    /// on another body takes the whole evaluation, pass included, out of line. The branch is
+    /// taken before the pass rather than here: an out-of-line call after the pass takes the
+    /// pass's results through memory, and those stores (≈ 20 per evaluation on the two-link
+    /// arm) were made on the inlined path as well.
     #[inline(always)]
     fn local_chain_rest_at<const N: usize>(
         &self,
         tool_body: Option<usize>,
         (planes, placements, qd, current, bias, mut d, full): LocalChainArgs<'_, N>,
     ) -> Option<LocalChain<N>> {
-        // by value in the arguments, so that only the out-of-line call stores them
         let placements = &placements;
         // the contact of `planar_contact` for a point tool at the frame's origin
         let origin = match tool_body {
