@@ -251,10 +251,12 @@ pub struct Plant {
     /// n for a planar chain of 1 to [`MAX_CHAIN`] joints, whose derivative takes
     /// [`Plant::mechanics_chain`] with n a constant; 0 for every other model.
     chain_len: usize,
-    /// For such a chain, its constants and the first n of `terms` in arrays of constant
-    /// length, so that [`Plant::mechanics_chain`] reads them without the length and `None`
-    /// checks of the model's slices (zeros for every other model).
+    /// For such a chain, its constants in arrays of constant length, so that
+    /// [`Plant::mechanics_chain`] reads them without the length and `None` checks of the
+    /// model's slices (zeros for every other model).
     chain: planar_pass::ChainConstants<MAX_CHAIN>,
+    /// The first `min(n, MAX_CHAIN)` of `terms` (any model, zeros beyond n), likewise for the
+    /// chain's evaluations and for eq. (3) in [`Plant::electrical_driven`].
     chain_terms: [DriveTerms; MAX_CHAIN],
     /// Some joint has Coulomb friction (`friction > 0`), so the chain's torque needs the
     /// per-joint friction term; without, its loop skips the test.
@@ -390,8 +392,25 @@ fn plane_wrench(
 /// distance (nor its test when it is zero), nor the finiteness test, and the moment arm
 /// `(c − n·0) − c` is a zero vector, so the torque stays exactly zero: the offset, the
 /// contact point and the moment are left out.
+///
+/// One half-space (the paper's wall) takes the loop with its trip count a constant, so that
+/// it is straight-line code without the loop's pointer and counter (the same operations).
 #[inline(always)]
 fn point_plane_wrench(
+    planes: &[Plane],
+    center: &Vector3<f64>,
+    velocity: &Vector3<f64>,
+    out: &mut ContactSummary,
+) -> bool {
+    match planes {
+        [plane] => point_plane_wrench_each(std::slice::from_ref(plane), center, velocity, out),
+        _ => point_plane_wrench_each(planes, center, velocity, out),
+    }
+}
+
+/// [`point_plane_wrench`] for any number of planes.
+#[inline(always)]
+fn point_plane_wrench_each(
     planes: &[Plane],
     center: &Vector3<f64>,
     velocity: &Vector3<f64>,
@@ -1215,7 +1234,12 @@ impl Plant {
         let (qd, current) = (&z[N..2 * N], &z[2 * N..3 * N]);
         let (dq, rest) = dz[..3 * N].split_at_mut(N);
         let (dqd, dcurrent) = rest.split_at_mut(N);
-        let (qdd, terms) = (&ws.tau[..N], &self.terms[..N]);
+        // `chain_terms` are the first N of `terms` (N ≤ MAX_CHAIN): no length check
+        let terms = match self.chain_terms.first_chunk::<N>() {
+            Some(t) => t.as_slice(),
+            None => &self.terms[..N],
+        };
+        let qdd = &ws.tau[..N];
         for i in 0..N {
             dq[i] = qd[i];
             dqd[i] = qdd[i];
