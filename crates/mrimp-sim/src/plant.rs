@@ -261,6 +261,9 @@ pub struct Plant {
     /// Some joint has Coulomb friction (`friction > 0`), so the chain's torque needs the
     /// per-joint friction term; without, its loop skips the test.
     chain_friction: bool,
+    /// n when the chain's local evaluations take their plainest form (see
+    /// [`plain_chain_len`]), else 0: one test per evaluation instead of one per flag.
+    plain_len: usize,
     /// [`Disturbance::held_thresholds`] of the first [`MAX_CHAIN`] joints, for
     /// [`Plant::held_drive`] (any model).
     held: [[f64; 3]; MAX_CHAIN],
@@ -510,6 +513,13 @@ impl Plant {
         let tool_translation = model.frame(tool_frame).placement.trans;
         let chain = planar_pass::ChainConstants::new(&model).unwrap_or_default();
         let (chain_terms, chain_friction) = chain_terms(&terms);
+        let plain_len = plain_chain_len(
+            chain.len(),
+            tool_body,
+            point_tool,
+            needs_velocity,
+            chain_friction,
+        );
         let mut held = [Disturbance::None.held_thresholds(); MAX_CHAIN];
         for (h, d) in held.iter_mut().zip(&disturbances) {
             *h = d.held_thresholds();
@@ -521,6 +531,7 @@ impl Plant {
             chain,
             chain_terms,
             chain_friction,
+            plain_len,
             tool_body,
             tool_translation,
             model,
@@ -561,8 +572,8 @@ impl Plant {
             )));
         }
         self.terms = drive_terms(&self.model, &options);
-        (self.chain_terms, self.chain_friction) = chain_terms(&self.terms);
         self.options = options;
+        self.refresh_chain_terms();
         Ok(self)
     }
 
@@ -590,6 +601,18 @@ impl Plant {
     pub fn options(&self) -> &PlantOptions {
         &self.options
     }
+    /// `chain_terms`, `chain_friction` and `plain_len` from `terms` (after any change to them).
+    fn refresh_chain_terms(&mut self) {
+        (self.chain_terms, self.chain_friction) = chain_terms(&self.terms);
+        self.plain_len = plain_chain_len(
+            self.chain_len,
+            self.tool_body,
+            self.point_tool,
+            self.needs_velocity,
+            self.chain_friction,
+        );
+    }
+
     pub(crate) fn terms(&self) -> &[DriveTerms] {
         &self.terms
     }
@@ -1038,7 +1061,7 @@ impl Plant {
         }
         let contact = ws.tau_contact.first_chunk::<N>().expect("n entries");
         let bias = ws.tau.first_chunk::<N>().expect("n entries");
-        let mut tau = self.chain_torque(current, qd, contact, bias);
+        let mut tau = self.chain_torque(current, qd, contact, bias, true);
         // Contact on other links (crate::link_contact): τ += Σ J_pᵀ F; nothing without shapes.
         self.links.add_torques(
             &self.model,
@@ -1271,8 +1294,10 @@ impl Plant {
         dz: &mut [f64; M],
     ) -> bool {
         // see `Plant::local_chain_rest_at` for the dispatch on the tool body
-        if N > 0 && self.tool_body == Some(N - 1) {
-            self.near_stage_chain_at::<N, M>(Some(N - 1), ws, planes, z, drive, dz)
+        if N > 0 && self.plain_len == N {
+            self.near_stage_chain_at::<N, M>(Some(N - 1), true, ws, planes, z, drive, dz)
+        } else if N > 0 && self.tool_body == Some(N - 1) {
+            self.near_stage_chain_at::<N, M>(Some(N - 1), false, ws, planes, z, drive, dz)
         } else {
             self.near_stage_chain_other::<N, M>(ws, planes, z, drive, dz)
         }
@@ -1289,14 +1314,17 @@ impl Plant {
         drive: &[f64; N],
         dz: &mut [f64; M],
     ) -> bool {
-        self.near_stage_chain_at::<N, M>(self.tool_body, ws, planes, z, drive, dz)
+        self.near_stage_chain_at::<N, M>(self.tool_body, false, ws, planes, z, drive, dz)
     }
 
-    /// [`Plant::near_stage_chain`] with the tool on body `tool_body` (`self.tool_body`).
+    /// [`Plant::near_stage_chain`] with the tool on body `tool_body` (`self.tool_body`);
+    /// `plain`: `plain_len == N` (see [`plain_chain_len`]).
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn near_stage_chain_at<const N: usize, const M: usize>(
         &self,
         tool_body: Option<usize>,
+        plain: bool,
         ws: &Workspace,
         planes: &[Plane],
         z: &[f64; M],
@@ -1312,7 +1340,7 @@ impl Plant {
         let mut d = [[0.0; N]; N];
         let placements = self.chain.pass_near_local(q, qd, &mut bias, &mut d, angles);
         let args = (planes, placements, qd, current, bias, d, false);
-        let Some(local) = self.local_chain_rest_at(tool_body, args) else {
+        let Some(local) = self.local_chain_rest_at(tool_body, plain, args) else {
             return false;
         };
         // eq. (3) as `electrical_driven` (`chain_terms` are the first N of `terms`)
@@ -1334,7 +1362,8 @@ impl Plant {
     /// solve: `K_m r I_a − B q̇ + Jᵀ w_tool − (C q̇ + G)` per joint, then the Coulomb friction
     /// term apart, and only when some joint has friction (the same operations in the same
     /// order per joint, without a test per joint and evaluation on the usual arm without
-    /// friction). Shared by [`Plant::mechanics_chain`] and the local chain evaluations.
+    /// friction). Shared by [`Plant::mechanics_chain`] and the local chain evaluations;
+    /// `may_have_friction` false (a plain chain, [`plain_chain_len`]) skips the flag's test.
     #[inline(always)]
     fn chain_torque<const N: usize>(
         &self,
@@ -1342,6 +1371,7 @@ impl Plant {
         qd: &[f64; N],
         contact: &[f64; N],
         bias: &[f64; N],
+        may_have_friction: bool,
     ) -> [f64; N] {
         let terms = &self.chain_terms;
         let mut tau = [0.0; N];
@@ -1349,7 +1379,7 @@ impl Plant {
             let d = &terms[i];
             tau[i] = d.torque_per_amp * current[i] - d.damping * qd[i] + contact[i] - bias[i];
         }
-        if self.chain_friction {
+        if may_have_friction && self.chain_friction {
             let v_eps = self.options.friction_velocity;
             for i in 0..N {
                 let d = &terms[i];
@@ -1387,8 +1417,10 @@ impl Plant {
         full: bool,
     ) -> bool {
         // see `Plant::local_chain_rest_at` for the dispatch on the tool body
-        if N > 0 && self.tool_body == Some(N - 1) {
-            self.exact_chain_local_at::<N>(Some(N - 1), ws, planes, q, qd, current, full)
+        if N > 0 && self.plain_len == N {
+            self.exact_chain_local_at::<N>(Some(N - 1), true, ws, planes, q, qd, current, full)
+        } else if N > 0 && self.tool_body == Some(N - 1) {
+            self.exact_chain_local_at::<N>(Some(N - 1), false, ws, planes, q, qd, current, full)
         } else {
             self.exact_chain_local_other::<N>(ws, planes, q, qd, current, full)
         }
@@ -1406,15 +1438,17 @@ impl Plant {
         current: &[f64; N],
         full: bool,
     ) -> bool {
-        self.exact_chain_local_at::<N>(self.tool_body, ws, planes, q, qd, current, full)
+        self.exact_chain_local_at::<N>(self.tool_body, false, ws, planes, q, qd, current, full)
     }
 
-    /// [`Plant::exact_chain_local`] with the tool on body `tool_body` (`self.tool_body`).
+    /// [`Plant::exact_chain_local`] with the tool on body `tool_body` (`self.tool_body`);
+    /// `plain`: `plain_len == N` (see [`plain_chain_len`]).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn exact_chain_local_at<const N: usize>(
         &self,
         tool_body: Option<usize>,
+        plain: bool,
         ws: &mut Workspace,
         planes: &[Plane],
         q: &[f64; N],
@@ -1432,7 +1466,7 @@ impl Plant {
             .chain
             .pass_exact_local(q, qd, &mut bias, &mut d, angles);
         let args = (planes, placements, qd, current, bias, d, full);
-        let Some(local) = self.local_chain_rest_at(tool_body, args) else {
+        let Some(local) = self.local_chain_rest_at(tool_body, plain, args) else {
             return false;
         };
         placements.write_into(&mut ws.data);
@@ -1470,6 +1504,7 @@ impl Plant {
     fn local_chain_rest_at<const N: usize>(
         &self,
         tool_body: Option<usize>,
+        plain: bool,
         (planes, placements, qd, current, bias, mut d, full): LocalChainArgs<'_, N>,
     ) -> Option<LocalChain<N>> {
         let placements = &placements;
@@ -1481,7 +1516,7 @@ impl Plant {
             None => self.tool_translation,
         };
         let velocity = match tool_body {
-            Some(b) if full || self.needs_velocity => {
+            Some(b) if full || (!plain && self.needs_velocity) => {
                 self.chain.point_velocity_in(placements, qd, b, &origin)
             }
             _ => Vector3::zeros(),
@@ -1497,7 +1532,7 @@ impl Plant {
             count: 0,
             max_depth: 0.0,
         };
-        let finite = if self.point_tool {
+        let finite = if plain || self.point_tool {
             point_plane_wrench(planes, &origin, &velocity, &mut summary)
         } else {
             plane_wrench(planes, &origin, &origin, &velocity, &mut summary)
@@ -1520,7 +1555,7 @@ impl Plant {
             }
         }
         // the torque and solve of `mechanics_chain`
-        let mut tau = self.chain_torque(current, qd, &contact, &bias);
+        let mut tau = self.chain_torque(current, qd, &contact, &bias, !plain);
         cholesky_solve_fixed(&mut d, &mut tau);
         Some(LocalChain {
             origin,
@@ -1623,6 +1658,30 @@ fn point_velocity(j: &Matrix6xX<f64>, qd: &[f64], arm: &Vector3<f64>) -> Vector3
 
 /// The first [`MAX_CHAIN`] of `terms` (zeros after), for [`Plant::mechanics_chain`], and
 /// whether some joint has friction.
+/// The chain length n for `Plant::plain_len` when the local evaluations of a chain of n ≥ 1
+/// joints can take their plainest form, the paper's arm at the wall: the tool on the last
+/// body, a point tool, no contact law with damping (no tool velocity at RK stages), no
+/// Coulomb friction; else 0. With `plain_len == N` those four are constants in the inlined
+/// evaluation instead of four tests of the plant's flags at each evaluation.
+fn plain_chain_len(
+    chain_len: usize,
+    tool_body: Option<usize>,
+    point_tool: bool,
+    needs_velocity: bool,
+    chain_friction: bool,
+) -> usize {
+    let plain = chain_len > 0
+        && tool_body == Some(chain_len - 1)
+        && point_tool
+        && !needs_velocity
+        && !chain_friction;
+    if plain {
+        chain_len
+    } else {
+        0
+    }
+}
+
 fn chain_terms(terms: &[DriveTerms]) -> ([DriveTerms; MAX_CHAIN], bool) {
     let mut out = [DriveTerms::default(); MAX_CHAIN];
     for (o, t) in out.iter_mut().zip(terms) {
@@ -1815,7 +1874,7 @@ mod tests {
                     t.damping += 0.3;
                 }
                 // the chain's copy, as `with_options` refreshes it
-                (plant.chain_terms, plant.chain_friction) = chain_terms(&plant.terms);
+                plant.refresh_chain_terms();
             }
             assert_eq!(plant.chain_len, N);
             assert_eq!(plant.chain_friction, trial % 2 == 1);
@@ -1991,7 +2050,7 @@ mod tests {
                 for t in &mut plant.terms {
                     t.friction = 0.4;
                 }
-                (plant.chain_terms, plant.chain_friction) = chain_terms(&plant.terms);
+                plant.refresh_chain_terms();
             }
             let planes = plant
                 .local_chain_planes::<N>()
