@@ -513,8 +513,10 @@ impl Plant {
         let tool_translation = model.frame(tool_frame).placement.trans;
         let chain = planar_pass::ChainConstants::new(&model).unwrap_or_default();
         let (chain_terms, chain_friction) = chain_terms(&terms);
+        // no link shapes yet
         let plain_len = plain_chain_len(
             chain.len(),
+            planes.is_some(),
             tool_body,
             point_tool,
             needs_velocity,
@@ -555,6 +557,7 @@ impl Plant {
     pub fn with_link_contacts(mut self, mut links: LinkContacts) -> Result<Self, SimError> {
         links.check(&self.model, &self.environment)?;
         self.links = links;
+        self.refresh_chain_terms();
         Ok(self)
     }
 
@@ -601,11 +604,13 @@ impl Plant {
     pub fn options(&self) -> &PlantOptions {
         &self.options
     }
-    /// `chain_terms`, `chain_friction` and `plain_len` from `terms` (after any change to them).
+    /// `chain_terms`, `chain_friction` and `plain_len` from `terms` and `links` (after any
+    /// change to them).
     fn refresh_chain_terms(&mut self) {
         (self.chain_terms, self.chain_friction) = chain_terms(&self.terms);
         self.plain_len = plain_chain_len(
             self.chain_len,
+            self.planes.is_some() && self.links.is_empty(),
             self.tool_body,
             self.point_tool,
             self.needs_velocity,
@@ -1397,6 +1402,10 @@ impl Plant {
     /// (closed form), no link contacts. None for every other plant.
     #[inline(always)]
     pub(crate) fn local_chain_planes<const N: usize>(&self) -> Option<&[Plane]> {
+        // `plain_len == N` implies every condition below (one test instead of four)
+        if N != 0 && self.plain_len == N {
+            return self.planes.as_deref();
+        }
         let planes = self.planes.as_deref()?;
         let applies =
             N != 0 && self.chain_len == N && self.point_at_origin && self.links.is_empty();
@@ -1659,18 +1668,22 @@ fn point_velocity(j: &Matrix6xX<f64>, qd: &[f64], arm: &Vector3<f64>) -> Vector3
 /// The first [`MAX_CHAIN`] of `terms` (zeros after), for [`Plant::mechanics_chain`], and
 /// whether some joint has friction.
 /// The chain length n for `Plant::plain_len` when the local evaluations of a chain of n ≥ 1
-/// joints can take their plainest form, the paper's arm at the wall: the tool on the last
-/// body, a point tool, no contact law with damping (no tool velocity at RK stages), no
-/// Coulomb friction; else 0. With `plain_len == N` those four are constants in the inlined
-/// evaluation instead of four tests of the plant's flags at each evaluation.
+/// joints apply (`local`: an environment of half-spaces only and no link shapes; with a
+/// point tool, `Plant::local_chain_planes`) and can take their plainest form, the paper's
+/// arm at the wall: the tool on the last body, a point tool, no contact law with damping (no
+/// tool velocity at RK stages), no Coulomb friction; else 0. With `plain_len == N` the
+/// local evaluations are known to apply by one test, and those four are constants in the
+/// inlined evaluation instead of four tests of the plant's flags at each evaluation.
 fn plain_chain_len(
     chain_len: usize,
+    local: bool,
     tool_body: Option<usize>,
     point_tool: bool,
     needs_velocity: bool,
     chain_friction: bool,
 ) -> usize {
     let plain = chain_len > 0
+        && local
         && tool_body == Some(chain_len - 1)
         && point_tool
         && !needs_velocity
