@@ -1031,6 +1031,8 @@ impl Plant {
         full: bool,
         near: bool,
     ) -> Result<(), ContactError> {
+        // one length test, from which the compiler knows that the three chunks exist
+        assert!(z.len() >= 3 * N, "z has 3n entries");
         let (q, rest) = z.split_first_chunk::<N>().expect("z has 3n entries");
         let (qd, rest) = rest.split_first_chunk::<N>().expect("z has 3n entries");
         let current = rest.first_chunk::<N>().expect("z has 3n entries");
