@@ -1428,10 +1428,8 @@ impl Plant {
         full: bool,
     ) -> bool {
         // see `Plant::local_chain_rest_at` for the dispatch on the tool body
-        if N > 0 && self.plain_len == N {
-            self.exact_chain_local_at::<N>(Some(N - 1), true, ws, planes, q, qd, current, full)
-        } else if N > 0 && self.tool_body == Some(N - 1) {
-            self.exact_chain_local_at::<N>(Some(N - 1), false, ws, planes, q, qd, current, full)
+        if N > 0 && self.tool_body == Some(N - 1) {
+            self.exact_chain_local_at::<N>(Some(N - 1), ws, planes, q, qd, current, full)
         } else {
             self.exact_chain_local_other::<N>(ws, planes, q, qd, current, full)
         }
@@ -1449,17 +1447,19 @@ impl Plant {
         current: &[f64; N],
         full: bool,
     ) -> bool {
-        self.exact_chain_local_at::<N>(self.tool_body, false, ws, planes, q, qd, current, full)
+        self.exact_chain_local_at::<N>(self.tool_body, ws, planes, q, qd, current, full)
     }
 
-    /// [`Plant::exact_chain_local`] with the tool on body `tool_body` (`self.tool_body`);
-    /// `plain`: `plain_len == N` (see [`plain_chain_len`]).
+    /// [`Plant::exact_chain_local`] with the tool on body `tool_body` (`self.tool_body`).
+    ///
+    /// Unlike [`Plant::near_stage_chain`], not specialised for a plain chain
+    /// ([`plain_chain_len`]): once per tick, with `full` (the tool velocity) at the tick, the
+    /// second inlined copy cost more (≈ 10 instructions per tick) than the flags' tests.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn exact_chain_local_at<const N: usize>(
         &self,
         tool_body: Option<usize>,
-        plain: bool,
         ws: &mut Workspace,
         planes: &[Plane],
         q: &[f64; N],
@@ -1477,7 +1477,7 @@ impl Plant {
             .chain
             .pass_exact_local(q, qd, &mut bias, &mut d, angles);
         let args = (planes, placements, qd, current, bias, d, full);
-        let Some(local) = self.local_chain_rest_at(tool_body, plain, args) else {
+        let Some(local) = self.local_chain_rest_at(tool_body, false, args) else {
             return false;
         };
         placements.write_into(&mut ws.data);
@@ -1667,15 +1667,14 @@ fn point_velocity(j: &Matrix6xX<f64>, qd: &[f64], arm: &Vector3<f64>) -> Vector3
     v + w.cross(arm)
 }
 
-/// The first [`MAX_CHAIN`] of `terms` (zeros after), for [`Plant::mechanics_chain`], and
-/// whether some joint has friction.
 /// The chain length n for `Plant::plain_len` when the local evaluations of a chain of n ≥ 1
 /// joints apply (`local`: an environment of half-spaces only and no link shapes; with a
 /// point tool, `Plant::local_chain_planes`) and can take their plainest form, the paper's
 /// arm at the wall: the tool on the last body, a point tool, no contact law with damping (no
 /// tool velocity at RK stages), no Coulomb friction; else 0. With `plain_len == N` the
-/// local evaluations are known to apply by one test, and those four are constants in the
-/// inlined evaluation instead of four tests of the plant's flags at each evaluation.
+/// local evaluations are known to apply by one test, and in the RK stages 1–3
+/// ([`Plant::near_stage_chain`]) those four are constants in the inlined evaluation instead
+/// of four tests of the plant's flags at each evaluation.
 fn plain_chain_len(
     chain_len: usize,
     local: bool,
@@ -1697,6 +1696,8 @@ fn plain_chain_len(
     }
 }
 
+/// The first [`MAX_CHAIN`] of `terms` (zeros after), for [`Plant::mechanics_chain`], and
+/// whether some joint has friction.
 fn chain_terms(terms: &[DriveTerms]) -> ([DriveTerms; MAX_CHAIN], bool) {
     let mut out = [DriveTerms::default(); MAX_CHAIN];
     for (o, t) in out.iter_mut().zip(terms) {
