@@ -1303,14 +1303,15 @@ impl Plant {
         // see `Plant::local_chain_rest_at` for the dispatch on the tool body
         if N > 0 && self.plain_len == N {
             self.near_stage_chain_at::<N, M>(Some(N - 1), true, ws, planes, z, drive, dz)
-        } else if N > 0 && self.tool_body == Some(N - 1) {
-            self.near_stage_chain_at::<N, M>(Some(N - 1), false, ws, planes, z, drive, dz)
         } else {
             self.near_stage_chain_other::<N, M>(ws, planes, z, drive, dz)
         }
     }
 
-    /// [`Plant::near_stage_chain`] for a tool not on the chain's last body.
+    /// [`Plant::near_stage_chain`] for a chain that is not plain ([`plain_chain_len`]): out
+    /// of line, so that the substep inlines one copy of the stage, the wall's. A tool on the
+    /// last body (a damped law, friction) still gets its index as a constant here, at the
+    /// price of the call; a tool on another body takes the general code.
     #[cold]
     #[inline(never)]
     fn near_stage_chain_other<const N: usize, const M: usize>(
@@ -1321,7 +1322,11 @@ impl Plant {
         drive: &[f64; N],
         dz: &mut [f64; M],
     ) -> bool {
-        self.near_stage_chain_at::<N, M>(self.tool_body, false, ws, planes, z, drive, dz)
+        if N > 0 && self.tool_body == Some(N - 1) {
+            self.near_stage_chain_at::<N, M>(Some(N - 1), false, ws, planes, z, drive, dz)
+        } else {
+            self.near_stage_chain_at::<N, M>(self.tool_body, false, ws, planes, z, drive, dz)
+        }
     }
 
     /// [`Plant::near_stage_chain`] with the tool on body `tool_body` (`self.tool_body`);
@@ -1507,7 +1512,8 @@ impl Plant {
     /// The tool is almost always on the chain's last body: then the callers
     /// ([`Plant::exact_chain_local`], [`Plant::near_stage_chain`]) pass its index as a
     /// constant, so that the placements stay in registers and the ancestor tests fold; a tool
-    /// on another body takes the whole evaluation, pass included, out of line. The branch is
+    /// on another body takes the whole evaluation, pass included, out of line (as does, for
+    /// the RK stages, a chain that is not plain, [`Plant::near_stage_chain`]). The branch is
     /// taken before the pass rather than here: an out-of-line call after the pass takes the
     /// pass's results through memory, and those stores (≈ 20 per evaluation on the two-link
     /// arm) were made on the inlined path as well.
